@@ -1,0 +1,43 @@
+"""hasctl - analysis and simulation of a hybrid aircraft actuation system (SHA + EMA).
+
+Public API
+----------
+TABLE5, HASParameters, SHAParameters, EMAParameters, SurfaceParameters
+    Validated parameter sets (SI units); ``TABLE5`` is the source paper's Table 5.
+load_parameters
+    Read a parameter set from TOML (partial files override Table 5).
+Plant, PlantOptions
+    The coupled plant as python-control linear and nonlinear systems.
+ParameterError, SimulationError
+    Errors for bad input and failed runs.
+"""
+
+from .errors import ParameterError, SimulationError
+from .parameters import (
+    TABLE5,
+    TABLE5_CITATION,
+    EMAParameters,
+    HASParameters,
+    SHAParameters,
+    SurfaceParameters,
+    load_parameters,
+)
+from .plant import Plant, PlantOptions, ss_to_tf
+
+__version__ = "0.1.0.dev0"
+
+__all__ = [
+    "TABLE5",
+    "TABLE5_CITATION",
+    "HASParameters",
+    "SHAParameters",
+    "EMAParameters",
+    "SurfaceParameters",
+    "load_parameters",
+    "Plant",
+    "PlantOptions",
+    "ss_to_tf",
+    "ParameterError",
+    "SimulationError",
+    "__version__",
+]

@@ -1,0 +1,7 @@
+"""``python -m hasctl`` runs the ``hasctl`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,30 @@
+"""The compiler used for the plant, the controllers and the engine.
+
+numba compiles the pure right-hand side and the sampled-data loop to machine
+code; ``cache=True`` keeps the compiled code on disk so that later processes
+skip compilation. Set ``NUMBA_DISABLE_JIT=1`` to run everything as Python
+(slow, useful for debugging).
+"""
+
+from __future__ import annotations
+
+import numba
+
+__all__ = ["njit"]
+
+
+def njit(func=None, **kwargs):
+    """``numba.njit`` with the project's defaults (``cache=True``, no fastmath).
+
+    Parameters
+    ----------
+    func : callable, optional
+        Function to compile; if omitted, returns a decorator.
+    **kwargs
+        Passed on to :func:`numba.njit`.
+    """
+    kwargs.setdefault("cache", True)
+    kwargs.setdefault("fastmath", False)
+    if func is None:
+        return lambda f: numba.njit(**kwargs)(f)
+    return numba.njit(**kwargs)(func)

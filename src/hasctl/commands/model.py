@@ -1,0 +1,103 @@
+"""``hasctl model``: the parameter set and the linear model summary."""
+
+from __future__ import annotations
+
+import json
+
+from ..parameters import EMAParameters, SHAParameters, SurfaceParameters
+from ..plant import Plant, PlantOptions
+from . import add_params_option, params_from_args
+
+__all__ = ["register", "model_summary"]
+
+
+def register(sub) -> None:
+    """Register the ``model`` subcommand."""
+    p = sub.add_parser("model", help="print the parameter set and the linear model summary",
+                       description="Print the parameter set (SI units) and the linear "
+                                   "model summary: open-loop poles, natural frequencies, "
+                                   "damping and the blocked-surface transfer functions.")
+    add_params_option(p)
+    p.add_argument("--json", action="store_true", help="machine-readable output (SI units)")
+    p.add_argument("--valve-law", choices=["linear", "orifice"], default="linear",
+                   help="servo-valve flow law (default: linear, paper Eq. 9)")
+    p.add_argument("--efficiency", choices=["paper", "physical"], default="paper",
+                   help="where the EMA efficiency enters (default: paper, Eq. 15)")
+    p.set_defaults(func=run)
+
+
+def _tf_dict(tf, inp, out, unit):
+    return {"num": [float(c) for c in tf.num[0][0]], "den": [float(c) for c in tf.den[0][0]],
+            "input": inp, "output": out, "units": unit,
+            "note": "coefficients of s^n ... s^0, SI units; denominator monic"}
+
+
+def model_summary(params, options: PlantOptions | None = None) -> dict:
+    """Parameter set and linear model summary as a JSON-ready ``dict`` (SI units).
+
+    Parameters
+    ----------
+    params : HASParameters
+        Parameter set.
+    options : PlantOptions, optional
+        Modelling options.
+
+    Returns
+    -------
+    dict
+        Keys ``parameters``, ``options``, ``open_loop_poles`` ([re, im] pairs,
+        rad/s), ``modes``, ``sha_blocked_tf``, ``ema_blocked_tf``.
+    """
+    plant = Plant(params, options)
+    lin = plant.linear()
+    import numpy as np
+    poles = sorted(np.linalg.eigvals(lin.A), key=lambda z: (abs(z), z.imag))
+    modes = [{"natural_frequency_rad_s": m.natural_frequency,
+              "damping": None if m.damping != m.damping else m.damping,
+              "pole": [m.pole.real, m.pole.imag]} for m in plant.modes()]
+    return {
+        "parameters": {"name": params.name, "citation": params.citation, **params.to_dict()},
+        "options": {"valve_law": plant.options.valve_law,
+                    "efficiency": plant.options.efficiency, "limits": plant.options.limits},
+        "open_loop_poles": [[float(z.real), float(z.imag)] for z in poles],
+        "modes": modes,
+        "sha_blocked_tf": _tf_dict(plant.sha_tf("blocked"), "u_sv", "x_s", "m/A"),
+        "ema_blocked_tf": _tf_dict(plant.ema_tf("blocked"), "u_m", "x_m", "m/V"),
+    }
+
+
+def _text(summary: dict) -> str:
+    lines = [f"Parameter set: {summary['parameters']['name']}"]
+    if summary["parameters"]["citation"]:
+        lines.append(f"  {summary['parameters']['citation']}")
+    for key, cls in (("sha", SHAParameters), ("ema", EMAParameters),
+                     ("surface", SurfaceParameters)):
+        lines.append(f"\n[{key}]")
+        for name, sym, unit, doc in cls.describe():
+            v = summary["parameters"][key][name]
+            lines.append(f"  {name:<22} {v:>12.5g} {unit:<12} {sym:<10} {doc}")
+    o = summary["options"]
+    lines.append(f"\nOptions: valve_law={o['valve_law']}, efficiency={o['efficiency']}, "
+                 f"limits={'on' if o['limits'] else 'off'}")
+    lines.append("\nOpen-loop modes of the coupled linear plant (8 states):")
+    lines.append(f"  {'pole [rad/s]':>32}  {'w_n [rad/s]':>12}  {'zeta':>8}")
+    for m in summary["modes"]:
+        re, im = m["pole"]
+        pole = f"{re:.6g} {'+-' if im else '  '} {abs(im):.6g}j" if im else f"{re:.6g}"
+        z = "rigid" if m["damping"] is None else f"{m['damping']:.4f}"
+        lines.append(f"  {pole:>32}  {m['natural_frequency_rad_s']:>12.5g}  {z:>8}")
+    for key, label in (("sha_blocked_tf", "SHA, surface blocked: x_s/u_sv [m/A]"),
+                       ("ema_blocked_tf", "EMA, surface blocked: x_m/u_m [m/V]")):
+        t = summary[key]
+        lines.append(f"\n{label}")
+        lines.append("  num: " + "  ".join(f"{c:.6g}" for c in t["num"]))
+        lines.append("  den: " + "  ".join(f"{c:.6g}" for c in t["den"]))
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    """Execute ``hasctl model``."""
+    options = PlantOptions(valve_law=args.valve_law, efficiency=args.efficiency)
+    summary = model_summary(params_from_args(args), options)
+    print(json.dumps(summary, indent=2) if args.json else _text(summary))
+    return 0

@@ -1,0 +1,196 @@
+"""PID gain sets of the two position loops.
+
+A position loop is a parallel PID with a first-order filtered derivative on
+the actuator's own position error ``e = x_ref - x`` [m]::
+
+    C(s) = kp + ki/s + kd s / (1 + s/omega_d)
+
+The SHA controller outputs valve current [A], the EMA controller motor
+voltage [V], so the gains carry different units:
+
+========  ==============  ==============
+gain      SHA             EMA
+========  ==============  ==============
+kp        A/m             V/m
+ki        A/(m*s)         V/(m*s)
+kd        A*s/m           V*s/m
+omega_d   rad/s           rad/s
+========  ==============  ==============
+
+:data:`HAND_TUNED` is the documented hand-tuned default (``docs/assumptions.md``):
+loop crossovers of about 60 rad/s (SHA) and 40 rad/s (EMA) when each actuator
+drives the surface alone, integral corners a decade below.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import ParameterError, check_real, suggest
+
+__all__ = ["PIDGains", "GainSet", "HAND_TUNED", "load_gains", "gains_from_dict"]
+
+_UNITS = {
+    "sha": {"kp": "A/m", "ki": "A/(m*s)", "kd": "A*s/m", "omega_d": "rad/s"},
+    "ema": {"kp": "V/m", "ki": "V/(m*s)", "kd": "V*s/m", "omega_d": "rad/s"},
+}
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    """Gains of one parallel PID with filtered derivative.
+
+    Attributes
+    ----------
+    kp : float
+        Proportional gain [A/m for the SHA, V/m for the EMA], >= 0.
+    ki : float
+        Integral gain [A/(m s) or V/(m s)], >= 0.
+    kd : float
+        Derivative gain [A s/m or V s/m], >= 0.
+    omega_d : float
+        Derivative filter corner [rad/s], > 0.
+    actuator : {"sha", "ema"}
+        Which loop the gains belong to (sets the units in messages).
+    """
+
+    kp: float
+    ki: float
+    kd: float
+    omega_d: float = 1000.0
+    actuator: str = "sha"
+
+    def __post_init__(self):
+        if self.actuator not in _UNITS:
+            raise ParameterError(
+                f"PIDGains.actuator = {self.actuator!r} is not allowed; allowed: 'sha', 'ema'")
+        u = _UNITS[self.actuator]
+        for name in ("kp", "ki", "kd"):
+            object.__setattr__(self, name, check_real(
+                f"gains.{self.actuator}.{name}", getattr(self, name), u[name], low=0.0,
+                low_open=False))
+        object.__setattr__(self, "omega_d", check_real(
+            f"gains.{self.actuator}.omega_d", self.omega_d, "rad/s", low=0.0))
+
+    def tf(self):
+        """The controller as a ``control.TransferFunction`` (error [m] -> command [A or V])."""
+        import control
+        s = control.tf("s")
+        return self.kp + self.ki / s + self.kd * s / (1 + s / self.omega_d)
+
+    def to_dict(self) -> dict:
+        """Return ``{"kp", "ki", "kd", "omega_d"}`` (units in the module docstring)."""
+        return {"kp": self.kp, "ki": self.ki, "kd": self.kd, "omega_d": self.omega_d}
+
+
+def _sha_default():
+    return PIDGains(80.0, 480.0, 0.05, 1000.0, "sha")
+
+
+def _ema_default():
+    return PIDGains(7000.0, 28000.0, 2.0, 1000.0, "ema")
+
+
+@dataclass(frozen=True)
+class GainSet:
+    """The PID gains of both position loops.
+
+    Attributes
+    ----------
+    sha : PIDGains
+        SHA loop (error [m] -> valve current [A]).
+    ema : PIDGains
+        EMA loop (error [m] -> motor voltage [V]).
+    name : str
+        Label used in reports.
+    source : str
+        Where the gains come from (hand tuning, a PSO run and its command).
+    """
+
+    sha: PIDGains = field(default_factory=_sha_default)
+    ema: PIDGains = field(default_factory=_ema_default)
+    name: str = "custom"
+    source: str = ""
+
+    def __post_init__(self):
+        for key in ("sha", "ema"):
+            g = getattr(self, key)
+            if not isinstance(g, PIDGains) or g.actuator != key:
+                raise ParameterError(f"GainSet.{key} must be PIDGains(actuator={key!r})")
+
+    def to_dict(self) -> dict:
+        """Return ``{"sha": {...}, "ema": {...}, "name": ..., "source": ...}``."""
+        return {"sha": self.sha.to_dict(), "ema": self.ema.to_dict(), "name": self.name,
+                "source": self.source}
+
+
+HAND_TUNED = GainSet(name="hand-tuned",
+                     source="hand tuning on the linear model, docs/assumptions.md")
+"""Hand-tuned default gains (until a PSO-tuned set replaces them as the default)."""
+
+
+def gains_from_dict(data: dict, base: GainSet = HAND_TUNED, source: str = "gains") -> GainSet:
+    """Build a gain set from ``{"sha": {"kp": ...}, "ema": {...}}`` overriding ``base``.
+
+    Parameters
+    ----------
+    data : dict
+        Sections ``sha`` and ``ema`` with keys ``kp, ki, kd, omega_d``; optional
+        top-level ``name`` and ``source`` strings.
+    base : GainSet
+        Values kept where ``data`` is silent.
+    source : str
+        Origin used in error messages.
+
+    Raises
+    ------
+    ParameterError
+        Unknown keys (with the close match), wrong types, invalid values.
+    """
+    allowed_top = ("sha", "ema", "name", "source")
+    out = {}
+    for key, val in data.items():
+        if key not in allowed_top:
+            raise ParameterError(f"{source}: unknown key '{key}'{suggest(key, allowed_top)}; "
+                                 f"allowed: {', '.join(allowed_top)}")
+        if key in ("name", "source"):
+            if not isinstance(val, str):
+                raise ParameterError(f"{source}: '{key}' must be a string")
+            out[key] = val
+            continue
+        if not isinstance(val, dict):
+            raise ParameterError(f"{source}: [{key}] must be a table, got {type(val).__name__}")
+        names = ("kp", "ki", "kd", "omega_d")
+        for k in val:
+            if k not in names:
+                raise ParameterError(f"{source}: unknown gain {key}.{k}{suggest(k, names)}; "
+                                     f"allowed: {', '.join(names)}")
+        out[key] = dataclasses.replace(getattr(base, key), **val)
+    return dataclasses.replace(base, **out)
+
+
+def load_gains(path, base: GainSet = HAND_TUNED) -> GainSet:
+    """Read a gain set from TOML (sections ``[sha]`` and ``[ema]``).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        TOML file.
+    base : GainSet
+        Defaults for missing values.
+
+    Returns
+    -------
+    GainSet
+    """
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ParameterError(f"gain file {p}: cannot be read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"gain file {p}: invalid TOML ({exc})") from None
+    return gains_from_dict(data, base=base, source=str(p))

@@ -1,0 +1,391 @@
+"""The coupled plant: SHA + EMA + control surface, linear and nonlinear.
+
+:class:`Plant` turns a validated parameter set and a few modelling options
+into python-control objects:
+
+- :meth:`Plant.nonlinear` - a ``control.NonlinearIOSystem`` whose update
+  function is the compiled :func:`hasctl.plant.rhs.plant_rhs`;
+- :meth:`Plant.linear` - the analytic small-signal ``control.StateSpace``
+  (checked against ``control.linearize`` in the tests);
+- :meth:`Plant.sha_linear`, :meth:`Plant.ema_linear` - one actuator with the
+  surface blocked or free (the other actuator detached);
+- :meth:`Plant.sha_tf`, :meth:`Plant.ema_tf` - transfer functions that do not
+  depend on whether slycot is installed (:func:`hasctl.plant.tf.ss_to_tf`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..errors import ParameterError, suggest
+from ..parameters import TABLE5, HASParameters
+from . import rhs
+from .linear import linear_matrices, orifice_coefficients, output_matrix
+from .tf import ss_to_tf
+
+__all__ = ["PlantOptions", "Plant", "pack_parameters", "Mode", "modes"]
+
+_VALVE_LAWS = ("linear", "orifice")
+_EFFICIENCY = ("paper", "physical")
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """Modelling options of the plant.
+
+    Attributes
+    ----------
+    valve_law : {"linear", "orifice"}
+        ``"linear"``: paper Eq. 9, ``Q = k_sq x_sv - k_sc p_f`` (default).
+        ``"orifice"``: turbulent orifice flow with supply and return pressure,
+        calibrated so that its linearisation at null equals k_sq; k_sc is kept
+        as leakage.
+    efficiency : {"paper", "physical"}
+        Where the EMA transmission efficiency eta enters. ``"paper"`` (Eq. 15,
+        default): ``omega_m = eta k_gm x_m'`` and ``T_L = F_m/(eta k_gm)``.
+        ``"physical"``: ``omega_m = k_gm x_m'`` and ``T_L = F_m/(eta k_gm)``
+        (losses only in the force path, motoring quadrant).
+    limits : bool
+        Enable the saturation elements: valve current, spool stroke, motor
+        voltage, motor current (values in the parameter set). Default True.
+    """
+
+    valve_law: str = "linear"
+    efficiency: str = "paper"
+    limits: bool = True
+
+    def __post_init__(self):
+        if self.valve_law not in _VALVE_LAWS:
+            raise ParameterError(
+                f"options.valve_law = {self.valve_law!r}{suggest(str(self.valve_law), _VALVE_LAWS)}"
+                f" is not allowed; allowed: {', '.join(_VALVE_LAWS)}")
+        if self.efficiency not in _EFFICIENCY:
+            raise ParameterError(
+                f"options.efficiency = {self.efficiency!r}"
+                f"{suggest(str(self.efficiency), _EFFICIENCY)} is not allowed; "
+                f"allowed: {', '.join(_EFFICIENCY)}")
+        if not isinstance(self.limits, bool):
+            raise ParameterError(f"options.limits = {self.limits!r} must be true or false")
+
+    def ema_ratios(self, ema) -> tuple[float, float]:
+        """Return ``(N_kin, N_force)`` [rad/m] for these options and EMA parameters."""
+        n = ema.efficiency * ema.transmission_ratio
+        if self.efficiency == "paper":
+            return n, n
+        return ema.transmission_ratio, n
+
+
+def pack_parameters(params: HASParameters, options: PlantOptions = PlantOptions()) -> np.ndarray:
+    """Pack a parameter set and options into the float64 vector used by ``plant_rhs``.
+
+    Parameters
+    ----------
+    params : HASParameters
+        Validated parameter set (SI).
+    options : PlantOptions
+        Modelling options.
+
+    Returns
+    -------
+    ndarray, shape (30,)
+        Layout given by the ``P_*`` indices of :mod:`hasctl.plant.rhs`.
+    """
+    s, e, c = params.sha, params.ema, params.surface
+    n_kin, n_force = options.ema_ratios(e)
+    p = np.zeros(rhs.N_PARAMS)
+    p[rhs.P_KSV] = s.valve_gain
+    p[rhs.P_KSQ] = s.flow_gain
+    p[rhs.P_KSC] = s.flow_pressure_gain
+    p[rhs.P_AREA] = s.piston_area
+    p[rhs.P_VOL] = s.chamber_volume
+    p[rhs.P_MJ] = s.piston_mass
+    p[rhs.P_BJ] = s.damping
+    p[rhs.P_E] = s.bulk_modulus
+    p[rhs.P_KAC] = s.leakage
+    p[rhs.P_KS] = s.connection_stiffness
+    p[rhs.P_PS] = s.supply_pressure
+    p[rhs.P_PR] = s.return_pressure
+    p[rhs.P_ISV_MAX] = s.max_current
+    p[rhs.P_XSV_MAX] = s.max_spool_stroke
+    p[rhs.P_KE] = e.back_emf_constant
+    p[rhs.P_L] = e.inductance
+    p[rhs.P_R] = e.resistance
+    p[rhs.P_KT] = e.torque_constant
+    p[rhs.P_JM] = e.rotor_inertia
+    p[rhs.P_BM] = e.damping
+    p[rhs.P_NKIN] = n_kin
+    p[rhs.P_NFORCE] = n_force
+    p[rhs.P_KMS] = e.connection_stiffness
+    p[rhs.P_UM_MAX] = e.max_voltage
+    p[rhs.P_IM_MAX] = e.max_current
+    p[rhs.P_MC] = c.equivalent_mass
+    p[rhs.P_RC] = c.radius
+    p[rhs.P_KAERO] = c.aero_stiffness
+    p[rhs.P_VALVE_LAW] = rhs.VALVE_ORIFICE if options.valve_law == "orifice" else rhs.VALVE_LINEAR
+    p[rhs.P_LIMITS] = 1.0 if options.limits else 0.0
+    return p
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One eigen-mode of a linear model.
+
+    Attributes
+    ----------
+    pole : complex
+        Eigenvalue [rad/s] (the one with non-negative imaginary part of a pair).
+    natural_frequency : float
+        ``|pole|`` [rad/s].
+    damping : float
+        ``-Re(pole)/|pole|`` [-]; 1 for real poles in the left half plane; NaN
+        for a pole at the origin.
+    """
+
+    pole: complex
+    natural_frequency: float
+    damping: float
+
+
+def modes(sys: control.StateSpace, zero_tol: float = 1e-6) -> list[Mode]:
+    """Eigen-modes of a state-space model, conjugate pairs listed once, sorted by frequency.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Model.
+    zero_tol : float
+        Poles with ``|pole|`` below ``zero_tol`` [rad/s] are reported as exactly
+        at the origin (rigid-body modes).
+
+    Returns
+    -------
+    list of Mode
+    """
+    ev = np.linalg.eigvals(np.asarray(sys.A))
+    out = []
+    for lam in sorted(ev, key=lambda z: (abs(z), z.imag)):
+        if lam.imag < 0:
+            continue
+        wn = abs(lam)
+        if wn < zero_tol:
+            out.append(Mode(0j, 0.0, float("nan")))
+        else:
+            out.append(Mode(complex(lam), float(wn), float(-lam.real / wn)))
+    return out
+
+
+class Plant:
+    """The coupled hybrid actuation system: SHA + EMA + control surface.
+
+    Parameters
+    ----------
+    params : HASParameters, optional
+        Parameter set (SI units); default :data:`hasctl.TABLE5`.
+    options : PlantOptions, optional
+        Modelling options (valve law, efficiency placement, limits).
+
+    Notes
+    -----
+    Signals: inputs ``u_sv`` [A], ``u_m`` [V], ``F_air`` [N]; states
+    ``x_s, v_s, p_f, x_m, v_m, i_m, x_c, v_c`` [m, m/s, Pa, m, m/s, A, m, m/s];
+    outputs the states plus ``theta_c`` [rad], ``F_s``, ``F_m``, ``F_fight`` [N].
+    Equations: paper Eq. 4-10 and 12-15 as corrected in DESIGN.md.
+    """
+
+    def __init__(self, params: HASParameters = TABLE5, options: PlantOptions | None = None):
+        if not isinstance(params, HASParameters):
+            raise ParameterError(
+                f"Plant(params=...) must be a HASParameters, got {type(params).__name__}")
+        options = PlantOptions() if options is None else options
+        if not isinstance(options, PlantOptions):
+            raise ParameterError(
+                f"Plant(options=...) must be a PlantOptions, got {type(options).__name__}")
+        self.params = params
+        self.options = options
+        self.p = pack_parameters(params, options)
+        self.p.setflags(write=False)
+
+    def __repr__(self):
+        return f"Plant({self.params.name!r}, {self.options})"
+
+    # ------------------------------------------------------------------ linear
+    def _ss(self, *, sha=True, ema=True, surface="free", name="has", load_pressure=0.0):
+        if surface not in ("free", "blocked"):
+            raise ParameterError(
+                f"surface = {surface!r} is not allowed; allowed: 'free', 'blocked'")
+        n_kin, n_force = self.options.ema_ratios(self.params.ema)
+        kq = kc = None
+        if self.options.valve_law == "orifice":
+            kq, kc = orifice_coefficients(self.params.sha, load_pressure)
+        elif load_pressure != 0.0:
+            raise ParameterError(
+                f"load_pressure = {load_pressure:g} Pa needs valve_law='orifice'; the "
+                f"linear valve law has no operating-point dependence")
+        A, B, states, inputs = linear_matrices(
+            self.params, n_kin, n_force, sha=sha, ema=ema, surface=surface,
+            flow_gain=kq, flow_pressure=kc)
+        C, outputs = output_matrix(self.params, states)
+        D = np.zeros((C.shape[0], B.shape[1]))
+        return control.ss(A, B, C, D, states=states, inputs=inputs, outputs=outputs,
+                          name=name)
+
+    def linear(self, load_pressure: float = 0.0) -> control.StateSpace:
+        """Small-signal model of the coupled plant about the centred trim point.
+
+        Parameters
+        ----------
+        load_pressure : float, optional
+            SHA operating load pressure [Pa] (``orifice`` valve law only); the
+            valve coefficients are then evaluated there
+            (:func:`~hasctl.plant.linear.orifice_coefficients`).
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs ``u_sv`` [A], ``u_m`` [V], ``F_air`` [N]; 8 states; outputs
+            states + ``theta_c`` [rad] + ``F_s, F_m, F_fight`` [N].
+        """
+        return self._ss(name="has_linear", load_pressure=load_pressure)
+
+    def sha_linear(self, surface: str = "blocked", load_pressure: float = 0.0):
+        """SHA alone: surface ``"blocked"`` (x_c = 0) or ``"free"`` (EMA detached).
+
+        Parameters
+        ----------
+        surface : {"blocked", "free"}
+            Boundary condition at the attachment.
+        load_pressure : float, optional
+            Operating load pressure [Pa] (``orifice`` valve law only).
+
+        Returns
+        -------
+        control.StateSpace
+            Input ``u_sv`` [A] (and ``F_air`` [N] when free); outputs include
+            ``x_s`` [m] and ``F_s`` [N].
+        """
+        return self._ss(ema=False, surface=surface, name=f"sha_{surface}",
+                        load_pressure=load_pressure)
+
+    def ema_linear(self, surface: str = "blocked"):
+        """EMA alone: surface ``"blocked"`` (x_c = 0) or ``"free"`` (SHA detached).
+
+        Parameters
+        ----------
+        surface : {"blocked", "free"}
+            Boundary condition at the attachment.
+
+        Returns
+        -------
+        control.StateSpace
+            Input ``u_m`` [V] (and ``F_air`` [N] when free); outputs include
+            ``x_m`` [m] and ``F_m`` [N].
+        """
+        return self._ss(sha=False, surface=surface, name=f"ema_{surface}")
+
+    def sha_tf(self, surface: str = "blocked", output: str = "x_s") -> control.TransferFunction:
+        """Transfer function u_sv [A] -> ``output`` of the SHA alone.
+
+        Parameters
+        ----------
+        surface : {"blocked", "free"}
+            Boundary condition at the attachment.
+        output : str
+            Output signal name, e.g. ``"x_s"`` [m] or ``"F_s"`` [N].
+
+        Returns
+        -------
+        control.TransferFunction
+            Computed without slycot (:func:`hasctl.plant.tf.ss_to_tf`).
+        """
+        return ss_to_tf(self.sha_linear(surface), "u_sv", output)
+
+    def ema_tf(self, surface: str = "blocked", output: str = "x_m") -> control.TransferFunction:
+        """Transfer function u_m [V] -> ``output`` of the EMA alone.
+
+        Parameters
+        ----------
+        surface : {"blocked", "free"}
+            Boundary condition at the attachment.
+        output : str
+            Output signal name, e.g. ``"x_m"`` [m] or ``"F_m"`` [N].
+
+        Returns
+        -------
+        control.TransferFunction
+        """
+        return ss_to_tf(self.ema_linear(surface), "u_m", output)
+
+    def tf(self, input: str, output: str) -> control.TransferFunction:
+        """Transfer function of the coupled linear plant from ``input`` to ``output``.
+
+        Parameters
+        ----------
+        input : {"u_sv", "u_m", "F_air"}
+            Input name [A, V, N].
+        output : str
+            Output name (a state, ``theta_c``, ``F_s``, ``F_m`` or ``F_fight``).
+
+        Returns
+        -------
+        control.TransferFunction
+        """
+        return ss_to_tf(self.linear(), input, output)
+
+    # --------------------------------------------------------------- nonlinear
+    def nonlinear(self) -> control.NonlinearIOSystem:
+        """The nonlinear plant as a python-control ``NonlinearIOSystem``.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+            Same signal names as :meth:`linear`; the update function is the
+            compiled :func:`hasctl.plant.rhs.plant_rhs` (one source of truth).
+        """
+        p = self.p
+        k_s = self.params.sha.connection_stiffness
+        k_ms = self.params.ema.connection_stiffness
+        r_c = self.params.surface.radius
+
+        def updfcn(t, x, u, params):
+            return rhs.plant_derivative(np.ascontiguousarray(x, dtype=float),
+                                        np.ascontiguousarray(u, dtype=float), p)
+
+        def outfcn(t, x, u, params):
+            x = np.asarray(x, dtype=float)
+            f_s = k_s * (x[0] - x[6])
+            f_m = k_ms * (x[3] - x[6])
+            return np.concatenate([x, [x[6] / r_c, f_s, f_m, f_s - f_m]])
+
+        outputs = list(rhs.STATE_NAMES) + ["theta_c", "F_s", "F_m", "F_fight"]
+        return control.nlsys(updfcn, outfcn, states=list(rhs.STATE_NAMES),
+                             inputs=list(rhs.INPUT_NAMES), outputs=outputs,
+                             name="has_nonlinear")
+
+    def derivative(self, x, u) -> np.ndarray:
+        """d(state)/dt [SI/s] of the nonlinear plant at state ``x`` and input ``u``.
+
+        Parameters
+        ----------
+        x : array_like, shape (8,)
+            State [SI].
+        u : array_like, shape (3,)
+            ``[u_sv [A], u_m [V], F_air [N]]``.
+
+        Returns
+        -------
+        ndarray, shape (8,)
+        """
+        x = np.asarray(x, dtype=float)
+        u = np.asarray(u, dtype=float)
+        if x.shape != (8,) or u.shape != (3,):
+            raise ParameterError(
+                f"derivative(x, u): x must have shape (8,) and u shape (3,), got "
+                f"{x.shape} and {u.shape}")
+        return rhs.plant_derivative(x, u, self.p)
+
+    def modes(self) -> list[Mode]:
+        """Eigen-modes of the coupled linear plant (see :func:`modes`)."""
+        return modes(self.linear())

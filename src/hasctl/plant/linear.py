@@ -1,0 +1,177 @@
+"""Analytic small-signal matrices of the plant, derived by hand from Eq. 4-15.
+
+These are written independently of :func:`hasctl.plant.rhs.plant_rhs`; the
+tests check that ``control.linearize`` of the nonlinear system reproduces them.
+The linearisation is about a trim point with the piston centred, zero load
+pressure and all limits inactive. For the ``orifice`` valve law the flow gain
+and flow-pressure coefficient at a non-zero operating load pressure are given
+by :func:`orifice_coefficients`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["linear_matrices", "orifice_coefficients", "output_matrix"]
+
+# full-state index map, shared with plant.rhs
+_FULL = ("x_s", "v_s", "p_f", "x_m", "v_m", "i_m", "x_c", "v_c")
+
+
+def orifice_coefficients(sha, load_pressure: float) -> tuple[float, float]:
+    """Flow gain and flow-pressure coefficient of the orifice law at a steady operating point.
+
+    Parameters
+    ----------
+    sha : SHAParameters
+        Valve data; ``flow_gain`` is the null-point flow gain k_sq [m^2/s].
+    load_pressure : float
+        Operating load pressure p_L [Pa], ``0 <= p_L < p_s - p_r``.
+
+    Returns
+    -------
+    k_q : float
+        ``dQ/dx_sv`` at the operating point [m^2/s].
+    k_c : float
+        ``-dQ/dp_f`` at the operating point [m^3/(s*Pa)], including the
+        valve leakage ``k_sc``.
+
+    Notes
+    -----
+    With ``Q = k_sq x_sv sqrt((p_s - p_r - p_L)/(p_s - p_r)) - k_sc p_L`` and
+    the piston at rest, the spool sits at the opening that passes the leakage
+    flow ``(k_sc + k_ac) p_L``. Differentiating gives
+    ``k_q = k_sq sqrt(1 - p_L/ps')`` and
+    ``k_c = k_sc + k_sq x_sv0 / (2 ps' sqrt(1 - p_L/ps'))`` with
+    ``ps' = p_s - p_r`` (Merritt, *Hydraulic Control Systems*, 1967, ch. 5).
+    """
+    ps = sha.supply_pressure - sha.return_pressure
+    if not 0.0 <= load_pressure < ps:
+        from ..errors import ParameterError
+        raise ParameterError(
+            f"load_pressure = {load_pressure:g} Pa is out of range; allowed [0, {ps:g}) Pa "
+            f"(below supply minus return pressure)")
+    r = math.sqrt(1.0 - load_pressure / ps)
+    k_q = sha.flow_gain * r
+    x_sv0 = sha.total_flow_pressure * load_pressure / k_q
+    k_c = sha.flow_pressure_gain + sha.flow_gain * x_sv0 / (2.0 * ps * r)
+    return k_q, k_c
+
+
+def linear_matrices(params, n_kin: float, n_force: float, *, sha: bool = True,
+                    ema: bool = True, surface: str = "free",
+                    flow_gain: float | None = None, flow_pressure: float | None = None):
+    """State-space matrices (A, B, state names, input names) of a plant configuration.
+
+    Parameters
+    ----------
+    params : HASParameters
+        Parameter set (SI).
+    n_kin, n_force : float
+        EMA kinematic and force ratios [rad/m] (see :mod:`hasctl.plant.rhs`).
+    sha, ema : bool
+        Which actuators are attached.
+    surface : {"free", "blocked"}
+        ``"blocked"`` holds x_c = v_c = 0 (the surface states are removed).
+    flow_gain, flow_pressure : float, optional
+        Valve flow gain [m^2/s] and flow-pressure coefficient k_sc
+        [m^3/(s*Pa)] to use instead of Table-5's (orifice operating point).
+
+    Returns
+    -------
+    A : ndarray
+    B : ndarray
+    states : list of str
+    inputs : list of str
+    """
+    s, e, c = params.sha, params.ema, params.surface
+    kq = s.flow_gain if flow_gain is None else flow_gain
+    ksc = s.flow_pressure_gain if flow_pressure is None else flow_pressure
+    A = np.zeros((8, 8))
+    B = np.zeros((8, 3))
+    free = surface == "free"
+    # SHA (Eq. 8-10)
+    A[0, 1] = 1.0
+    A[1, 0] = -s.connection_stiffness / s.piston_mass
+    A[1, 1] = -s.damping / s.piston_mass
+    A[1, 2] = s.piston_area / s.piston_mass
+    A[1, 6] = s.connection_stiffness / s.piston_mass
+    g = 4.0 * s.bulk_modulus / s.chamber_volume
+    A[2, 1] = -g * s.piston_area
+    A[2, 2] = -g * (ksc + s.leakage)
+    B[2, 0] = g * kq * s.valve_gain
+    # EMA (Eq. 12-15)
+    jn = e.rotor_inertia * n_kin
+    A[3, 4] = 1.0
+    A[4, 3] = -e.connection_stiffness / (n_force * jn)
+    A[4, 4] = -e.damping * n_kin / jn
+    A[4, 5] = e.torque_constant / jn
+    A[4, 6] = e.connection_stiffness / (n_force * jn)
+    A[5, 4] = -e.back_emf_constant * n_kin / e.inductance
+    A[5, 5] = -e.resistance / e.inductance
+    B[5, 1] = 1.0 / e.inductance
+    # surface (Eq. 4-7)
+    mc = c.equivalent_mass
+    A[6, 7] = 1.0
+    A[7, 0] = s.connection_stiffness / mc if sha else 0.0
+    A[7, 3] = e.connection_stiffness / mc if ema else 0.0
+    A[7, 6] = -((s.connection_stiffness if sha else 0.0)
+                + (e.connection_stiffness if ema else 0.0) + c.aero_stiffness) / mc
+    B[7, 2] = -1.0 / mc
+
+    keep = ([0, 1, 2] if sha else []) + ([3, 4, 5] if ema else []) + ([6, 7] if free else [])
+    inputs = (["u_sv"] if sha else []) + (["u_m"] if ema else []) + (["F_air"] if free else [])
+    in_idx = {"u_sv": 0, "u_m": 1, "F_air": 2}
+    A = A[np.ix_(keep, keep)]
+    B = B[np.ix_(keep, [in_idx[n] for n in inputs])]
+    return A, B, [_FULL[k] for k in keep], inputs
+
+
+def output_matrix(params, states: list[str]):
+    """Output matrix C and names for the states plus theta_c and the forces.
+
+    Parameters
+    ----------
+    params : HASParameters
+        Parameter set (SI).
+    states : list of str
+        State names of the realisation.
+
+    Returns
+    -------
+    C : ndarray
+    outputs : list of str
+        The states, then ``theta_c`` [rad] (if the surface is free), ``F_s``,
+        ``F_m`` [N] (for attached actuators) and ``F_fight`` [N] (both attached).
+    """
+    n = len(states)
+    idx = {name: k for k, name in enumerate(states)}
+    rows = [np.eye(n)[k] for k in range(n)]
+    outputs = list(states)
+    if "x_c" in idx:
+        r = np.zeros(n)
+        r[idx["x_c"]] = 1.0 / params.surface.radius
+        rows.append(r)
+        outputs.append("theta_c")
+
+    def force(pos, k):
+        r = np.zeros(n)
+        r[idx[pos]] = k
+        if "x_c" in idx:
+            r[idx["x_c"]] = -k
+        return r
+
+    f = {}
+    if "x_s" in idx:
+        f["F_s"] = force("x_s", params.sha.connection_stiffness)
+    if "x_m" in idx:
+        f["F_m"] = force("x_m", params.ema.connection_stiffness)
+    for name, r in f.items():
+        rows.append(r)
+        outputs.append(name)
+    if len(f) == 2:
+        rows.append(f["F_s"] - f["F_m"])
+        outputs.append("F_fight")
+    return np.array(rows), outputs

@@ -1,0 +1,248 @@
+"""The one right-hand side of the coupled plant, as pure compiled functions.
+
+State layout (SI units)::
+
+    0 x_s  SHA piston position [m]        4 v_m  EMA screw velocity [m/s]
+    1 v_s  SHA piston velocity [m/s]      5 i_m  EMA armature current [A]
+    2 p_f  SHA load pressure [Pa]         6 x_c  surface position at attachment [m]
+    3 x_m  EMA screw position [m]         7 v_c  surface velocity [m/s]
+
+Inputs: ``u = [u_sv [A], u_m [V], F_air [N]]`` where ``F_air`` is the external
+air-load/disturbance force at the attachment (it opposes positive motion, Eq. 4).
+
+The parameters are packed into one float64 vector by
+:func:`hasctl.plant.coupled.pack_parameters` (indices ``P_*`` below), so that
+the same function serves :meth:`hasctl.Plant.nonlinear` (python-control),
+the linearisation checks and the compiled simulation engine. The functions
+hold no state and allocate nothing (except :func:`plant_derivative`).
+
+Equations (paper numbering, corrected as in DESIGN.md)::
+
+    x_sv  = k_sv sat(u_sv)                           Eq. 8  (+ stroke limit)
+    Q     = k_sq x_sv - k_sc p_f                     Eq. 9  (linear law), or
+    Q     = k_sq x_sv sqrt(dp/(p_s - p_r)) - k_sc p_f        (orifice law)
+    (V/4E) dp_f/dt = Q - k_ac p_f - A v_s            Eq. 10
+    m_j dv_s/dt    = A p_f - B_j v_s - F_s           Eq. 10
+    L di_m/dt      = u_m - k_e N_kin v_m - R i_m     Eq. 12, 15
+    j_m N_kin dv_m/dt = k_t i_m - B_m N_kin v_m - F_m / N_force     Eq. 13-15
+    M_c dv_c/dt    = F_s + F_m - K_aero x_c - F_air  Eq. 4, 7
+    F_s = k_s (x_s - x_c),  F_m = k_ms (x_m - x_c)   Eq. 5, 6
+
+``N_kin`` (omega_m = N_kin dx_m/dt) and ``N_force`` (T_L = F_m / N_force)
+encode where the transmission efficiency enters: the paper's form has
+``N_kin = N_force = eta k_gm``; the physical form ``N_kin = k_gm``,
+``N_force = eta k_gm``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import njit
+
+__all__ = [
+    "STATE_NAMES", "STATE_UNITS", "INPUT_NAMES", "INPUT_UNITS", "N_STATES", "N_INPUTS",
+    "plant_rhs", "plant_derivative", "plant_forces", "limit_activity",
+]
+
+STATE_NAMES = ("x_s", "v_s", "p_f", "x_m", "v_m", "i_m", "x_c", "v_c")
+STATE_UNITS = ("m", "m/s", "Pa", "m", "m/s", "A", "m", "m/s")
+INPUT_NAMES = ("u_sv", "u_m", "F_air")
+INPUT_UNITS = ("A", "V", "N")
+N_STATES = 8
+N_INPUTS = 3
+
+IX_XS, IX_VS, IX_PF, IX_XM, IX_VM, IX_IM, IX_XC, IX_VC = range(8)
+
+# parameter-vector layout
+(P_KSV, P_KSQ, P_KSC, P_AREA, P_VOL, P_MJ, P_BJ, P_E, P_KAC, P_KS, P_PS, P_PR,
+ P_ISV_MAX, P_XSV_MAX,
+ P_KE, P_L, P_R, P_KT, P_JM, P_BM, P_NKIN, P_NFORCE, P_KMS, P_UM_MAX, P_IM_MAX,
+ P_MC, P_RC, P_KAERO,
+ P_VALVE_LAW, P_LIMITS) = range(30)
+N_PARAMS = 30
+
+VALVE_LINEAR = 0.0
+VALVE_ORIFICE = 1.0
+
+
+@njit
+def _sat(v, lim):
+    if v > lim:
+        return lim
+    if v < -lim:
+        return -lim
+    return v
+
+
+@njit
+def _sign(v):
+    if v > 0.0:
+        return 1.0
+    if v < 0.0:
+        return -1.0
+    return 0.0
+
+
+@njit
+def valve_flow(x_sv, p_f, p):
+    """Servo-valve load flow [m^3/s] for spool position ``x_sv`` [m] and load pressure [Pa].
+
+    Linear law (paper Eq. 9) or turbulent orifice law calibrated so that its
+    null-point flow gain equals ``k_sq``; ``k_sc`` is kept as leakage in both.
+    The orifice pressure drop uses a signed square root so that a load
+    pressure above supply reverses the flow instead of being clipped.
+    """
+    if p[P_VALVE_LAW] == VALVE_ORIFICE:
+        ps = p[P_PS] - p[P_PR]
+        dp = ps - _sign(x_sv) * p_f
+        root = math.sqrt(abs(dp) / ps)
+        if dp < 0.0:
+            root = -root
+        q = p[P_KSQ] * x_sv * root
+    else:
+        q = p[P_KSQ] * x_sv
+    return q - p[P_KSC] * p_f
+
+
+@njit
+def plant_rhs(x, u, p, dx):
+    """Write d(state)/dt of the coupled SHA + EMA + surface into ``dx``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (8,)
+        State in the layout of the module docstring, SI units.
+    u : ndarray, shape (3,)
+        ``[u_sv [A], u_m [V], F_air [N]]``.
+    p : ndarray, shape (30,)
+        Packed parameters (:func:`hasctl.plant.coupled.pack_parameters`).
+    dx : ndarray, shape (8,)
+        Output, derivatives in SI units per second.
+
+    Notes
+    -----
+    Paper Eq. 4-10 and 12-15, corrected as in DESIGN.md section 2. With limits
+    enabled, the valve current, the spool stroke and the motor voltage are
+    saturated, and the motor current is held at its limit by an ideal drive
+    current limiter (d i_m/dt may not push |i_m| further beyond the limit).
+    """
+    limits = p[P_LIMITS] != 0.0
+    x_s = x[IX_XS]
+    v_s = x[IX_VS]
+    p_f = x[IX_PF]
+    x_m = x[IX_XM]
+    v_m = x[IX_VM]
+    i_m = x[IX_IM]
+    x_c = x[IX_XC]
+    v_c = x[IX_VC]
+    u_sv = u[0]
+    u_m = u[1]
+    if limits:
+        u_sv = _sat(u_sv, p[P_ISV_MAX])
+        u_m = _sat(u_m, p[P_UM_MAX])
+    x_sv = p[P_KSV] * u_sv
+    if limits:
+        x_sv = _sat(x_sv, p[P_XSV_MAX])
+
+    f_s = p[P_KS] * (x_s - x_c)
+    f_m = p[P_KMS] * (x_m - x_c)
+
+    # SHA, Eq. 8-10
+    q = valve_flow(x_sv, p_f, p)
+    dx[IX_XS] = v_s
+    dx[IX_VS] = (p[P_AREA] * p_f - p[P_BJ] * v_s - f_s) / p[P_MJ]
+    dx[IX_PF] = 4.0 * p[P_E] / p[P_VOL] * (q - p[P_KAC] * p_f - p[P_AREA] * v_s)
+
+    # EMA, Eq. 12-15
+    di = (u_m - p[P_KE] * p[P_NKIN] * v_m - p[P_R] * i_m) / p[P_L]
+    if limits:
+        if i_m >= p[P_IM_MAX] and di > 0.0:
+            di = 0.0
+        elif i_m <= -p[P_IM_MAX] and di < 0.0:
+            di = 0.0
+    dx[IX_XM] = v_m
+    dx[IX_VM] = (p[P_KT] * i_m - p[P_BM] * p[P_NKIN] * v_m - f_m / p[P_NFORCE]) / (
+        p[P_JM] * p[P_NKIN])
+    dx[IX_IM] = di
+
+    # surface, Eq. 4-7
+    dx[IX_XC] = v_c
+    dx[IX_VC] = (f_s + f_m - p[P_KAERO] * x_c - u[2]) / p[P_MC]
+
+
+@njit
+def plant_derivative(x, u, p):
+    """Return d(state)/dt as a new array (allocating wrapper of :func:`plant_rhs`).
+
+    Parameters
+    ----------
+    x : ndarray, shape (8,)
+        State [SI].
+    u : ndarray, shape (3,)
+        Inputs ``[u_sv [A], u_m [V], F_air [N]]``.
+    p : ndarray, shape (30,)
+        Packed parameters.
+
+    Returns
+    -------
+    ndarray, shape (8,)
+        Derivatives [SI/s].
+    """
+    dx = np.empty(8)
+    plant_rhs(x, u, p, dx)
+    return dx
+
+
+@njit
+def plant_forces(x, p):
+    """Return ``(F_s, F_m, F_fight)`` [N] for state ``x`` (paper Eq. 1, 5, 6).
+
+    Parameters
+    ----------
+    x : ndarray, shape (8,)
+        State [SI].
+    p : ndarray, shape (30,)
+        Packed parameters.
+
+    Returns
+    -------
+    tuple of float
+        SHA force, EMA force and force fight ``F_s - F_m`` [N].
+    """
+    f_s = p[P_KS] * (x[IX_XS] - x[IX_XC])
+    f_m = p[P_KMS] * (x[IX_XM] - x[IX_XC])
+    return f_s, f_m, f_s - f_m
+
+
+@njit
+def limit_activity(x, u, p, flags):
+    """Write which limits are active into ``flags`` (shape (4,), 1.0 active, else 0.0).
+
+    Parameters
+    ----------
+    x : ndarray, shape (8,)
+        State [SI].
+    u : ndarray, shape (3,)
+        Inputs as commanded (before saturation) [A, V, N].
+    p : ndarray, shape (30,)
+        Packed parameters.
+    flags : ndarray, shape (4,)
+        Output: valve current [A], spool stroke [m], motor voltage [V], motor
+        current [A] limit active. All zero when limits are disabled.
+    """
+    for k in range(4):
+        flags[k] = 0.0
+    if p[P_LIMITS] == 0.0:
+        return
+    u_sv = _sat(u[0], p[P_ISV_MAX])
+    if abs(u[0]) > p[P_ISV_MAX]:
+        flags[0] = 1.0
+    if abs(p[P_KSV] * u_sv) > p[P_XSV_MAX]:
+        flags[1] = 1.0
+    if abs(u[1]) > p[P_UM_MAX]:
+        flags[2] = 1.0
+    if abs(x[IX_IM]) >= p[P_IM_MAX]:
+        flags[3] = 1.0
