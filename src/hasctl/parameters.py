@@ -92,7 +92,8 @@ class _Validated:
 class SHAParameters(_Validated):
     """Servo-hydraulic actuator: servo valve, cylinder and its attachment (paper Eq. 8-10).
 
-    Attributes are in SI units (see each field's metadata ``unit``). The last
+    Attributes are in SI units, e.g. ``bulk_modulus`` [Pa], ``piston_area``
+    [m^2] (see each field's metadata ``unit`` and ``hasctl model``). The last
     four fields are not in Table 5: supply and return pressure are used only
     by the ``orifice`` valve law, the two limits only when limits are enabled
     (choices documented in ``docs/assumptions.md``).
@@ -146,8 +147,9 @@ class EMAParameters(_Validated):
     """Electro-mechanical actuator: DC motor, gearing, screw and attachment (paper Eq. 12-15).
 
     Table 5 prints the back-EMF constant as ``k_m`` and the torque constant as
-    ``k_bm``; here they are ``back_emf_constant`` (k_e) and ``torque_constant``
-    (k_t). The two limits are not in Table 5 (``docs/assumptions.md``).
+    ``k_bm``; here they are ``back_emf_constant`` (k_e) [V s/rad] and
+    ``torque_constant`` (k_t) [N m/A]; all fields in SI units (metadata ``unit``).
+    The two limits are not in Table 5 (``docs/assumptions.md``).
     """
 
     _section = "ema"
@@ -177,7 +179,8 @@ class SurfaceParameters(_Validated):
     """Control surface (paper Eq. 4-7) and the optional air-load spring.
 
     ``aero_stiffness`` is the hinge-moment spring expressed at the actuator
-    attachment, ``F_air = K_aero x_c + F_ext``; Table 5 has no air load, so its
+    attachment [N/m], ``F_air = K_aero x_c + F_ext`` [N]; ``inertia`` [kg m^2],
+    ``radius`` [m]. Table 5 has no air load, so its
     default is 0 (no spring).
     """
 
@@ -200,6 +203,8 @@ _SECTIONS = {"sha": SHAParameters, "ema": EMAParameters, "surface": SurfaceParam
 @dataclass(frozen=True)
 class HASParameters:
     """The whole parameter set: SHA, EMA and control surface, plus its provenance.
+
+    All values in SI units (e.g. ``sha.bulk_modulus`` [Pa]).
 
     Use :meth:`replace` to derive a modified set, e.g.
     ``TABLE5.replace(sha__bulk_modulus=6e8)``; the result is validated again.
@@ -269,8 +274,8 @@ def parameters_from_dict(data: dict, base: HASParameters = TABLE5,
     Parameters
     ----------
     data : dict
-        ``{"sha": {"bulk_modulus": 6e8}, ...}``; sections ``sha``, ``ema``,
-        ``surface``; values in SI units.
+        ``{"sha": {"bulk_modulus": 6e8}, ...}`` (6e8 [Pa]); sections ``sha``,
+        ``ema``, ``surface``; values in SI units.
     base : HASParameters
         Set whose values are kept where ``data`` is silent.
     source : str
@@ -334,5 +339,9 @@ def load_parameters(path, base: HASParameters = TABLE5) -> HASParameters:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"parameter file {p}: invalid TOML ({exc})") from None
+    if not data:
+        raise ParameterError(
+            f"parameter file {p}: contains no sections; expected at least one of "
+            f"[sha], [ema], [surface] (an empty or truncated file is rejected)")
     params = parameters_from_dict(data, base=base, source=str(p))
     return dataclasses.replace(params, name=f"{base.name} + {p.name}", citation=base.citation)

@@ -23,5 +23,15 @@ def add_params_option(parser: argparse.ArgumentParser) -> None:
 
 
 def params_from_args(args):
-    """Return the parameter set selected by ``--params`` (Table 5 if absent)."""
+    """Return the parameter set selected by ``--params`` (Table 5 if absent).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of a subcommand that called :func:`add_params_option`.
+
+    Returns
+    -------
+    HASParameters
+    """
     return load_parameters(args.params) if getattr(args, "params", None) else TABLE5

@@ -12,7 +12,13 @@ __all__ = ["register", "model_summary"]
 
 
 def register(sub) -> None:
-    """Register the ``model`` subcommand."""
+    """Register the ``model`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``hasctl`` subparsers object.
+    """
     p = sub.add_parser("model", help="print the parameter set and the linear model summary",
                        description="Print the parameter set (SI units) and the linear "
                                    "model summary: open-loop poles, natural frequencies, "
@@ -96,7 +102,18 @@ def _text(summary: dict) -> str:
 
 
 def run(args) -> int:
-    """Execute ``hasctl model``."""
+    """Execute ``hasctl model``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    int
+        Exit status.
+    """
     options = PlantOptions(valve_law=args.valve_law, efficiency=args.efficiency)
     summary = model_summary(params_from_args(args), options)
     print(json.dumps(summary, indent=2) if args.json else _text(summary))

@@ -138,7 +138,9 @@ def gains_from_dict(data: dict, base: GainSet = HAND_TUNED, source: str = "gains
     Parameters
     ----------
     data : dict
-        Sections ``sha`` and ``ema`` with keys ``kp, ki, kd, omega_d``; optional
+        Sections ``sha`` and ``ema`` with keys ``kp, ki, kd, omega_d`` (SHA in
+        [A/m], [A/(m s)], [A s/m]; EMA in [V/m], [V/(m s)], [V s/m]; omega_d
+        [rad/s]); optional
         top-level ``name`` and ``source`` strings.
     base : GainSet
         Values kept where ``data`` is silent.

@@ -39,7 +39,7 @@ class PlantOptions:
     Attributes
     ----------
     valve_law : {"linear", "orifice"}
-        ``"linear"``: paper Eq. 9, ``Q = k_sq x_sv - k_sc p_f`` (default).
+        ``"linear"``: paper Eq. 9, ``Q = k_sq x_sv - k_sc p_f`` [m^3/s] (default).
         ``"orifice"``: turbulent orifice flow with supply and return pressure,
         calibrated so that its linearisation at null equals k_sq; k_sc is kept
         as leakage.
@@ -91,7 +91,8 @@ def pack_parameters(params: HASParameters, options: PlantOptions = PlantOptions(
     Returns
     -------
     ndarray, shape (30,)
-        Layout given by the ``P_*`` indices of :mod:`hasctl.plant.rhs`.
+        Layout given by the ``P_*`` indices of :mod:`hasctl.plant.rhs`; every
+        entry in SI units (e.g. bulk modulus [Pa]), flags as 0.0/1.0 [-].
     """
     s, e, c = params.sha, params.ema, params.surface
     n_kin, n_force = options.ema_ratios(e)

@@ -37,7 +37,7 @@ def tf_coefficients(A, B, C, D=0.0) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     num, den : ndarray
-        Polynomial coefficients in s (units of output/input times s^k).
+        Polynomial coefficients in s ([output/input] times [s^k]).
     """
     A = np.atleast_2d(np.asarray(A, dtype=float))
     B = np.asarray(B, dtype=float).reshape(-1, 1)
@@ -95,7 +95,8 @@ def ss_to_tf(sys: control.StateSpace, input: str | int = 0,
     Returns
     -------
     control.TransferFunction
-        With the channel's input and output names.
+        With the channel's input and output names; coefficients in the model's
+        units, e.g. [m/A] times [s^k] for u_sv -> x_s.
 
     Raises
     ------

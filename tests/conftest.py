@@ -1,0 +1,39 @@
+"""Shared fixtures: the slycot switch and the Table 5 plant."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+@pytest.fixture(params=["with_slycot", "without_slycot"])
+def slycot_mode(request, monkeypatch):
+    """Run a test twice: with slycot importable (if installed) and with it hidden.
+
+    Hiding works by making ``import slycot`` fail and resetting python-control's
+    cached ``slycot_check()`` flag, which forces its scipy code paths.
+    """
+    import control.exception
+
+    if request.param == "without_slycot":
+        monkeypatch.setitem(sys.modules, "slycot", None)
+        monkeypatch.setattr(control.exception, "slycot_installed", False)
+    else:
+        try:
+            import slycot  # noqa: F401
+        except ImportError:
+            pytest.skip("slycot not installed")
+        monkeypatch.setattr(control.exception, "slycot_installed", True)
+    return request.param
+
+
+@pytest.fixture(scope="session")
+def plant():
+    """The Table 5 plant with default options."""
+    import hasctl
+
+    return hasctl.Plant()
