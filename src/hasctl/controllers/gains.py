@@ -139,7 +139,8 @@ def gains_from_dict(data: dict, base: GainSet = HAND_TUNED, source: str = "gains
     ----------
     data : dict
         Sections ``sha`` and ``ema`` with keys ``kp, ki, kd, omega_d``; optional
-        top-level ``name`` and ``source`` strings.
+        top-level ``name`` and ``source`` strings and a ``tuning`` metadata table
+        (written by :func:`hasctl.tuning.store.write_tuned_gains`, ignored here).
     base : GainSet
         Values kept where ``data`` is silent.
     source : str
@@ -150,12 +151,18 @@ def gains_from_dict(data: dict, base: GainSet = HAND_TUNED, source: str = "gains
     ParameterError
         Unknown keys (with the close match), wrong types, invalid values.
     """
-    allowed_top = ("sha", "ema", "name", "source")
+    allowed_top = ("sha", "ema", "name", "source", "tuning")
     out = {}
     for key, val in data.items():
         if key not in allowed_top:
             raise ParameterError(f"{source}: unknown key '{key}'{suggest(key, allowed_top)}; "
                                  f"allowed: {', '.join(allowed_top)}")
+        if key == "tuning":
+            # metadata of a PSO-tuned file (hasctl.tuning.store checks it); no gains in it
+            if not isinstance(val, dict):
+                raise ParameterError(f"{source}: [tuning] must be a table, "
+                                     f"got {type(val).__name__}")
+            continue
         if key in ("name", "source"):
             if not isinstance(val, str):
                 raise ParameterError(f"{source}: '{key}' must be a string")

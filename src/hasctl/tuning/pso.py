@@ -1,0 +1,616 @@
+"""Seeded global-best particle-swarm optimisation (PSO) with checkpoint/resume.
+
+The optimiser is generic: it minimises any ``cost_batch(X) -> costs`` that
+evaluates a whole swarm at once, so that in hasctl one iteration is one
+``simulate_many`` call spread over worker processes. It knows nothing about the
+plant; gains, bounds, costs and constraints come from the caller.
+
+Two classic variants are provided:
+
+``"constriction"`` (default)
+    Clerc, M., Kennedy, J. (2002), "The particle swarm - explosion, stability,
+    and convergence in a multidimensional complex space", *IEEE Trans. Evol.
+    Comput.* 6(1), 58-73. ``v <- chi (v + c1 r1 (p - x) + c2 r2 (g - x))`` with
+    ``c1 = c2 = 2.05``, ``phi = c1 + c2 = 4.1`` and
+    ``chi = 2 / |2 - phi - sqrt(phi^2 - 4 phi)| = 0.72984``.
+``"inertia"``
+    Shi, Y., Eberhart, R. (1998), "A modified particle swarm optimizer",
+    *Proc. IEEE ICEC*, 69-73. ``v <- w v + c1 r1 (p - x) + c2 r2 (g - x)`` with
+    ``c1 = c2 = 2.0`` and ``w`` decreasing linearly from 0.9 to 0.4 over
+    ``max_iter`` iterations.
+
+Choices documented in ``docs/assumptions.md`` (section "PSO tuner").
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import numbers
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError, suggest
+from ._atomic import atomic_write_text
+
+__all__ = ["PSOHistory", "PSOResult", "pso_minimize", "constriction_factor", "VARIANTS"]
+
+VARIANTS = ("constriction", "inertia")
+BOUNDARIES = ("reflect", "clamp")
+CITATIONS = {
+    "constriction": "Clerc & Kennedy (2002), IEEE Trans. Evol. Comput. 6(1), 58-73",
+    "inertia": "Shi & Eberhart (1998), Proc. IEEE ICEC, 69-73",
+}
+CHECKPOINT_KIND = "hasctl.tuning.pso.checkpoint"
+CHECKPOINT_VERSION = 1
+# Settings that must agree between a checkpoint and the resuming call.
+_MATCHED = ("dim", "bounds", "n_particles", "max_iter", "seed", "variant", "w_start", "w_end",
+            "c1", "c2", "vmax_fraction", "boundary", "tol", "patience", "constrained")
+
+
+def constriction_factor(phi: float) -> float:
+    """Clerc-Kennedy constriction factor ``chi`` for ``phi = c1 + c2 > 4``.
+
+    Parameters
+    ----------
+    phi : float
+        Sum of the acceleration coefficients [-]; must exceed 4.
+
+    Returns
+    -------
+    float
+        ``chi = 2 / |2 - phi - sqrt(phi^2 - 4 phi)|`` [-] (Clerc & Kennedy 2002,
+        Eq. 4.15 of their "type 1''" constriction); 0.72984 for ``phi = 4.1``.
+    """
+    if not phi > 4.0:
+        raise ParameterError(f"pso: c1 + c2 = {phi!r} (dimensionless) must be > 4 for the "
+                             "constriction variant (Clerc & Kennedy 2002)")
+    return 2.0 / abs(2.0 - phi - math.sqrt(phi * phi - 4.0 * phi))
+
+
+# ---------------------------------------------------------------------------------------------
+# results
+# ---------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class PSOHistory:
+    """Per-iteration convergence history (entry 0 is the initial swarm).
+
+    Attributes
+    ----------
+    iteration : ndarray of int, shape (n_iter + 1,)
+    best_cost : ndarray, shape (n_iter + 1,)
+        Global best cost after the iteration [cost units]; ``inf`` while no
+        feasible candidate has been found.
+    mean_cost : ndarray, shape (n_iter + 1,)
+        Mean of the finite costs evaluated in the iteration; ``nan`` if none.
+    best_x : ndarray, shape (n_iter + 1, dim)
+        Global best position after the iteration.
+    evaluations, rejected, nonfinite : ndarray of int, shape (n_iter + 1,)
+        Candidates evaluated by ``cost_batch``, rejected by ``constraint``
+        before evaluation, and evaluated with a non-finite cost, per iteration.
+    """
+
+    iteration: np.ndarray
+    best_cost: np.ndarray
+    mean_cost: np.ndarray
+    best_x: np.ndarray
+    evaluations: np.ndarray
+    rejected: np.ndarray
+    nonfinite: np.ndarray
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict; non-finite costs are ``null`` with a per-entry flag."""
+        return {
+            "iteration": self.iteration.tolist(),
+            "best_cost": _nullable(self.best_cost),
+            "best_cost_is_inf": np.isinf(self.best_cost).tolist(),
+            "mean_cost": _nullable(self.mean_cost),
+            "mean_cost_is_undefined": np.isnan(self.mean_cost).tolist(),
+            "best_x": self.best_x.tolist(),
+            "evaluations": self.evaluations.tolist(),
+            "rejected": self.rejected.tolist(),
+            "nonfinite": self.nonfinite.tolist(),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class PSOResult:
+    """Outcome of :func:`pso_minimize`.
+
+    Attributes
+    ----------
+    x_best : ndarray, shape (dim,)
+        Best position found (meaningless if ``feasible`` is False).
+    cost_best : float
+        Its cost; ``inf`` if no candidate was feasible and finite.
+    n_iter : int
+        Completed swarm updates (the initial swarm is iteration 0).
+    n_evaluations : int
+        Candidates passed to ``cost_batch`` in total.
+    n_rejected : int
+        Candidates rejected by ``constraint`` (never evaluated, cost ``inf``).
+    n_nonfinite : int
+        Evaluated candidates whose cost was NaN or +-inf (treated as ``inf``).
+    stop_reason : {"max_iter", "stalled"}
+        Why the run ended; ``stop_message`` says it in words.
+    stop_message : str
+    history : PSOHistory
+    settings : dict
+        Every setting of the run (bounds, seed, variant, coefficients, ...).
+    """
+
+    x_best: np.ndarray
+    cost_best: float
+    n_iter: int
+    n_evaluations: int
+    n_rejected: int
+    n_nonfinite: int
+    stop_reason: str
+    stop_message: str
+    history: PSOHistory
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def feasible(self) -> bool:
+        """True if a finite cost was found."""
+        return bool(np.isfinite(self.cost_best))
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (``cost_best`` is ``null`` with ``cost_best_is_inf`` if infinite)."""
+        return {
+            "x_best": self.x_best.tolist(),
+            "cost_best": self.cost_best if self.feasible else None,
+            "cost_best_is_inf": not self.feasible,
+            "n_iter": self.n_iter,
+            "n_evaluations": self.n_evaluations,
+            "n_rejected": self.n_rejected,
+            "n_nonfinite": self.n_nonfinite,
+            "stop_reason": self.stop_reason,
+            "stop_message": self.stop_message,
+            "history": self.history.to_dict(),
+            "settings": _json_settings(self.settings),
+        }
+
+    def plot(self, ax=None):
+        """Convergence plot: best and mean cost per iteration, normalised best position.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        h = self.history
+        if ax is None:
+            fig, (ax_c, ax_x) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+        else:
+            ax_c, ax_x = ax
+            fig = ax_c.figure
+        ax_c.plot(h.iteration, h.best_cost, label="global best")
+        ax_c.plot(h.iteration, h.mean_cost, ls="--", label="swarm mean (finite costs)")
+        finite = np.concatenate([h.best_cost[np.isfinite(h.best_cost)],
+                                 h.mean_cost[np.isfinite(h.mean_cost)]])
+        if finite.size and np.all(finite > 0):
+            ax_c.set_yscale("log")
+        ax_c.set_ylabel("cost")
+        ax_c.set_title(f"PSO ({self.settings.get('variant')}), stop: {self.stop_reason}")
+        ax_c.legend()
+        lo = np.array([b[0] for b in self.settings["bounds"]])
+        hi = np.array([b[1] for b in self.settings["bounds"]])
+        names = self.settings.get("names") or [f"x{i}" for i in range(lo.size)]
+        xn = (h.best_x - lo) / (hi - lo)
+        for i in range(lo.size):
+            ax_x.plot(h.iteration, xn[:, i], label=names[i])
+        ax_x.set_ylim(-0.02, 1.02)
+        ax_x.set_xlabel("iteration")
+        ax_x.set_ylabel("best position (0 = lower, 1 = upper bound)")
+        ax_x.legend(fontsize="small", ncol=2)
+        return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# optimiser
+# ---------------------------------------------------------------------------------------------
+
+def pso_minimize(cost_batch, bounds, *, n_particles=24, max_iter=60, seed=0,
+                 variant="constriction", w=None, c1=None, c2=None, vmax_fraction=0.2,
+                 boundary="reflect", tol=1e-6, patience=20, names=None, progress=None,
+                 checkpoint=None, resume=False, constraint=None) -> PSOResult:
+    """Minimise ``cost_batch`` over a box with a seeded global-best particle swarm.
+
+    Parameters
+    ----------
+    cost_batch : callable
+        ``cost_batch(X) -> costs`` with ``X`` of shape ``(m, dim)`` (a copy; ``m``
+        may be smaller than ``n_particles`` when ``constraint`` rejects some) and
+        ``costs`` of shape ``(m,)``. NaN and +-inf costs are treated as ``+inf``
+        (infeasible) and counted in ``n_nonfinite``.
+    bounds : array_like, shape (dim, 2)
+        Lower and upper bound of every coordinate, finite, ``lo < hi``.
+    n_particles : int
+        Swarm size, >= 2.
+    max_iter : int
+        Maximum number of swarm updates after the initial swarm, >= 1.
+    seed : int
+        Seed of the ``numpy.random.Generator(PCG64(seed))``, >= 0.
+    variant : {"constriction", "inertia"}
+        Velocity rule (see the module docstring for the citations).
+    w : float or (float, float), optional
+        Constriction: the factor ``chi`` (default from ``c1 + c2``, 0.72984).
+        Inertia: a constant weight or ``(w_start, w_end)`` decreasing linearly
+        (default ``(0.9, 0.4)``).
+    c1, c2 : float, optional
+        Cognitive and social coefficients (defaults 2.05 / 2.0 by variant).
+    vmax_fraction : float
+        Velocity clamp as a fraction of each coordinate's range, in (0, 1].
+    boundary : {"reflect", "clamp"}
+        How a particle that leaves the box is put back: mirrored at the bound with
+        its velocity component reversed, or set onto the bound with that velocity
+        component zeroed. A property of the search, not a clipping of user values.
+    tol : float
+        Relative improvement of the global best below which an iteration counts
+        as stalled, >= 0.
+    patience : int or None
+        Stop after this many consecutive stalled iterations (None: never).
+    names : sequence of str, optional
+        Coordinate names (for plots and the stored settings).
+    progress : callable, optional
+        ``progress(iteration, max_iter, best_cost)`` after every iteration, e.g.
+        :class:`hasctl.tuning.progress.TerminalProgress`.
+    checkpoint : str or path, optional
+        JSON file rewritten atomically after every iteration with the full state.
+    resume : bool
+        Continue from ``checkpoint`` if it exists (its settings must match this
+        call's, else ParameterError); a finished checkpoint returns its result.
+    constraint : callable, optional
+        ``constraint(X) -> bool array (n_particles,)``; False rows are rejected
+        before evaluation (cost ``inf``, counted in ``n_rejected``).
+
+    Returns
+    -------
+    PSOResult
+
+    Notes
+    -----
+    Same seed and inputs give bit-identical results; a run interrupted (e.g. by
+    KeyboardInterrupt inside ``cost_batch``) and resumed from its checkpoint
+    gives the same result as an uninterrupted one.
+    """
+    if not callable(cost_batch):
+        raise ParameterError(f"pso: cost_batch = {cost_batch!r} is not callable")
+    if constraint is not None and not callable(constraint):
+        raise ParameterError(f"pso: constraint = {constraint!r} is not callable (or None)")
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"pso: progress = {progress!r} is not callable (or None)")
+    s = _make_settings(bounds, n_particles, max_iter, seed, variant, w, c1, c2, vmax_fraction,
+                       boundary, tol, patience, names, constraint is not None)
+    ckpt = Path(checkpoint) if checkpoint is not None else None
+    if resume and ckpt is None:
+        raise ParameterError("pso: resume=True needs checkpoint=<path>")
+
+    lo = np.array([b[0] for b in s["bounds"]])
+    hi = np.array([b[1] for b in s["bounds"]])
+    vmax = s["vmax_fraction"] * (hi - lo)
+    n, dim = s["n_particles"], s["dim"]
+
+    st = _load_checkpoint(ckpt, s) if resume and ckpt.exists() else None
+    rng = np.random.Generator(np.random.PCG64(s["seed"]))
+    if st is None:
+        x = lo + rng.random((n, dim)) * (hi - lo)
+        v = (2.0 * rng.random((n, dim)) - 1.0) * vmax
+        cost, counts, mean = _evaluate(cost_batch, constraint, x)
+        ib = int(np.argmin(cost))
+        st = {"iteration": 0, "x": x, "v": v, "pbest_x": x.copy(), "pbest_cost": cost.copy(),
+              "gbest_x": x[ib].copy(), "gbest_cost": float(cost[ib]), "stall": 0,
+              "stop_reason": None, "stop_message": "",
+              "hist": {"best_cost": [], "mean_cost": [], "best_x": [], "evaluations": [],
+                       "rejected": [], "nonfinite": []}}
+        _record(st, mean, counts)
+        st["rng"] = rng.bit_generator.state
+        if ckpt is not None:
+            _write_checkpoint(ckpt, s, st)
+        if progress is not None:
+            progress(0, s["max_iter"], st["gbest_cost"])
+    else:
+        rng.bit_generator.state = st["rng"]
+
+    while st["stop_reason"] is None:
+        it = st["iteration"] + 1
+        x, v = st["x"], st["v"]
+        r1 = rng.random((n, dim))
+        r2 = rng.random((n, dim))
+        social = s["c2"] * r2 * (st["gbest_x"] - x)
+        cognitive = s["c1"] * r1 * (st["pbest_x"] - x)
+        if s["variant"] == "constriction":
+            v = s["w_start"] * (v + cognitive + social)
+        else:
+            frac = (it - 1) / max(s["max_iter"] - 1, 1)
+            wk = s["w_start"] + (s["w_end"] - s["w_start"]) * frac
+            v = wk * v + cognitive + social
+        v = np.clip(v, -vmax, vmax)
+        x, v = _keep_inside(x + v, v, lo, hi, s["boundary"])
+        cost, counts, mean = _evaluate(cost_batch, constraint, x)
+
+        better = cost < st["pbest_cost"]
+        st["pbest_x"] = np.where(better[:, None], x, st["pbest_x"])
+        st["pbest_cost"] = np.where(better, cost, st["pbest_cost"])
+        old = st["gbest_cost"]
+        ib = int(np.argmin(st["pbest_cost"]))
+        if st["pbest_cost"][ib] < old:
+            st["gbest_cost"] = float(st["pbest_cost"][ib])
+            st["gbest_x"] = st["pbest_x"][ib].copy()
+        new = st["gbest_cost"]
+        improved = (new < old) if not math.isfinite(old) else (old - new > s["tol"] * abs(old))
+        st["stall"] = 0 if improved else st["stall"] + 1
+        st["x"], st["v"], st["iteration"] = x, v, it
+        _record(st, mean, counts)
+        if s["patience"] is not None and st["stall"] >= s["patience"]:
+            st["stop_reason"] = "stalled"
+            st["stop_message"] = (
+                f"stalled: the global best ({new:.6g}) improved by no more than "
+                f"tol = {s['tol']:g} (relative) for {s['patience']} iterations; "
+                f"stopped at iteration {it} of {s['max_iter']}")
+        elif it >= s["max_iter"]:
+            st["stop_reason"] = "max_iter"
+            st["stop_message"] = f"max_iter: completed all {s['max_iter']} iterations"
+        st["rng"] = rng.bit_generator.state
+        if ckpt is not None:
+            _write_checkpoint(ckpt, s, st)
+        if progress is not None:
+            progress(it, s["max_iter"], new)
+    return _result(s, st)
+
+
+def _keep_inside(x, v, lo, hi, boundary):
+    """Return positions inside ``[lo, hi]`` and the matching velocities."""
+    if boundary == "reflect":
+        # |v| <= vmax_fraction*(hi-lo) <= (hi-lo), so one mirror brings x back inside.
+        below = x < lo
+        x = np.where(below, 2.0 * lo - x, x)
+        v = np.where(below, -v, v)
+        above = x > hi
+        x = np.where(above, 2.0 * hi - x, x)
+        v = np.where(above, -v, v)
+        return np.clip(x, lo, hi), v  # the clip only removes round-off of the mirror
+    out = (x < lo) | (x > hi)
+    return np.clip(x, lo, hi), np.where(out, 0.0, v)
+
+
+def _evaluate(cost_batch, constraint, x):
+    n = x.shape[0]
+    if constraint is None:
+        ok = np.ones(n, dtype=bool)
+    else:
+        ok = np.asarray(constraint(x.copy()))
+        if ok.shape != (n,) or ok.dtype != np.bool_:
+            raise ParameterError(f"pso: constraint(X) must return a bool array of shape ({n},), "
+                                 f"got dtype {ok.dtype} shape {ok.shape}")
+    cost = np.full(n, np.inf)
+    m = int(ok.sum())
+    n_nonfinite = 0
+    if m:
+        c = np.asarray(cost_batch(x[ok].copy()), dtype=float)
+        if c.shape != (m,):
+            raise ParameterError(f"pso: cost_batch(X) with X of shape ({m}, {x.shape[1]}) must "
+                                 f"return shape ({m},), got {c.shape}")
+        bad = ~np.isfinite(c)
+        n_nonfinite = int(bad.sum())
+        cost[ok] = np.where(bad, np.inf, c)
+    finite = cost[np.isfinite(cost)]
+    mean = float(finite.mean()) if finite.size else math.nan
+    return cost, (m, n - m, n_nonfinite), mean
+
+
+def _record(st, mean, counts):
+    h = st["hist"]
+    h["best_cost"].append(st["gbest_cost"])
+    h["mean_cost"].append(mean)
+    h["best_x"].append(st["gbest_x"].tolist())
+    h["evaluations"].append(counts[0])
+    h["rejected"].append(counts[1])
+    h["nonfinite"].append(counts[2])
+
+
+def _result(s, st) -> PSOResult:
+    h = st["hist"]
+    hist = PSOHistory(
+        iteration=np.arange(len(h["best_cost"])),
+        best_cost=np.array(h["best_cost"], dtype=float),
+        mean_cost=np.array(h["mean_cost"], dtype=float),
+        best_x=np.array(h["best_x"], dtype=float).reshape(-1, s["dim"]),
+        evaluations=np.array(h["evaluations"], dtype=int),
+        rejected=np.array(h["rejected"], dtype=int),
+        nonfinite=np.array(h["nonfinite"], dtype=int))
+    settings = dict(s)
+    settings["citation"] = CITATIONS[s["variant"]]
+    return PSOResult(
+        x_best=np.array(st["gbest_x"], dtype=float), cost_best=float(st["gbest_cost"]),
+        n_iter=int(st["iteration"]), n_evaluations=int(hist.evaluations.sum()),
+        n_rejected=int(hist.rejected.sum()), n_nonfinite=int(hist.nonfinite.sum()),
+        stop_reason=st["stop_reason"], stop_message=st["stop_message"], history=hist,
+        settings=settings)
+
+
+# ---------------------------------------------------------------------------------------------
+# validation
+# ---------------------------------------------------------------------------------------------
+
+def _int(name, value, low, allowed):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ParameterError(f"pso: {name} = {value!r} must be an integer; allowed {allowed}")
+    if value < low:
+        raise ParameterError(f"pso: {name} = {value} is out of range; allowed {allowed}")
+    return int(value)
+
+
+def _real(name, value, ok, allowed):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
+            not math.isfinite(value) or not ok(float(value)):
+        raise ParameterError(f"pso: {name} = {value!r} (dimensionless) is not allowed; "
+                             f"allowed {allowed}")
+    return float(value)
+
+
+def _make_settings(bounds, n_particles, max_iter, seed, variant, w, c1, c2, vmax_fraction,
+                   boundary, tol, patience, names, constrained) -> dict:
+    try:
+        b = np.array(bounds, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"pso: bounds = {bounds!r} must be a (dim, 2) array of finite "
+                             "reals [lower, upper]") from None
+    if b.ndim != 2 or b.shape[1] != 2 or b.shape[0] < 1:
+        raise ParameterError(f"pso: bounds has shape {b.shape}; allowed (dim, 2) with dim >= 1, "
+                             "one [lower, upper] row per coordinate")
+    for i, (lo, hi) in enumerate(b):
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise ParameterError(f"pso: bounds[{i}] = [{lo}, {hi}] is not finite; "
+                                 "allowed finite lower < upper")
+        if not lo < hi:
+            raise ParameterError(f"pso: bounds[{i}] = [{lo:g}, {hi:g}]; allowed lower < upper")
+    dim = b.shape[0]
+    if variant not in VARIANTS:
+        raise ParameterError(f"pso: variant = {variant!r} is not allowed"
+                             f"{suggest(str(variant), VARIANTS)};"
+                             f" allowed: {', '.join(VARIANTS)}")
+    if boundary not in BOUNDARIES:
+        raise ParameterError(f"pso: boundary = {boundary!r} is not allowed"
+                             f"{suggest(str(boundary), BOUNDARIES)}; "
+                             f"allowed: {', '.join(BOUNDARIES)}")
+    pos = "> 0 and finite"
+    if variant == "constriction":
+        c1 = _real("c1", 2.05 if c1 is None else c1, lambda z: z > 0, pos)
+        c2 = _real("c2", 2.05 if c2 is None else c2, lambda z: z > 0, pos)
+        chi = constriction_factor(c1 + c2) if w is None else \
+            _real("w (constriction factor chi)", w, lambda z: 0 < z < 1, "in (0, 1)")
+        w_start = w_end = chi
+    else:
+        c1 = _real("c1", 2.0 if c1 is None else c1, lambda z: z > 0, pos)
+        c2 = _real("c2", 2.0 if c2 is None else c2, lambda z: z > 0, pos)
+        if w is None:
+            w = (0.9, 0.4)
+        ws = tuple(w) if isinstance(w, (tuple, list)) else (w, w)
+        if len(ws) != 2:
+            raise ParameterError(f"pso: w = {w!r}; allowed a float or (w_start, w_end)")
+        w_start = _real("w_start", ws[0], lambda z: 0 <= z < 1.2, "in [0, 1.2)")
+        w_end = _real("w_end", ws[1], lambda z: 0 <= z < 1.2, "in [0, 1.2)")
+    if names is not None:
+        names = [str(nm) for nm in names]
+        if len(names) != dim:
+            raise ParameterError(f"pso: names has {len(names)} entries; allowed one per bound "
+                                 f"row ({dim})")
+    return {
+        "dim": dim,
+        "bounds": b.tolist(),
+        "names": names,
+        "n_particles": _int("n_particles", n_particles, 2, "an integer >= 2"),
+        "max_iter": _int("max_iter", max_iter, 1, "an integer >= 1"),
+        "seed": _int("seed", seed, 0, "an integer >= 0 (numpy PCG64 seed)"),
+        "variant": variant,
+        "w_start": w_start,
+        "w_end": w_end,
+        "c1": c1,
+        "c2": c2,
+        "vmax_fraction": _real("vmax_fraction", vmax_fraction, lambda z: 0 < z <= 1, "in (0, 1]"),
+        "boundary": boundary,
+        "tol": _real("tol", tol, lambda z: z >= 0, ">= 0 and finite"),
+        "patience": None if patience is None else _int("patience", patience, 1,
+                                                       "an integer >= 1 or None"),
+        "constrained": bool(constrained),
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# checkpoint
+# ---------------------------------------------------------------------------------------------
+
+def _nullable(a):
+    return [float(z) if math.isfinite(z) else None for z in np.asarray(a, dtype=float).ravel()]
+
+
+def _json_settings(s):
+    return dict(s)  # settings hold only str/int/float/None/lists of them
+
+
+def _write_checkpoint(path: Path, s: dict, st: dict) -> None:
+    """Write the full optimiser state atomically (temporary file + os.replace)."""
+    h = st["hist"]
+    doc = {
+        "kind": CHECKPOINT_KIND,
+        "version": CHECKPOINT_VERSION,
+        "settings": s,
+        "iteration": st["iteration"],
+        "stall": st["stall"],
+        "stop_reason": st["stop_reason"],
+        "stop_message": st["stop_message"],
+        "rng_state": st["rng"],
+        # positions/velocities are always finite; costs use null for +inf.
+        "x": st["x"].tolist(),
+        "v": st["v"].tolist(),
+        "pbest_x": st["pbest_x"].tolist(),
+        "pbest_cost": _nullable(st["pbest_cost"]),
+        "gbest_x": st["gbest_x"].tolist(),
+        "gbest_cost": st["gbest_cost"] if math.isfinite(st["gbest_cost"]) else None,
+        "history": {"best_cost": _nullable(h["best_cost"]),
+                    "mean_cost": [None if math.isnan(z) else z for z in h["mean_cost"]],
+                    "best_x": h["best_x"], "evaluations": h["evaluations"],
+                    "rejected": h["rejected"], "nonfinite": h["nonfinite"]},
+    }
+    atomic_write_text(path, json.dumps(doc, allow_nan=False))
+
+
+def _inf(a):
+    return np.array([np.inf if z is None else z for z in a], dtype=float)
+
+
+def _load_checkpoint(path: Path, s: dict) -> dict:
+    """Read a checkpoint and check that its settings match the call's."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ParameterError(f"pso checkpoint {path}: cannot be read ({exc.strerror})") from None
+    except json.JSONDecodeError as exc:
+        raise ParameterError(f"pso checkpoint {path}: not valid JSON ({exc}); delete it or "
+                             "run without resume") from None
+    if not isinstance(doc, dict) or doc.get("kind") != CHECKPOINT_KIND or \
+            doc.get("version") != CHECKPOINT_VERSION:
+        raise ParameterError(f"pso checkpoint {path}: not a version-{CHECKPOINT_VERSION} "
+                             f"'{CHECKPOINT_KIND}' file")
+    cs = doc["settings"]
+    diff = [f"{k} (checkpoint {cs.get(k)!r}, this call {s[k]!r})" for k in _MATCHED
+            if cs.get(k) != s[k]]
+    if diff:
+        raise ParameterError(f"pso checkpoint {path}: settings differ from this call: "
+                             f"{'; '.join(diff)}; resume with the same settings or start afresh "
+                             "(resume=False)")
+    try:
+        st = _state_from_doc(doc)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ParameterError(f"pso checkpoint {path}: malformed or truncated ({exc!r}); delete "
+                             "it or run without resume") from None
+    n, dim = s["n_particles"], s["dim"]
+    if st["x"].shape != (n, dim) or st["pbest_cost"].shape != (n,):
+        raise ParameterError(f"pso checkpoint {path}: state arrays have shape {st['x'].shape}, "
+                             f"expected ({n}, {dim})")
+    return st
+
+
+def _state_from_doc(doc: dict) -> dict:
+    h = doc["history"]
+    gc = doc["gbest_cost"]
+    return {
+        "iteration": int(doc["iteration"]), "stall": int(doc["stall"]),
+        "stop_reason": doc["stop_reason"], "stop_message": doc["stop_message"],
+        "rng": doc["rng_state"],
+        "x": np.array(doc["x"], dtype=float), "v": np.array(doc["v"], dtype=float),
+        "pbest_x": np.array(doc["pbest_x"], dtype=float),
+        "pbest_cost": _inf(doc["pbest_cost"]),
+        "gbest_x": np.array(doc["gbest_x"], dtype=float),
+        "gbest_cost": math.inf if gc is None else float(gc),
+        "hist": {"best_cost": _inf(h["best_cost"]).tolist(),
+                 "mean_cost": [math.nan if z is None else z for z in h["mean_cost"]],
+                 "best_x": h["best_x"], "evaluations": h["evaluations"],
+                 "rejected": h["rejected"], "nonfinite": h["nonfinite"]},
+    }
