@@ -6,13 +6,17 @@ pso_minimize, PSOResult, PSOHistory, constriction_factor
     Generic global-best PSO over a box, whole swarm per call, checkpoint/resume.
 TerminalProgress
     stderr progress bar (plain lines when not a terminal).
+tracking_cost, COST_DEFINITION
+    Engine-agnostic cost: ITAE of surface tracking + weighted force-fight integral.
 write_tuned_gains, read_tuned_gains
     Tuned gain sets as TOML with the metadata that regenerates them.
 """
 
+from .cost import COST_DEFINITION, tracking_cost
 from .progress import TerminalProgress
 from .pso import VARIANTS, PSOHistory, PSOResult, constriction_factor, pso_minimize
 from .store import read_tuned_gains, write_tuned_gains
 
 __all__ = ["pso_minimize", "PSOResult", "PSOHistory", "constriction_factor", "VARIANTS",
-           "TerminalProgress", "write_tuned_gains", "read_tuned_gains"]
+           "TerminalProgress", "write_tuned_gains", "read_tuned_gains",
+           "tracking_cost", "COST_DEFINITION"]
