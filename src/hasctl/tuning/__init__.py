@@ -6,6 +6,8 @@ pso_minimize, PSOResult, PSOHistory, constriction_factor
     Generic global-best PSO over a box, whole swarm per call, checkpoint/resume.
 TerminalProgress
     stderr progress bar (plain lines when not a terminal).
+GainSpace, GAIN_NAMES
+    Box over selected PID gains (log10 scale by default) <-> GainSet.
 tracking_cost, COST_DEFINITION
     Engine-agnostic cost: ITAE of surface tracking + weighted force-fight integral.
 write_tuned_gains, read_tuned_gains
@@ -15,8 +17,9 @@ write_tuned_gains, read_tuned_gains
 from .cost import COST_DEFINITION, tracking_cost
 from .progress import TerminalProgress
 from .pso import VARIANTS, PSOHistory, PSOResult, constriction_factor, pso_minimize
+from .space import GAIN_NAMES, GainSpace
 from .store import read_tuned_gains, write_tuned_gains
 
 __all__ = ["pso_minimize", "PSOResult", "PSOHistory", "constriction_factor", "VARIANTS",
            "TerminalProgress", "write_tuned_gains", "read_tuned_gains",
-           "tracking_cost", "COST_DEFINITION"]
+           "tracking_cost", "COST_DEFINITION", "GainSpace", "GAIN_NAMES"]

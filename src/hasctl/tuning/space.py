@@ -1,0 +1,178 @@
+"""Search spaces over PID gains: map a PSO position vector to a :class:`GainSet`.
+
+PID gains of the two loops span many decades (SHA kp ~ 1e2 A/m, EMA ki ~ 1e4
+V/(m s)), so the default search coordinate of a gain is ``log10(gain)``: a
+particle's step then means the same *relative* change for every gain, and the
+box ``[g/f, g f]`` around a nominal gain is symmetric.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..controllers.gains import _UNITS, HAND_TUNED, GainSet
+from ..errors import ParameterError, suggest
+
+__all__ = ["GainSpace", "GAIN_NAMES"]
+
+GAIN_NAMES = tuple(f"{a}.{g}" for a in ("sha", "ema") for g in ("kp", "ki", "kd", "omega_d"))
+
+
+@dataclass(frozen=True)
+class GainSpace:
+    """A box over selected PID gains, in physical units, searched in log10 or linear scale.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Gains searched, from ``GAIN_NAMES`` (``"sha.kp"``, ..., ``"ema.omega_d"``).
+    lower, upper : tuple of float
+        Physical bounds of each gain [its unit, see ``hasctl.controllers.gains``].
+    log : tuple of bool
+        Per gain: search ``log10(gain)`` (True, needs ``lower > 0``) or the gain itself.
+    """
+
+    names: tuple
+    lower: tuple
+    upper: tuple
+    log: tuple = ()
+
+    def __post_init__(self):
+        names = tuple(self.names)
+        if not names:
+            raise ParameterError("GainSpace.names is empty; allowed a non-empty subset of "
+                                 f"{', '.join(GAIN_NAMES)}")
+        for n in names:
+            if n not in GAIN_NAMES:
+                raise ParameterError(f"GainSpace.names: unknown gain '{n}'"
+                                     f"{suggest(str(n), GAIN_NAMES)}; allowed: "
+                                     f"{', '.join(GAIN_NAMES)}")
+        if len(set(names)) != len(names):
+            raise ParameterError(f"GainSpace.names {names} contains duplicates")
+        log = self.log if self.log != () else True
+        log = (bool(log),) * len(names) if isinstance(log, bool) else tuple(log)
+        lower, upper = tuple(self.lower), tuple(self.upper)
+        if not len(lower) == len(upper) == len(log) == len(names):
+            raise ParameterError(f"GainSpace: names ({len(names)}), lower ({len(lower)}), "
+                                 f"upper ({len(upper)}) and log ({len(log)}) must have equal "
+                                 "lengths")
+        lo_out, hi_out = [], []
+        for n, lo, hi, lg in zip(names, lower, upper, log, strict=True):
+            act, g = n.split(".")
+            unit = _UNITS[act][g]
+            for side, v in (("lower", lo), ("upper", hi)):
+                if isinstance(v, bool) or not isinstance(v, numbers.Real) or \
+                        not math.isfinite(v):
+                    raise ParameterError(f"GainSpace.{side} of {n} = {v!r} {unit}; allowed a "
+                                         "finite real")
+            lo, hi = float(lo), float(hi)
+            strict = lg or g == "omega_d"  # log10 needs > 0; omega_d must be > 0 anyway
+            if (strict and not lo > 0.0) or lo < 0.0:
+                need = "> 0 (log scale or omega_d)" if strict else ">= 0"
+                raise ParameterError(f"GainSpace.lower of {n} = {lo:g} {unit}; allowed {need}")
+            if not lo < hi:
+                raise ParameterError(f"GainSpace bounds of {n} = [{lo:g}, {hi:g}] {unit}; "
+                                     "allowed lower < upper")
+            lo_out.append(lo)
+            hi_out.append(hi)
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "lower", tuple(lo_out))
+        object.__setattr__(self, "upper", tuple(hi_out))
+        object.__setattr__(self, "log", log)
+
+    @classmethod
+    def around(cls, gains: GainSet = HAND_TUNED, names=GAIN_NAMES[:3] + GAIN_NAMES[4:7],
+               factor: float = 10.0) -> GainSpace:
+        """Log-scale box ``[g / factor, g * factor]`` around the gains of a set.
+
+        Parameters
+        ----------
+        gains : GainSet
+            Nominal gains (each selected gain must be > 0).
+        names : sequence of str
+            Gains to search (default: kp, ki, kd of both loops).
+        factor : float
+            Ratio of the upper bound to the nominal gain, > 1 [-].
+        """
+        if isinstance(factor, bool) or not isinstance(factor, numbers.Real) or \
+                not math.isfinite(factor) or factor <= 1.0:
+            raise ParameterError(f"GainSpace.around: factor = {factor!r}; allowed a finite "
+                                 "real > 1")
+        nominal = [_get(gains, n) for n in names]
+        for n, g in zip(names, nominal, strict=True):
+            if not g > 0:
+                raise ParameterError(f"GainSpace.around: nominal {n} = {g:g} must be > 0 for a "
+                                     "log-scale box")
+        return cls(tuple(names), tuple(g / factor for g in nominal),
+                   tuple(g * factor for g in nominal), True)
+
+    @property
+    def dim(self) -> int:
+        """Number of searched gains."""
+        return len(self.names)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """Box in search coordinates, shape (dim, 2) (log10 of the gain where ``log``)."""
+        lo = np.array(self.lower)
+        hi = np.array(self.upper)
+        lg = np.array(self.log)
+        return np.c_[np.where(lg, np.log10(lo), lo), np.where(lg, np.log10(hi), hi)]
+
+    def to_physical(self, x) -> np.ndarray:
+        """Search coordinates (..., dim) -> gains in physical units (..., dim)."""
+        x = np.asarray(x, dtype=float)
+        if x.shape[-1:] != (self.dim,):
+            raise ParameterError(f"GainSpace: position has shape {x.shape}; last axis must be "
+                                 f"{self.dim} ({', '.join(self.names)})")
+        return np.where(np.array(self.log), 10.0 ** x, x)
+
+    def from_gains(self, gains: GainSet) -> np.ndarray:
+        """The searched gains of a set, in search coordinates, shape (dim,)."""
+        g = np.array([_get(gains, n) for n in self.names])
+        with np.errstate(divide="ignore"):
+            return np.where(np.array(self.log), np.log10(g), g)
+
+    def to_gains(self, x, base: GainSet = HAND_TUNED, name: str = "pso-candidate",
+                 source: str = "") -> GainSet:
+        """Gain set with the searched gains from position ``x`` (dim,), the rest from ``base``.
+
+        A value outside the box is rejected (ParameterError), never clipped.
+        """
+        phys = self.to_physical(x)
+        if phys.ndim != 1:
+            raise ParameterError(f"GainSpace.to_gains: one position (dim,) expected, got "
+                                 f"shape {phys.shape}")
+        # tolerance 1e-9 relative: 10**log10(g) round-off at the box edges
+        lo = np.array(self.lower) * (1 - 1e-9)
+        hi = np.array(self.upper) * (1 + 1e-9)
+        bad = np.flatnonzero((phys < lo) | (phys > hi))
+        if bad.size:
+            i = int(bad[0])
+            raise ParameterError(f"GainSpace.to_gains: {self.names[i]} = {phys[i]:g} is "
+                                 f"outside [{self.lower[i]:g}, {self.upper[i]:g}]")
+        new = {"sha": {}, "ema": {}}
+        for n, v in zip(self.names, phys, strict=True):
+            act, g = n.split(".")
+            new[act][g] = float(v)
+        return dataclasses.replace(
+            base, sha=dataclasses.replace(base.sha, **new["sha"]),
+            ema=dataclasses.replace(base.ema, **new["ema"]), name=name, source=source)
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (names, physical bounds, scale)."""
+        return {"names": list(self.names), "lower": list(self.lower),
+                "upper": list(self.upper), "log": list(self.log)}
+
+
+def _get(gains: GainSet, name: str) -> float:
+    if name not in GAIN_NAMES:
+        raise ParameterError(f"unknown gain '{name}'{suggest(str(name), GAIN_NAMES)}; allowed: "
+                             f"{', '.join(GAIN_NAMES)}")
+    act, g = name.split(".")
+    return float(getattr(getattr(gains, act), g))
