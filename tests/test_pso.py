@@ -232,6 +232,17 @@ def test_corrupt_or_foreign_checkpoint_rejected(tmp_path):
     ck.write_text('{"kind": "something else"}')
     with pytest.raises(ParameterError, match="not a version-1"):
         pso_minimize(sphere, [[-1, 1]], checkpoint=ck, resume=True)
+    pso_minimize(sphere, [[-1, 1]], max_iter=2, checkpoint=ck)
+    doc = json.loads(ck.read_text())
+    doc["stop_reason"] = None
+    doc["rng_state"] = {"bit_generator": "MT19937"}
+    ck.write_text(json.dumps(doc))
+    with pytest.raises(ParameterError, match="invalid PCG64 RNG state"):
+        pso_minimize(sphere, [[-1, 1]], max_iter=2, checkpoint=ck, resume=True)
+    del doc["x"]
+    ck.write_text(json.dumps(doc))
+    with pytest.raises(ParameterError, match="malformed or truncated"):
+        pso_minimize(sphere, [[-1, 1]], max_iter=2, checkpoint=ck, resume=True)
     # resume=False ignores and overwrites an existing file
     r = pso_minimize(sphere, [[-1, 1]], max_iter=2, checkpoint=ck)
     assert json.loads(ck.read_text())["iteration"] == r.n_iter == 2

@@ -315,7 +315,11 @@ def pso_minimize(cost_batch, bounds, *, n_particles=24, max_iter=60, seed=0,
         if progress is not None:
             progress(0, s["max_iter"], st["gbest_cost"])
     else:
-        rng.bit_generator.state = st["rng"]
+        try:
+            rng.bit_generator.state = st["rng"]
+        except (TypeError, ValueError, KeyError) as exc:
+            raise ParameterError(f"pso checkpoint {ckpt}: invalid PCG64 RNG state "
+                                 f"({exc}); delete it or run without resume") from None
 
     while st["stop_reason"] is None:
         it = st["iteration"] + 1
