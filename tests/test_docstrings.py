@@ -11,10 +11,11 @@ import pytest
 
 import hasctl
 
-# modules whose public functions compute physical quantities: their docstrings must
+# modules whose public functions compute physical quantities (the generic PSO is not
+# one of them): their docstrings must
 # name units in brackets, e.g. "[m]", "[rad/s]", "[-]"
 PHYSICS = ("hasctl.plant", "hasctl.parameters", "hasctl.controllers", "hasctl.simulation",
-           "hasctl.analysis", "hasctl.tuning")
+           "hasctl.analysis", "hasctl.tuning.cost")
 
 
 def _modules():
