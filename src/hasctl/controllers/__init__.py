@@ -1,4 +1,4 @@
-"""Controllers: PID gain sets (and, in later modules, trajectory, fuzzy, feed-forward, force loops)."""
+"""Controllers: PID gain sets, fuzzy schedulers (and trajectory, feed-forward, force loops)."""
 
 from .gains import HAND_TUNED, GainSet, PIDGains, load_gains
 

@@ -1,0 +1,185 @@
+"""Fuzzy gain schedulers of the position and force controllers (paper Tables 1-4, Eq. 20-22).
+
+A :class:`FuzzyScheduler` is frozen data: the input partitions, the 5x5 rule
+table and one output partition per scheduled gain. Inference is Mamdani (min
+AND, min implication, max aggregation, exact centroid) in the compiled
+functions :func:`infer` and :func:`limit` (from :mod:`.fuzzy_core`), which
+the simulation loop calls directly::
+
+    (e_lo, e_hi), (de_lo, de_hi) = POSITION.limits()
+    e_mf, de_mf, rules, out_mf = POSITION.core_args("Kp")
+    # inside numba code:
+    e, lim_e = limit(e_raw, e_lo, e_hi)
+    de, lim_de = limit(de_raw, de_lo, de_hi)
+    kp_prime = infer(e, de, e_mf, de_mf, rules, out_mf)
+
+The Python-level methods (:meth:`FuzzyScheduler.evaluate`,
+:meth:`~FuzzyScheduler.firing`, :meth:`~FuzzyScheduler.surface`) are
+vectorised conveniences on top of the same core; none holds state.
+
+Inputs are in the tables' own universe units (the paper's input scaling gains
+are the caller's business). The inputs are limited to the span between the
+outermost peaks, where the input memberships sum to one and the rule base is
+complete; every limited input is counted (see ``docs/assumptions.md``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from ..errors import ParameterError
+from . import fuzzy_tables as _t
+from .fuzzy_core import infer, limit, tri
+
+__all__ = [
+    "FuzzyScheduler", "POSITION", "FORCE", "SCHEDULERS", "infer", "limit", "tri",
+]
+
+
+def _mf_array(name, value, n):
+    arr = np.array(value, dtype=np.float64, order="C")
+    if arr.shape != (n, 3):
+        raise ParameterError(f"{name} has shape {arr.shape}; expected ({n}, 3) rows (a, b, c)")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} = {arr.tolist()} contains non-finite values; "
+                             "allowed finite (a, b, c) with a < b < c")
+    bad = np.nonzero(~((arr[:, 0] < arr[:, 1]) & (arr[:, 1] < arr[:, 2])))[0]
+    if bad.size:
+        k = int(bad[0])
+        raise ParameterError(f"{name}[{k}] = {tuple(arr[k])} is not a triangle; "
+                             "allowed (a, b, c) with a < b < c (paper Eq. 22)")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class FuzzyScheduler:
+    """One 5x5 Mamdani gain scheduler (paper Tables 1-4, Eq. 22).
+
+    Parameters
+    ----------
+    name : str
+        ``"position"`` or ``"force"`` for the paper's two.
+    e_name, de_name : str
+        Names of the inputs (e.g. ``"e_p"``, ``"de_p"``).
+    e_mf, de_mf : array_like, shape (5, 3)
+        Input sets ``(a, b, c)`` [universe units] for NB, NS, ZE, PS, PB.
+    rules : array_like of int, shape (5, 5)
+        ``rules[i_de, j_e]`` = output label index (0 = S .. 4 = B).
+    outputs : mapping of str to array_like, shape (5, 3)
+        Output sets ``(a, b, c)`` [-] for S .. B, one entry per scheduled gain.
+    universe : ((float, float), (float, float))
+        Display range ``((e_lo, e_hi), (de_lo, de_hi))`` of control-surface
+        grids [universe units].
+    output_sources : mapping of str to str
+        Where each output's sets come from (documentation).
+    """
+
+    name: str
+    e_name: str
+    de_name: str
+    e_mf: np.ndarray
+    de_mf: np.ndarray
+    rules: np.ndarray
+    outputs: dict
+    universe: tuple
+    output_sources: dict = field(default_factory=dict)
+    input_labels: tuple = _t.INPUT_LABELS
+    output_labels: tuple = _t.OUTPUT_LABELS
+
+    def __post_init__(self):
+        n_in, n_out = len(self.input_labels), len(self.output_labels)
+        if n_in != 5 or n_out != 5:
+            raise ParameterError(f"scheduler {self.name!r} has {n_in} input and {n_out} output "
+                                 "labels; the compiled core supports exactly 5 of each")
+        set_ = object.__setattr__
+        set_(self, "e_mf", _mf_array(f"{self.name}.e_mf", self.e_mf, n_in))
+        set_(self, "de_mf", _mf_array(f"{self.name}.de_mf", self.de_mf, n_in))
+        rules = np.array(self.rules, dtype=np.int64, order="C")
+        if rules.shape != (n_in, n_in) or rules.min() < 0 or rules.max() >= n_out:
+            raise ParameterError(f"{self.name}.rules must be a ({n_in}, {n_in}) table of "
+                                 f"output label indices 0..{n_out - 1}; got {rules.tolist()}")
+        rules.setflags(write=False)
+        set_(self, "rules", rules)
+        if not self.outputs:
+            raise ParameterError(f"scheduler {self.name!r} has no outputs")
+        set_(self, "outputs", MappingProxyType(
+            {k: _mf_array(f"{self.name}.outputs[{k!r}]", v, n_out)
+             for k, v in self.outputs.items()}))
+        set_(self, "output_sources", MappingProxyType(dict(self.output_sources)))
+        (a, b), (c, d) = self.universe
+        set_(self, "universe", ((float(a), float(b)), (float(c), float(d))))
+
+    @property
+    def output_names(self) -> tuple:
+        """Names of the scheduled outputs, e.g. ``("Kp", "Ki", "Kd")``."""
+        return tuple(self.outputs)
+
+    def limits(self) -> tuple:
+        """Complete range of the rule base: the span between the outermost peaks.
+
+        Returns
+        -------
+        ((e_lo, e_hi), (de_lo, de_hi)) : tuple of float
+            Inside this range the input memberships sum to one (Ruspini
+            partition) and at most two sets per input fire [universe units].
+        """
+        return ((float(self.e_mf[0, 1]), float(self.e_mf[-1, 1])),
+                (float(self.de_mf[0, 1]), float(self.de_mf[-1, 1])))
+
+    def out_mf(self, output: str) -> np.ndarray:
+        """Output sets of one scheduled gain, shape (5, 3) ``(a, b, c)`` for S .. B."""
+        try:
+            return self.outputs[output]
+        except KeyError:
+            raise ParameterError(
+                f"output {output!r} is not an output of the {self.name} scheduler; "
+                f"allowed {', '.join(self.outputs)}") from None
+
+    def core_args(self, output: str) -> tuple:
+        """The arrays :func:`infer` takes for one output: ``(e_mf, de_mf, rules, out_mf)``.
+
+        Parameters
+        ----------
+        output : str
+            Output name, e.g. ``"Kp"``.
+
+        Returns
+        -------
+        tuple of ndarray
+            float64 (5, 3), float64 (5, 3), int64 (5, 5), float64 (5, 3); read-only.
+        """
+        return self.e_mf, self.de_mf, self.rules, self.out_mf(output)
+
+
+def _rules_from(table):
+    index = {lab: k for k, lab in enumerate(_t.OUTPUT_LABELS)}
+    return [[index[lab] for lab in row] for row in table]
+
+
+#: Position scheduler (Tables 1, 2): inputs e_p, de_p; one output set for K'_p, K'_i, K'_d.
+POSITION = FuzzyScheduler(
+    name="position", e_name="e_p", de_name="de_p",
+    e_mf=_t.TABLE2_E, de_mf=_t.TABLE2_DE, rules=_rules_from(_t.TABLE1_RULES),
+    outputs={"Kp": _t.TABLE2_OUT, "Ki": _t.TABLE2_OUT, "Kd": _t.TABLE2_OUT},
+    universe=((-15.0, 15.0), (-75.0, 75.0)),
+    output_sources={k: "Table 2, K'_p/K'_i/K'_d set" for k in ("Kp", "Ki", "Kd")},
+)
+
+#: Force scheduler (Tables 3, 4): inputs e_f, de_f; K'_pm has Table 4's separate set.
+FORCE = FuzzyScheduler(
+    name="force", e_name="e_f", de_name="de_f",
+    e_mf=_t.TABLE4_E, de_mf=_t.TABLE4_DE, rules=_rules_from(_t.TABLE3_RULES),
+    outputs={"Kph": _t.TABLE4_OUT, "Kih": _t.TABLE4_OUT, "Kdh": _t.TABLE4_OUT,
+             "Kpm": _t.TABLE4_KPM, "Kim": _t.TABLE4_OUT, "Kdm": _t.TABLE4_OUT},
+    universe=((-15.0, 15.0), (-12.0, 12.0)),
+    output_sources={**{k: "Table 4, standard output set" for k in ("Kph", "Kih", "Kdh",
+                                                                     "Kim", "Kdm")},
+                    "Kpm": "Table 4, separate K'_pm set"},
+)
+
+#: The paper's schedulers by name.
+SCHEDULERS = MappingProxyType({"position": POSITION, "force": FORCE})

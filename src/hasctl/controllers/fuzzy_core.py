@@ -1,0 +1,368 @@
+"""Compiled Mamdani inference for the 5x5 fuzzy schedulers (paper Eq. 22, Tables 1-4).
+
+These functions are pure (no state, no allocation on the fast path) and are
+meant to be called from other numba-compiled code, e.g. the simulation loop:
+
+    e, lim_e = limit(e_raw, e_lo, e_hi)
+    de, lim_de = limit(de_raw, de_lo, de_hi)
+    k = infer(e, de, e_mf, de_mf, rules, out_mf)
+
+Array layouts (float64, C-contiguous):
+
+* ``e_mf``, ``de_mf``: (5, 3), row ``j`` = ``(a, b, c)`` of input label ``j``
+  (NB, NS, ZE, PS, PB), with ``a < b < c``;
+* ``out_mf``: (5, 3), row ``k`` = ``(a, b, c)`` of output label ``k``
+  (S, MS, M, MB, B), with ``a < b < c``;
+* ``rules``: int64 (5, 5), ``rules[i_de, j_e]`` = consequent index 0..4.
+
+Inference: min for AND, min implication (clipping), max aggregation, centroid
+defuzzification. The aggregate is piecewise linear, so its centroid is
+computed exactly by integrating each linear piece between all breakpoints
+(vertices, clip points, intersections); no sampling grid is used.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._jit import njit
+
+__all__ = ["limit", "infer", "infer_array", "centroid", "tri"]
+
+
+@njit
+def limit(x, lo, hi):
+    """Limit ``x`` to ``[lo, hi]`` and report whether it was limited.
+
+    Parameters
+    ----------
+    x : float
+        Input value [universe units].
+    lo, hi : float
+        Bounds [universe units], ``lo <= hi``.
+
+    Returns
+    -------
+    value : float
+        ``min(max(x, lo), hi)``; a NaN passes through unchanged.
+    limited : bool
+        True if ``x`` was outside ``[lo, hi]``.
+    """
+    if x < lo:
+        return lo, True
+    if x > hi:
+        return hi, True
+    return x, False
+
+
+@njit
+def tri(x, a, b, c):
+    """Triangular membership (paper Eq. 22), with ``mu(b) = 1``.
+
+    Parameters
+    ----------
+    x : float
+        Point [universe units].
+    a, b, c : float
+        Left foot, peak, right foot, ``a < b < c``.
+
+    Returns
+    -------
+    float
+        Membership degree in [0, 1].
+    """
+    if x <= a or x >= c:
+        return 0.0
+    if x < b:
+        return (x - a) / (b - a)
+    if x > b:
+        return (c - x) / (c - b)
+    return 1.0
+
+
+@njit
+def _seg(u0, m0, u1, m1):
+    # exact area and first moment of the linear function through (u0,m0), (u1,m1)
+    h = u1 - u0
+    return 0.5 * h * (m0 + m1), h * (u0 * (2.0 * m0 + m1) + u1 * (m0 + 2.0 * m1)) / 6.0
+
+
+@njit
+def _piece(y0, y1, p, q):
+    # exact area and moment over [y0, y1] of max(min(p, 1-u), min(q, u)), u = (y-y0)/(y1-y0):
+    # the falling edge of one set (clipped at p) and the rising edge of its neighbour
+    # (clipped at q), as in a chain partition. f - g is non-increasing, so the maximum
+    # switches from f to g once, at us, where both equal v = min(p, q, 1/2).
+    if p <= 0.0 and q <= 0.0:
+        return 0.0, 0.0
+    v = min(p, q, 0.5)
+    if v == 0.5:
+        us = 0.5
+    elif p <= q:
+        us = p
+    else:
+        us = 1.0 - q
+    A = 0.0
+    M = 0.0
+    u_prev = 0.0
+    m_prev = p
+    if 1.0 - p < us:              # clip point of the falling edge, before the switch
+        dA, dM = _seg(u_prev, m_prev, 1.0 - p, p)
+        A += dA
+        M += dM
+        u_prev = 1.0 - p
+        m_prev = p
+    dA, dM = _seg(u_prev, m_prev, us, v)
+    A += dA
+    M += dM
+    u_prev = us
+    m_prev = v
+    if q > us:                    # clip point of the rising edge, after the switch
+        dA, dM = _seg(u_prev, m_prev, q, q)
+        A += dA
+        M += dM
+        u_prev = q
+        m_prev = q
+    dA, dM = _seg(u_prev, m_prev, 1.0, q)
+    A += dA
+    M += dM
+    h = y1 - y0
+    return h * A, h * (y0 * A + h * M)
+
+
+@njit
+def _is_chain(out_mf):
+    # each set's feet are its neighbours' peaks (S..B a "Ruspini chain", as in Tables 2, 4)
+    for k in range(1, out_mf.shape[0]):
+        if out_mf[k, 0] != out_mf[k - 1, 1] or out_mf[k - 1, 2] != out_mf[k, 1]:
+            return False
+    return True
+
+
+@njit
+def _centroid_chain(w0, w1, w2, w3, w4, out_mf):
+    # aggregate of a chain partition: on [b_k, b_k+1] only sets k and k+1 are non-zero
+    area = 0.0
+    mom = 0.0
+    if w0 > 0.0:                  # outer rising edge of S, [a_0, b_0]
+        a, b = out_mf[0, 0], out_mf[0, 1]
+        h = b - a
+        A1, M1 = _seg(0.0, 0.0, w0, w0)
+        A2, M2 = _seg(w0, w0, 1.0, w0)
+        area += h * (A1 + A2)
+        mom += h * (a * (A1 + A2) + h * (M1 + M2))
+    dA, dM = _piece(out_mf[0, 1], out_mf[1, 1], w0, w1)
+    area += dA
+    mom += dM
+    dA, dM = _piece(out_mf[1, 1], out_mf[2, 1], w1, w2)
+    area += dA
+    mom += dM
+    dA, dM = _piece(out_mf[2, 1], out_mf[3, 1], w2, w3)
+    area += dA
+    mom += dM
+    dA, dM = _piece(out_mf[3, 1], out_mf[4, 1], w3, w4)
+    area += dA
+    mom += dM
+    if w4 > 0.0:                  # outer falling edge of B, [b_4, c_4]
+        b, c = out_mf[4, 1], out_mf[4, 2]
+        h = c - b
+        A1, M1 = _seg(0.0, w4, 1.0 - w4, w4)
+        A2, M2 = _seg(1.0 - w4, w4, 1.0, 0.0)
+        area += h * (A1 + A2)
+        mom += h * (b * (A1 + A2) + h * (M1 + M2))
+    if area <= 0.0:
+        return np.nan
+    return mom / area
+
+
+@njit
+def _aggregate(y, w, out_mf):
+    m = 0.0
+    for k in range(out_mf.shape[0]):
+        if w[k] > 0.0:
+            t = min(w[k], tri(y, out_mf[k, 0], out_mf[k, 1], out_mf[k, 2]))
+            if t > m:
+                m = t
+    return m
+
+
+@njit
+def _centroid_general(w, out_mf):
+    # any triangles: breakpoints = vertices, clip points and all intersections of the
+    # lines carrying the pieces (rising edge, plateau, falling edge) of every pair of
+    # fired sets; between consecutive breakpoints the aggregate is linear.
+    n = out_mf.shape[0]
+    slope = np.empty((n, 3))
+    icept = np.empty((n, 3))
+    pts = np.empty(5 * n + 9 * n * (n - 1) // 2)
+    npts = 0
+    lo = np.inf
+    hi = -np.inf
+    for k in range(n):
+        a, b, c = out_mf[k, 0], out_mf[k, 1], out_mf[k, 2]
+        slope[k, 0] = 1.0 / (b - a)
+        icept[k, 0] = -a / (b - a)
+        slope[k, 1] = 0.0
+        icept[k, 1] = w[k]
+        slope[k, 2] = -1.0 / (c - b)
+        icept[k, 2] = c / (c - b)
+        if w[k] > 0.0:
+            pts[npts] = a
+            pts[npts + 1] = b
+            pts[npts + 2] = c
+            pts[npts + 3] = a + w[k] * (b - a)
+            pts[npts + 4] = c - w[k] * (c - b)
+            npts += 5
+            lo = min(lo, a)
+            hi = max(hi, c)
+    if npts == 0:
+        return np.nan
+    for j in range(n):
+        if w[j] <= 0.0:
+            continue
+        for k in range(j + 1, n):
+            if w[k] <= 0.0:
+                continue
+            for r in range(3):
+                for s in range(3):
+                    ds = slope[j, r] - slope[k, s]
+                    if ds != 0.0:
+                        y = (icept[k, s] - icept[j, r]) / ds
+                        if lo < y < hi:
+                            pts[npts] = y
+                            npts += 1
+    ys = np.sort(pts[:npts])
+    area = 0.0
+    mom = 0.0
+    m_prev = _aggregate(ys[0], w, out_mf)
+    for i in range(1, npts):
+        m = _aggregate(ys[i], w, out_mf)
+        h = ys[i] - ys[i - 1]
+        if h > 0.0:
+            area += 0.5 * h * (m_prev + m)
+            mom += h * (ys[i - 1] * (2.0 * m_prev + m) + ys[i] * (m_prev + 2.0 * m)) / 6.0
+        m_prev = m
+    if area <= 0.0:
+        return np.nan
+    return mom / area
+
+
+@njit
+def centroid(w, out_mf):
+    """Exact centroid of the max-aggregate of output sets clipped at ``w``.
+
+    Parameters
+    ----------
+    w : ndarray, shape (5,)
+        Firing strength per output label (after max aggregation), in [0, 1].
+    out_mf : ndarray, shape (5, 3)
+        ``(a, b, c)`` of each output label, ``a < b < c``.
+
+    Returns
+    -------
+    float
+        ``int y mu(y) dy / int mu(y) dy`` [output units]; NaN if all ``w`` are 0.
+    """
+    if _is_chain(out_mf):
+        return _centroid_chain(w[0], w[1], w[2], w[3], w[4], out_mf)
+    return _centroid_general(w, out_mf)
+
+
+@njit
+def infer(e, de, e_mf, de_mf, rules, out_mf):
+    """Mamdani inference of one 5x5 scheduler (paper Tables 1-4, Eq. 22).
+
+    Parameters
+    ----------
+    e : float
+        Error input [universe units], already limited by the caller to the
+        rule base's complete range (see ``FuzzyScheduler.limits``).
+    de : float
+        Change-of-error input [universe units], already limited likewise.
+    e_mf, de_mf : ndarray, float64, shape (5, 3)
+        Input sets ``(a, b, c)`` for NB, NS, ZE, PS, PB.
+    rules : ndarray, int64, shape (5, 5)
+        ``rules[i_de, j_e]`` = consequent label index (0 = S .. 4 = B).
+    out_mf : ndarray, float64, shape (5, 3)
+        Output sets ``(a, b, c)`` for S, MS, M, MB, B.
+
+    Returns
+    -------
+    float
+        Crisp output (exact centroid) [output units]; NaN if no rule fires.
+
+    Notes
+    -----
+    Rule strength ``min(mu_de_i(de), mu_e_j(e))``; implication clips the
+    consequent at that strength, aggregation takes the maximum, and the
+    centroid of the piecewise-linear aggregate is integrated exactly. When
+    the output sets form a chain (each set's feet at its neighbours' peaks,
+    as in Tables 2 and 4) a closed form per segment is used, otherwise a
+    general breakpoint sweep (slower: it allocates).
+    """
+    w0 = 0.0
+    w1 = 0.0
+    w2 = 0.0
+    w3 = 0.0
+    w4 = 0.0
+    for i in range(5):
+        md = tri(de, de_mf[i, 0], de_mf[i, 1], de_mf[i, 2])
+        if md <= 0.0:
+            continue
+        for j in range(5):
+            me = tri(e, e_mf[j, 0], e_mf[j, 1], e_mf[j, 2])
+            if me <= 0.0:
+                continue
+            s = min(md, me)
+            k = rules[i, j]
+            if k == 0:
+                w0 = max(w0, s)
+            elif k == 1:
+                w1 = max(w1, s)
+            elif k == 2:
+                w2 = max(w2, s)
+            elif k == 3:
+                w3 = max(w3, s)
+            else:
+                w4 = max(w4, s)
+    if _is_chain(out_mf):
+        return _centroid_chain(w0, w1, w2, w3, w4, out_mf)
+    return _centroid_general(np.array([w0, w1, w2, w3, w4]), out_mf)
+
+
+@njit
+def infer_array(e, de, e_mf, de_mf, rules, out_mf, e_lo, e_hi, de_lo, de_hi,
+                do_limit, out):
+    """Vectorised :func:`infer` over 1-D arrays, limiting inputs if requested.
+
+    Parameters
+    ----------
+    e, de : ndarray, float64, shape (n,)
+        Inputs [universe units].
+    e_mf, de_mf, rules, out_mf
+        As in :func:`infer`.
+    e_lo, e_hi, de_lo, de_hi : float
+        Complete range of the rule base [universe units].
+    do_limit : bool
+        Limit the inputs to the complete range before inference.
+    out : ndarray, float64, shape (n,)
+        Written with the crisp outputs [output units].
+
+    Returns
+    -------
+    n_limited_e, n_limited_de : int
+        How many ``e`` / ``de`` values were outside the complete range
+        (counted whether or not they were limited).
+    """
+    n_e = 0
+    n_de = 0
+    for k in range(e.shape[0]):
+        x, le = limit(e[k], e_lo, e_hi)
+        y, ld = limit(de[k], de_lo, de_hi)
+        n_e += le
+        n_de += ld
+        if not do_limit:
+            x = e[k]
+            y = de[k]
+        out[k] = infer(x, y, e_mf, de_mf, rules, out_mf)
+    return n_e, n_de

@@ -1,0 +1,263 @@
+"""Tests of the fuzzy schedulers (paper Tables 1-4, Eq. 22).
+
+Independent references: the paper's tables written out literally below, hand
+calculations, a fine-grid trapezoidal centroid computed here with numpy, and
+scikit-fuzzy built from the same tables (test-only dependency).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hasctl.controllers import fuzzy_tables as T
+from hasctl.controllers.fuzzy import FORCE, POSITION, FuzzyScheduler, infer, limit
+from hasctl.controllers.fuzzy_core import centroid
+from hasctl.errors import ParameterError
+
+# --- the paper's tables, transcribed a second time, literally (Section 4.2, 4.3) ---------
+
+PAPER_TABLE1 = """
+NB  S  S  MS MS M
+NS  S  MS MS M  MB
+ZE  MS MS M  MB MB
+PS  MS M  MB MB B
+PB  M  MB MB B  B
+"""
+PAPER_TABLE3 = """
+NB  M  MB B  B  B
+NS  MS M  MB MB B
+ZE  S  MS M  MB B
+PS  S  MS MS M  MB
+PB  S  S  S  MS M
+"""
+# rows a_r, b_r, c_r; columns e (NB..PB), de (NB..PB), output(s) (S..B)
+PAPER_TABLE2 = """
+a_r -15 -10 -5 0 5   -75 -50 -25 0 25   0.1 0.15 0.30 0.5 0.7
+b_r -10 -5 0 5 10    -50 -25 0 25 50    0.15 0.3 0.5 0.7 1
+c_r -5 0 5 10 15     -25 0 25 50 75     0.3 0.5 0.7 1 1.15
+"""
+PAPER_TABLE4 = """
+a_r -100 -10 -5 0 5  -100 -8 -4 0 4  0.1 0.15 0.3 0.5 0.7  0.87 0.90 0.92 0.95 0.97
+b_r -10 -5 0 5 10    -8 -4 0 4 8     0.15 0.3 0.5 0.7 1    0.90 0.92 0.95 0.97 1
+c_r -5 0 5 10 100    -4 0 4 8 100    0.3 0.5 0.7 1 1.15    0.92 0.95 0.97 1 1.15
+"""
+LABELS_OUT = ["S", "MS", "M", "MB", "B"]
+
+
+def _rules(text):
+    rows = [line.split() for line in text.strip().splitlines()]
+    assert [r[0] for r in rows] == ["NB", "NS", "ZE", "PS", "PB"]
+    return np.array([[LABELS_OUT.index(x) for x in r[1:]] for r in rows])
+
+
+def _mfs(text):
+    rows = [line.split() for line in text.strip().splitlines()]
+    vals = np.array([[float(x) for x in r[1:]] for r in rows])   # (3, 5 * n_vars)
+    return [vals[:, 5 * k:5 * k + 5].T for k in range(vals.shape[1] // 5)]   # (5, 3) each
+
+
+def test_table_transcription():
+    # exact equality: both are decimal literals from the same paper values
+    assert np.array_equal(POSITION.rules, _rules(PAPER_TABLE1))
+    assert np.array_equal(FORCE.rules, _rules(PAPER_TABLE3))
+    e, de, out = _mfs(PAPER_TABLE2)
+    assert np.array_equal(POSITION.e_mf, e) and np.array_equal(POSITION.de_mf, de)
+    for k in ("Kp", "Ki", "Kd"):
+        assert np.array_equal(POSITION.outputs[k], out)
+    e, de, out, kpm = _mfs(PAPER_TABLE4)
+    assert np.array_equal(FORCE.e_mf, e) and np.array_equal(FORCE.de_mf, de)
+    for k in ("Kph", "Kih", "Kdh", "Kim", "Kdm"):
+        assert np.array_equal(FORCE.outputs[k], out)
+    assert np.array_equal(FORCE.outputs["Kpm"], kpm)
+    assert set(POSITION.outputs) == {"Kp", "Ki", "Kd"}
+    assert set(FORCE.outputs) == {"Kph", "Kih", "Kdh", "Kpm", "Kim", "Kdm"}
+    assert np.array_equal(np.array(T.TABLE2_OUT), out)
+
+
+def _tri_np(x, a, b, c):
+    x = np.asarray(x, dtype=float)
+    return np.clip(np.minimum((x - a) / (b - a), (c - x) / (c - b)), 0.0, 1.0)
+
+
+@pytest.mark.parametrize("sched", [POSITION, FORCE], ids=["position", "force"])
+def test_ruspini_inside_limits(sched):
+    # inside the complete range the input memberships sum to one (up to rounding,
+    # 1e-12) and at most two neighbouring sets are non-zero
+    for mf, (lo, hi) in zip((sched.e_mf, sched.de_mf), sched.limits(), strict=True):
+        x = np.linspace(lo, hi, 2001)
+        mu = np.array([_tri_np(x, *row) for row in mf])
+        np.testing.assert_allclose(mu.sum(axis=0), 1.0, rtol=0, atol=1e-12)
+        assert ((mu > 0).sum(axis=0) <= 2).all()
+
+
+def test_limits_are_outermost_peaks():
+    assert POSITION.limits() == ((-10.0, 10.0), (-50.0, 50.0))
+    assert FORCE.limits() == ((-10.0, 10.0), (-8.0, 8.0))
+
+
+def test_limit():
+    assert limit(3.0, -1.0, 2.0) == (2.0, True)
+    assert limit(-3.0, -1.0, 2.0) == (-1.0, True)
+    assert limit(0.5, -1.0, 2.0) == (0.5, False)
+
+
+# --- hand-computed cases -----------------------------------------------------------------
+
+def test_origin_is_centre_of_M():
+    # e = de = 0 fires only ZE/ZE -> M (strength 1); M = (0.3, 0.5, 0.7) is symmetric,
+    # so the centroid is 0.5 (1e-12: rounding of the exact integrals)
+    assert infer(0.0, 0.0, *POSITION.core_args("Kp")) == pytest.approx(0.5, abs=1e-12)
+    # Table 3 (ZE, ZE) -> M too; the K'_pm M set (0.92, 0.95, 0.97) is asymmetric:
+    # centroid of a triangle = (a + b + c) / 3
+    assert infer(0.0, 0.0, *FORCE.core_args("Kpm")) == pytest.approx(2.84 / 3, abs=1e-12)
+
+
+def test_two_rule_case_by_hand():
+    # position, e = 2.5, de = 0: mu_ZE(e) = mu_PS(e) = 0.5, mu_ZE(de) = 1.
+    # Rules (ZE,ZE) -> M at 0.5 and (PS,ZE) -> MB at 0.5.
+    # Aggregate: M clipped at 0.5 on [0.3, 0.7] (plateau [0.4, 0.6]) and MB clipped at 0.5
+    # on [0.5, 1.0] (plateau [0.6, 0.85]); they cross at 0.6 (M falling = MB rising = 0.5),
+    # so the aggregate is the trapezoid 0.3 -> 0.4 rising, 0.5 on [0.4, 0.85], falling to 0
+    # at 1.0. Pieces (area, centroid):
+    #   rising triangle [0.3, 0.4]: 0.025, 0.3 + 2/3 * 0.1
+    #   plateau [0.4, 0.85]:        0.225, 0.625
+    #   falling triangle [0.85, 1]: 0.0375, 0.85 + 0.15 / 3
+    areas = np.array([0.025, 0.225, 0.0375])
+    cents = np.array([0.3 + 0.2 / 3, 0.625, 0.9])
+    expected = float((areas * cents).sum() / areas.sum())
+    got = infer(2.5, 0.0, *POSITION.core_args("Kp"))
+    assert got == pytest.approx(expected, abs=1e-12)   # exact integrals; rounding only
+
+
+# --- fine-grid centroid ------------------------------------------------------------------
+
+def _strengths(sched, e, de):
+    """Aggregated firing strength per output label, computed here with numpy."""
+    mu_e = np.array([_tri_np(e, *row) for row in sched.e_mf])
+    mu_de = np.array([_tri_np(de, *row) for row in sched.de_mf])
+    w = np.zeros(5)
+    for i in range(5):
+        for j in range(5):
+            k = sched.rules[i, j]
+            w[k] = max(w[k], min(mu_de[i], mu_e[j]))
+    return w
+
+
+def _fine_centroid(w, out_mf, n=2_000_001):
+    y = np.linspace(out_mf[:, 0].min(), out_mf[:, 2].max(), n)
+    mu = np.zeros_like(y)
+    for k in range(len(out_mf)):
+        if w[k] > 0:
+            mu = np.maximum(mu, np.minimum(w[k], _tri_np(y, *out_mf[k])))
+    return float(np.trapezoid(y * mu, y) / np.trapezoid(mu, y))
+
+
+@pytest.mark.parametrize("sched,output", [(POSITION, "Kp"), (FORCE, "Kph"), (FORCE, "Kpm")])
+def test_against_fine_grid_centroid(sched, output):
+    # a 2e6-point trapezoidal centroid misses each kink of the aggregate by at most
+    # |slope jump| * dx^2 / 8 in area (dx ~ 5e-7, slope jumps <= 100): errors ~1e-10,
+    # so 1e-6 is a safe bound that still catches any wrong breakpoint or formula
+    rng = np.random.default_rng(1)
+    (e_lo, e_hi), (de_lo, de_hi) = sched.limits()
+    pts = [(e_lo, de_lo), (e_hi, de_hi), (0.3 * e_hi, -0.7 * de_hi)]
+    pts += list(zip(rng.uniform(e_lo, e_hi, 12), rng.uniform(de_lo, de_hi, 12), strict=True))
+    out_mf = sched.outputs[output]
+    for e, de in pts:
+        ref = _fine_centroid(_strengths(sched, e, de), out_mf)
+        assert infer(e, de, *sched.core_args(output)) == pytest.approx(ref, abs=1e-6)
+
+
+def test_general_path_against_fine_grid():
+    # output sets that are NOT a chain (overlapping, unequal widths) use the general
+    # breakpoint sweep; same reference and tolerance reasoning as above
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        b = np.sort(rng.uniform(0.0, 1.0, 5))
+        out_mf = np.column_stack([b - rng.uniform(0.05, 0.4, 5), b,
+                                  b + rng.uniform(0.05, 0.4, 5)])
+        w = rng.uniform(0.0, 1.0, 5) * (rng.random(5) < 0.7)
+        w[rng.integers(5)] = rng.uniform(0.1, 1.0)
+        assert centroid(w, out_mf) == pytest.approx(_fine_centroid(w, out_mf), abs=1e-6)
+
+
+@pytest.mark.parametrize("sched", [POSITION, FORCE], ids=["position", "force"])
+def test_output_inside_consequent_support(sched):
+    (e_lo, e_hi), (de_lo, de_hi) = sched.limits()
+    for name, out_mf in sched.outputs.items():
+        for e in np.linspace(e_lo, e_hi, 21):
+            for de in np.linspace(de_lo, de_hi, 21):
+                y = infer(e, de, *sched.core_args(name))
+                assert out_mf[0, 0] < y < out_mf[-1, 2]
+
+
+# --- scikit-fuzzy on the same tables -----------------------------------------------------
+
+def _skfuzzy_system(sched, output, dx):
+    ctrl = pytest.importorskip("skfuzzy.control")
+    import skfuzzy as fuzz
+    labels = ["NB", "NS", "ZE", "PS", "PB"]
+    # input universes with step 1: every vertex of Tables 2/4 is an integer, so the
+    # sampled input memberships are exact
+    (e0, e1), (d0, d1) = (sched.e_mf[0, 0], sched.e_mf[-1, 2]), (sched.de_mf[0, 0],
+                                                                  sched.de_mf[-1, 2])
+    ant_e = ctrl.Antecedent(np.arange(e0, e1 + 0.5, 1.0), "e")
+    ant_de = ctrl.Antecedent(np.arange(d0, d1 + 0.5, 1.0), "de")
+    out_mf = sched.outputs[output]
+    lo, hi = out_mf[0, 0], out_mf[-1, 2]
+    uni = np.round(np.linspace(lo, hi, int(round((hi - lo) / dx)) + 1), 12)
+    cons = ctrl.Consequent(uni, "k", defuzzify_method="centroid")
+    for k, lab in enumerate(labels):
+        ant_e[lab] = fuzz.trimf(ant_e.universe, list(sched.e_mf[k]))
+        ant_de[lab] = fuzz.trimf(ant_de.universe, list(sched.de_mf[k]))
+        cons[LABELS_OUT[k]] = fuzz.trimf(uni, list(out_mf[k]))
+    rules = [ctrl.Rule(ant_de[labels[i]] & ant_e[labels[j]], cons[LABELS_OUT[sched.rules[i, j]]])
+             for i in range(5) for j in range(5)]
+    return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
+
+
+def _skfuzzy_tolerance(out_mf, dx):
+    # scikit-fuzzy samples the aggregate on the consequent universe (spacing dx), adding
+    # the clip points, and integrates the piecewise-linear interpolant exactly. What it
+    # misses are the crossings of neighbouring clipped sets: in the one interval that
+    # holds a crossing the chord overestimates the aggregate by at most |slope jump|*dx/4,
+    # i.e. the area by <= |slope jump| dx^2 / 8. With <= 4 crossings, slope jumps <= twice
+    # the steepest edge, moment arm <= the universe span and a total area >= the area of
+    # the narrowest set clipped at 0.5 (inside the complete range some rule fires at
+    # >= 0.5), the centroid error is bounded by:
+    slope = np.max(1.0 / np.minimum(out_mf[:, 1] - out_mf[:, 0], out_mf[:, 2] - out_mf[:, 1]))
+    span = out_mf[-1, 2] - out_mf[0, 0]
+    area_min = np.min(out_mf[:, 2] - out_mf[:, 0]) * 0.375
+    return 4 * (2 * slope) * dx**2 / 8 * span / area_min
+
+
+# networkx (imported by skfuzzy.control) may warn about deprecated APIs on newer Pythons;
+# those warnings are not about our code
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+@pytest.mark.parametrize("sched,output", [(POSITION, "Kp"), (FORCE, "Kdh"), (FORCE, "Kpm")])
+def test_against_scikit_fuzzy(sched, output):
+    dx = 5e-4
+    sim = _skfuzzy_system(sched, output, dx)
+    tol = _skfuzzy_tolerance(sched.outputs[output], dx)
+    (e_lo, e_hi), (de_lo, de_hi) = sched.limits()
+    worst = 0.0
+    # only inside the complete range: elsewhere no rule may fire and scikit-fuzzy raises
+    # "Crisp output cannot be calculated" (DESIGN.md pitfalls)
+    for e in np.linspace(e_lo, e_hi, 9) + 0.37:
+        for de in np.linspace(de_lo, de_hi, 9) - 0.21:
+            e, de = min(e, e_hi), max(de, de_lo)
+            sim.input["e"] = e
+            sim.input["de"] = de
+            sim.compute()
+            ref = sim.output["k"]
+            worst = max(worst, abs(infer(e, de, *sched.core_args(output)) - ref))
+    assert worst <= tol
+
+
+def test_scheduler_validation():
+    with pytest.raises(ParameterError, match=r"a < b < c"):
+        FuzzyScheduler("x", "e", "de", T.TABLE2_E, [(0, 0, 1)] + list(T.TABLE2_DE[1:]),
+                       POSITION.rules, {"K": T.TABLE2_OUT}, ((-1, 1), (-1, 1)))
+    with pytest.raises(ParameterError, match="allowed Kp, Ki, Kd"):
+        POSITION.core_args("Kx")
+    assert not POSITION.e_mf.flags.writeable
