@@ -261,3 +261,74 @@ def test_scheduler_validation():
     with pytest.raises(ParameterError, match="allowed Kp, Ki, Kd"):
         POSITION.core_args("Kx")
     assert not POSITION.e_mf.flags.writeable
+
+
+# --- vectorised API, introspection, surfaces ---------------------------------------------
+
+def test_evaluate_broadcasts_and_counts_limited_inputs():
+    e = np.array([-20.0, -10.0, 0.0, 3.0, 12.0])
+    de = np.array([[0.0], [60.0]])                       # broadcast to (2, 5)
+    ev = POSITION.evaluate(e, de, "Ki")
+    assert ev.values.shape == (2, 5)
+    # counts: e outside [-10, 10] at 2 of 5 columns, in both rows; de = 60 > 50 in one row
+    assert ev.n_limited_e == 4 and ev.n_limited_de == 5
+    # limiting means: e = -20 behaves as e = -10, de = 60 as de = 50 (same scalar infer)
+    assert ev.values[1, 0] == infer(-10.0, 50.0, *POSITION.core_args("Ki"))
+    for j, x in enumerate(e):
+        assert ev.values[0, j] == infer(min(max(x, -10.0), 10.0), 0.0, *POSITION.core_args("Ki"))
+    scalar = POSITION.evaluate(0.0, 0.0)
+    assert isinstance(scalar.values, float) and scalar.n_limited_e == 0
+
+
+def test_evaluate_without_limit_is_raw_mamdani():
+    # e = 12 without limiting: mu_PB(12) = 0.6 only, de = 0: ZE -> rule (PB, ZE) -> MB at 0.6;
+    # beyond the universe (e = 16) no rule fires: NaN, and the input is counted
+    ev = POSITION.evaluate(np.array([12.0, 16.0]), 0.0, limit=False)
+    w = np.array([0, 0, 0, 0.6, 0])
+    assert ev.values[0] == pytest.approx(_fine_centroid(w, POSITION.outputs["Kp"]), abs=1e-6)
+    assert np.isnan(ev.values[1]) and ev.n_limited_e == 2
+
+
+def test_evaluate_rejects_non_finite():
+    with pytest.raises(ParameterError, match=r"e_p = nan is not finite"):
+        POSITION.evaluate([0.0, np.nan], 0.0)
+    with pytest.raises(ParameterError, match="allowed Kph"):
+        FORCE.evaluate(0.0, 0.0, "Kp")
+
+
+def test_firing_by_hand():
+    # e = 3: mu_ZE = 0.4, mu_PS = 0.6; de = -12: mu_NS = 0.48, mu_ZE = 0.52 (Table 2)
+    f = POSITION.firing(3.0, -12.0)
+    got = [(r.e_label, r.de_label, r.consequent, round(r.strength, 12)) for r in f.rules]
+    # Table 1: (PS, ZE) -> MB, (PS, NS) -> M, (ZE, NS) -> MS, (ZE, ZE) -> M; strengths = min
+    assert got == [("PS", "ZE", "MB", 0.52), ("PS", "NS", "M", 0.48),
+                   ("ZE", "NS", "MS", 0.4), ("ZE", "ZE", "M", 0.4)]
+    assert f.aggregated == pytest.approx({"S": 0, "MS": 0.4, "M": 0.48, "MB": 0.52, "B": 0})
+    assert f.e_membership["PS"] == pytest.approx(0.6, abs=1e-12)   # rounding only
+    assert f.outputs["Kd"] == infer(3.0, -12.0, *POSITION.core_args("Kd"))
+    lim = FORCE.firing(-30.0, 0.0)
+    assert lim.e_limited and lim.e == -10.0 and not lim.de_limited
+    assert [r.e_label for r in lim.rules] == ["NB"]
+    assert "strength" in f.format() and lim.to_dict()["inputs"]["e_f"]["limited"] is True
+
+
+def test_surface_grid_layout_and_counts():
+    s = POSITION.surface(n=7)
+    assert s.e[0] == -15 and s.e[-1] == 15 and s.de[0] == -75 and s.de[-1] == 75
+    # rows = de, columns = e
+    assert s.values["Kp"][1, 4] == infer(s.e[4], s.de[1], *POSITION.core_args("Kp"))
+    # e grid -15, -10, ..., 15: 2 of 7 values outside [-10, 10]; de grid step 25: 2 of 7
+    assert s.n_limited_e == 2 * 7 and s.n_limited_de == 2 * 7
+    assert s.n_limited_points == 49 - 5 * 5
+    d = s.to_dict()
+    assert {"e", "de", "Kp", "Ki", "Kd"} <= set(d) and len(d["Kp"]) == 7
+    with pytest.raises(ParameterError, match="allowed an integer >= 2"):
+        POSITION.surface(n=1)
+
+
+def test_surface_plot_has_the_data():
+    s = FORCE.surface(n=5)
+    fig = s.plot(kind="contour")
+    assert len([ax for ax in fig.axes if ax.get_title()]) == 6
+    fig3 = s.plot(outputs=["Kpm"], kind="3d")
+    assert fig3.axes[0].get_title() == "force: Kpm'"

@@ -25,6 +25,7 @@ complete; every limited input is counted (see ``docs/assumptions.md``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -32,10 +33,12 @@ import numpy as np
 
 from ..errors import ParameterError
 from . import fuzzy_tables as _t
-from .fuzzy_core import infer, limit, tri
+from .fuzzy_core import infer, infer_array, limit, tri
+from .fuzzy_results import ControlSurface, Evaluation, FiredRule, Firing
 
 __all__ = [
     "FuzzyScheduler", "POSITION", "FORCE", "SCHEDULERS", "infer", "limit", "tri",
+    "Evaluation", "FiredRule", "Firing", "ControlSurface",
 ]
 
 
@@ -153,6 +156,163 @@ class FuzzyScheduler:
             float64 (5, 3), float64 (5, 3), int64 (5, 5), float64 (5, 3); read-only.
         """
         return self.e_mf, self.de_mf, self.rules, self.out_mf(output)
+
+    # --- Python-level, vectorised API ------------------------------------------------
+
+    def _check_inputs(self, e, de):
+        try:
+            e_arr, de_arr = np.broadcast_arrays(np.asarray(e, dtype=np.float64),
+                                                np.asarray(de, dtype=np.float64))
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"{self.e_name}, {self.de_name}: inputs must be real "
+                                 f"numbers or broadcastable arrays ({exc})") from None
+        for name, arr in ((self.e_name, e_arr), (self.de_name, de_arr)):
+            bad = ~np.isfinite(arr)
+            if bad.any():
+                (lo, hi) = self.limits()[0 if name == self.e_name else 1]
+                raise ParameterError(
+                    f"{name} = {arr[bad].flat[0]} is not finite ({int(bad.sum())} such values); "
+                    f"allowed finite numbers in universe units (values outside [{lo:g}, {hi:g}] "
+                    "are limited and counted)")
+        return e_arr, de_arr
+
+    def evaluate(self, e, de, output: str = "Kp", limit: bool = True) -> Evaluation:
+        """Crisp scheduler output for arrays of inputs (broadcasting), no hidden state.
+
+        Parameters
+        ----------
+        e : float or array_like
+            Error input [universe units, before any scaling gain: Table 2/4].
+        de : float or array_like
+            Change-of-error input [universe units]; broadcast against ``e``.
+        output : str
+            Scheduled gain, e.g. ``"Kp"`` (position) or ``"Kpm"`` (force).
+        limit : bool
+            Limit the inputs to :meth:`limits` first (default). With False the
+            raw Mamdani inference is evaluated; where no rule fires it is NaN.
+
+        Returns
+        -------
+        Evaluation
+            ``(values, n_limited_e, n_limited_de)``: the outputs K' [-] (shape of
+            the broadcast inputs; a float for scalar inputs) and how many ``e`` /
+            ``de`` values were outside the complete range.
+
+        Notes
+        -----
+        Mamdani inference (min, min, max, centroid) on Tables 1-4, Eq. 22.
+        """
+        e_arr, de_arr = self._check_inputs(e, de)
+        e_mf, de_mf, rules, out_mf = self.core_args(output)
+        (e_lo, e_hi), (de_lo, de_hi) = self.limits()
+        shape = e_arr.shape
+        ef = np.ascontiguousarray(e_arr.ravel())
+        df = np.ascontiguousarray(de_arr.ravel())
+        out = np.empty(ef.size)
+        n_e, n_de = infer_array(ef, df, e_mf, de_mf, rules, out_mf, e_lo, e_hi, de_lo, de_hi,
+                                bool(limit), out)
+        values = float(out[0]) if shape == () else out.reshape(shape)
+        return Evaluation(values, int(n_e), int(n_de))
+
+    def memberships(self, e: float, de: float) -> tuple:
+        """Membership degrees of one input pair (paper Eq. 22), no limiting.
+
+        Returns
+        -------
+        (dict, dict)
+            ``{label: mu}`` for ``e`` and for ``de``, labels NB .. PB.
+        """
+        mu_e = {lab: float(tri(e, *self.e_mf[k])) for k, lab in enumerate(self.input_labels)}
+        mu_de = {lab: float(tri(de, *self.de_mf[k])) for k, lab in enumerate(self.input_labels)}
+        return mu_e, mu_de
+
+    def firing(self, e: float, de: float, limit: bool = True) -> Firing:
+        """Which rules fire for one input pair, with what strength, and the outputs.
+
+        Parameters
+        ----------
+        e, de : float
+            Inputs [universe units, Table 2/4].
+        limit : bool
+            Limit the inputs to :meth:`limits` first (default).
+
+        Returns
+        -------
+        Firing
+            Fired rules sorted by strength (strongest first), memberships,
+            aggregated strength per output label and every output's value.
+        """
+        e_arr, de_arr = self._check_inputs(e, de)
+        if e_arr.shape != ():
+            raise ParameterError(f"firing() takes one ({self.e_name}, {self.de_name}) pair; "
+                                 f"got arrays of shape {e_arr.shape}")
+        e_raw, de_raw = float(e_arr), float(de_arr)
+        (e_lo, e_hi), (de_lo, de_hi) = self.limits()
+        e_used, lim_e = _limit_py(e_raw, e_lo, e_hi)
+        de_used, lim_de = _limit_py(de_raw, de_lo, de_hi)
+        if not limit:
+            e_used, de_used = e_raw, de_raw
+        mu_e, mu_de = self.memberships(e_used, de_used)
+        fired = []
+        for i, lab_de in enumerate(self.input_labels):
+            for j, lab_e in enumerate(self.input_labels):
+                s = min(mu_de[lab_de], mu_e[lab_e])
+                if s > 0.0:
+                    fired.append(FiredRule(lab_e, lab_de,
+                                           self.output_labels[self.rules[i, j]], s))
+        fired.sort(key=lambda r: -r.strength)
+        agg = dict.fromkeys(self.output_labels, 0.0)
+        for r in fired:
+            agg[r.consequent] = max(agg[r.consequent], r.strength)
+        outputs = {name: float(infer(e_used, de_used, *self.core_args(name)))
+                   for name in self.outputs}
+        return Firing(self.name, self.e_name, self.de_name, e_raw, de_raw, e_used, de_used,
+                      lim_e, lim_de, mu_e, mu_de, tuple(fired), agg, outputs)
+
+    def surface(self, n: int = 41, e_range=None, de_range=None, limit: bool = True
+                ) -> ControlSurface:
+        """Control surface of every output on an ``n`` x ``n`` grid.
+
+        Parameters
+        ----------
+        n : int
+            Grid points per input, >= 2.
+        e_range, de_range : (float, float), optional
+            Grid ranges [universe units]; default :attr:`universe`.
+        limit : bool
+            Limit the inputs to :meth:`limits` (default; counted in the result).
+
+        Returns
+        -------
+        ControlSurface
+            ``values[name][i_de, j_e]`` = output at ``(e[j_e], de[i_de])``.
+        """
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+            raise ParameterError(f"grid size n = {n!r} is invalid; allowed an integer >= 2")
+        ranges = []
+        for name, rng, default in ((self.e_name, e_range, self.universe[0]),
+                                   (self.de_name, de_range, self.universe[1])):
+            lo, hi = default if rng is None else rng
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ParameterError(f"{name} grid range = ({lo}, {hi}) is invalid; allowed "
+                                     "finite (lo, hi) with lo < hi [universe units]")
+            ranges.append(np.linspace(float(lo), float(hi), int(n)))
+        e_ax, de_ax = ranges
+        E, DE = np.meshgrid(e_ax, de_ax)
+        values = {}
+        for name in self.outputs:
+            ev = self.evaluate(E, DE, name, limit=limit)
+            values[name] = ev.values
+        (e_lo, e_hi), (de_lo, de_hi) = self.limits()
+        lim_e = (E < e_lo) | (E > e_hi)
+        lim_de = (DE < de_lo) | (DE > de_hi)
+        return ControlSurface(self.name, self.e_name, self.de_name, e_ax, de_ax, values,
+                              self.limits(), bool(limit), int(lim_e.sum()), int(lim_de.sum()),
+                              int((lim_e | lim_de).sum()), dict(self.output_sources))
+
+
+def _limit_py(x, lo, hi):
+    return (lo, True) if x < lo else (hi, True) if x > hi else (x, False)
 
 
 def _rules_from(table):
