@@ -332,3 +332,43 @@ def test_surface_plot_has_the_data():
     assert len([ax for ax in fig.axes if ax.get_title()]) == 6
     fig3 = s.plot(outputs=["Kpm"], kind="3d")
     assert fig3.axes[0].get_title() == "force: Kpm'"
+    # the filled contours span the plotted data (plot tests check data, not pixels)
+    cs = next(c for c in fig.axes[0].get_children() if hasattr(c, "levels"))
+    assert cs.levels[0] <= s.values["Kph"].min() and cs.levels[-1] >= s.values["Kph"].max()
+
+
+# --- CLI ---------------------------------------------------------------------------------
+
+def test_cli_json_surface(capsys):
+    import json
+
+    from hasctl.cli import main
+    assert main(["fuzzy", "force", "--grid", "5", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for key in ("e", "de", "Kph", "Kih", "Kdh", "Kpm", "Kim", "Kdm"):
+        assert key in d
+    assert d["e"] == [-15.0, -7.5, 0.0, 7.5, 15.0] and np.array(d["Kpm"]).shape == (5, 5)
+    # default force grid e in [-15, 15] x de in [-12, 12]: e = +-15 and de = +-12 are outside
+    # [-10, 10] x [-8, 8], so 25 - 3 * 3 points have a limited input
+    assert d["n_limited_points"] == 16
+    # centre of the grid is (0, 0): Table 3 (ZE, ZE) -> M of the K'_pm set = (0.92+0.95+0.97)/3
+    assert d["Kpm"][2][2] == pytest.approx(2.84 / 3, abs=1e-12)
+    assert main(["fuzzy", "position", "--grid", "3", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert {"e", "de", "Kp", "Ki", "Kd"} <= set(d) and d["de"] == [-75.0, 0.0, 75.0]
+
+
+def test_cli_at_and_errors(capsys, tmp_path):
+    from hasctl.cli import main
+    assert main(["fuzzy", "position", "--at", "2.5", "0"]) == 0
+    out = capsys.readouterr().out
+    # two rules of the hand-computed case above, each at strength 0.5
+    assert "IF e_p is ZE AND de_p is ZE THEN M   strength 0.5000" in out
+    assert "IF e_p is PS AND de_p is ZE THEN MB  strength 0.5000" in out and "Kp' =" in out
+    assert main(["fuzzy", "position", "--grid", "1"]) == 2
+    assert "--grid N = 1" in capsys.readouterr().err
+    assert main(["fuzzy", "position", "--at", "nan", "0"]) == 2
+    assert "--at E = nan is not finite" in capsys.readouterr().err
+    png = tmp_path / "s.png"
+    assert main(["fuzzy", "force", "--grid", "4", "--out", str(png)]) == 0
+    assert png.stat().st_size > 0

@@ -1,0 +1,75 @@
+"""``hasctl fuzzy``: control surfaces and rule firing of the fuzzy schedulers (Tables 1-4)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from ..controllers.fuzzy import SCHEDULERS
+from ..errors import ParameterError
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    """Register the ``fuzzy`` subcommand."""
+    p = sub.add_parser(
+        "fuzzy", help="control surfaces and rule firing of the fuzzy schedulers",
+        description="Print or write the control surface of every output of the position "
+                    "(Tables 1, 2) or force (Tables 3, 4) fuzzy scheduler on an N x N grid, "
+                    "in the tables' own input units (before any input scaling gain); or, "
+                    "with --at, show which rules fire for one input pair. Inputs outside "
+                    "the span between the outermost peaks are limited to it and counted.")
+    p.add_argument("scheduler", choices=list(SCHEDULERS), help="which scheduler")
+    p.add_argument("--grid", type=int, default=11, metavar="N",
+                   help="grid points per input (>= 2; default 11)")
+    p.add_argument("--at", nargs=2, type=float, metavar=("E", "DE"),
+                   help="show the rules fired by error E and change of error DE")
+    p.add_argument("--e-range", nargs=2, type=float, metavar=("LO", "HI"),
+                   help="error grid range (default: position [-15, 15], force [-15, 15])")
+    p.add_argument("--de-range", nargs=2, type=float, metavar=("LO", "HI"),
+                   help="change-of-error grid range (default: position [-75, 75], "
+                        "force [-12, 12])")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("--out", metavar="FILE",
+                   help="write the surfaces as a figure (e.g. surface.png)")
+    p.add_argument("--kind", choices=["contour", "3d"], default="contour",
+                   help="figure type for --out (default contour)")
+    p.set_defaults(func=run)
+
+
+def _finite(flag, name, value, sched, which):
+    if not math.isfinite(value):
+        lo, hi = sched.limits()[which]
+        raise ParameterError(f"{flag} {name} = {value} is not finite; allowed a finite number "
+                             f"in universe units (values outside [{lo:g}, {hi:g}] are limited)")
+    return value
+
+
+def run(args) -> int:
+    """Execute ``hasctl fuzzy``."""
+    sched = SCHEDULERS[args.scheduler]
+    if args.at is not None:
+        e = _finite("--at", "E", args.at[0], sched, 0)
+        de = _finite("--at", "DE", args.at[1], sched, 1)
+        firing = sched.firing(e, de)
+        print(json.dumps(firing.to_dict(), indent=2) if args.json else firing.format())
+        return 0
+    if args.grid < 2:
+        raise ParameterError(f"--grid N = {args.grid} is out of range; allowed an integer >= 2")
+    for flag, rng in (("--e-range", args.e_range), ("--de-range", args.de_range)):
+        if rng is not None and not (all(map(math.isfinite, rng)) and rng[0] < rng[1]):
+            raise ParameterError(f"{flag} = {rng[0]} {rng[1]} is invalid; allowed finite "
+                                 "LO < HI in universe units")
+    surf = sched.surface(args.grid, e_range=args.e_range, de_range=args.de_range)
+    if args.out:
+        fig = surf.plot(kind=args.kind)
+        fig.savefig(args.out, dpi=120)
+    if args.json:
+        print(json.dumps(surf.to_dict()))
+    elif args.out:
+        print(f"wrote {args.out} ({args.scheduler} control surfaces, {args.grid} x {args.grid}; "
+              f"{surf.n_limited_points} grid points limited)")
+    else:
+        print(surf.format())
+    return 0
