@@ -231,8 +231,8 @@ def _skfuzzy_tolerance(out_mf, dx):
     return 4 * (2 * slope) * dx**2 / 8 * span / area_min
 
 
-# networkx (imported by skfuzzy.control) may warn about deprecated APIs on newer Pythons;
-# those warnings are not about our code
+# scikit-fuzzy 0.5 calls np.maximum(a, b, out) positionally, which numpy >= 2.4 deprecates
+# (DeprecationWarning inside skfuzzy.control); not about our code
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
 @pytest.mark.parametrize("sched,output", [(POSITION, "Kp"), (FORCE, "Kdh"), (FORCE, "Kpm")])
 def test_against_scikit_fuzzy(sched, output):
@@ -372,3 +372,17 @@ def test_cli_at_and_errors(capsys, tmp_path):
     png = tmp_path / "s.png"
     assert main(["fuzzy", "force", "--grid", "4", "--out", str(png)]) == 0
     assert png.stat().st_size > 0
+
+
+# scikit-fuzzy's DeprecationWarning under numpy >= 2.4, as above
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_benchmark_script_quick(capsys):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_fuzzy.py"
+    spec = importlib.util.spec_from_file_location("bench_fuzzy", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--quick"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("us/call") == 3 and out.count("ratio") == 3
