@@ -386,3 +386,34 @@ def test_benchmark_script_quick(capsys):
     assert mod.main(["--quick"]) == 0
     out = capsys.readouterr().out
     assert out.count("us/call") == 3 and out.count("ratio") == 3
+
+
+def test_callable_from_numba_loop():
+    # the simulation engine calls limit() and infer() from its own compiled loop with the
+    # scheduler's read-only arrays; results must equal the Python-level evaluate()
+    import numba
+
+    @numba.njit
+    def loop(e, de, lims, e_mf, de_mf, rules, stack):
+        out = np.empty((stack.shape[0], e.shape[0]))
+        n_lim = 0
+        for k in range(e.shape[0]):
+            x, le = limit(e[k], lims[0], lims[1])
+            y, ld = limit(de[k], lims[2], lims[3])
+            n_lim += le + ld
+            for m in range(stack.shape[0]):
+                out[m, k] = infer(x, y, e_mf, de_mf, rules, stack[m])
+        return out, n_lim
+
+    (a, b), (c, d) = FORCE.limits()
+    e = np.linspace(-14.0, 14.0, 13)
+    de = np.linspace(9.0, -9.0, 13)
+    out, n_lim = loop(e, de, np.array([a, b, c, d]), FORCE.e_mf, FORCE.de_mf, FORCE.rules,
+                      FORCE.stacked_outputs())
+    for m, name in enumerate(FORCE.output_names):
+        ev = FORCE.evaluate(e, de, name)
+        assert np.array_equal(out[m], ev.values)           # same compiled core, bit-equal
+        assert n_lim == ev.n_limited_e + ev.n_limited_de
+    groups = FORCE.output_groups()
+    assert [g[0] for g in groups] == [("Kph", "Kih", "Kdh", "Kim", "Kdm"), ("Kpm",)]
+    assert [g[0] for g in POSITION.output_groups()] == [("Kp", "Ki", "Kd")]

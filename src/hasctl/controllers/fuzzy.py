@@ -157,6 +157,42 @@ class FuzzyScheduler:
         """
         return self.e_mf, self.de_mf, self.rules, self.out_mf(output)
 
+    def output_groups(self) -> tuple:
+        """Outputs that share one output set, so that a loop can infer once per group.
+
+        Returns
+        -------
+        tuple of (tuple of str, ndarray)
+            ``((names, out_mf), ...)`` in first-appearance order; e.g. position:
+            ``((("Kp", "Ki", "Kd"), table2_out),)``; force: the five standard-set
+            gains, then ``(("Kpm",), kpm_out)``.
+        """
+        groups = []
+        for name, mf in self.outputs.items():
+            for names, gmf in groups:
+                if np.array_equal(gmf, mf):
+                    names.append(name)
+                    break
+            else:
+                groups.append(([name], mf))
+        return tuple((tuple(n), m) for n, m in groups)
+
+    def stacked_outputs(self, names=None) -> np.ndarray:
+        """Output sets of several outputs as one float64 C-contiguous (n, 5, 3) array.
+
+        ``stack[k]`` is a C-contiguous (5, 3) view that :func:`infer` accepts as
+        ``out_mf`` (handy inside numba code).
+
+        Parameters
+        ----------
+        names : sequence of str, optional
+            Output names in the wanted order (default :attr:`output_names`).
+        """
+        names = self.output_names if names is None else tuple(names)
+        stack = np.ascontiguousarray(np.stack([self.out_mf(n) for n in names]))
+        stack.setflags(write=False)
+        return stack
+
     # --- Python-level, vectorised API ------------------------------------------------
 
     def _check_inputs(self, e, de):
