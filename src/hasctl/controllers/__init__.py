@@ -1,4 +1,4 @@
-"""Controllers: PID gain sets (and, in later modules, trajectory, fuzzy, feed-forward, force loops)."""
+"""Controllers: PID gain sets and gain ranges (later: trajectory, fuzzy, feed-forward, force)."""
 
 from .gains import HAND_TUNED, GainSet, PIDGains, load_gains
 

@@ -1,0 +1,24 @@
+"""Linear analyses of the PID (and feed-forward) loops: margins, responses, envelopes, sensitivity.
+
+Every analysis is a function returning a result object with the data,
+``.plot()`` (a matplotlib Figure; matplotlib is imported lazily) and
+``.to_dict()`` (JSON-ready, infinite values as None plus a flag).
+Frequency responses are evaluated directly (:func:`freqresp`), so nothing
+depends on whether slycot is installed (DESIGN.md, pitfall 1).
+"""
+
+from .frequency import freqresp, log_grid, plant_bode
+from .loops import broken_loop, closed_loop, closed_loop_poles, is_stable, pid_ss
+from .margins import LoopMargins, loop_margins, margins_from_response, python_control_margins
+from .report import write_frequency_report
+from .requirements import DEFAULT_REQUIREMENTS, Requirements, check_requirements
+from .stability import LoopAnalysis, loop_analysis
+
+__all__ = [
+    "freqresp", "log_grid", "plant_bode",
+    "pid_ss", "closed_loop", "broken_loop", "closed_loop_poles", "is_stable",
+    "LoopMargins", "loop_margins", "margins_from_response", "python_control_margins",
+    "Requirements", "DEFAULT_REQUIREMENTS", "check_requirements",
+    "LoopAnalysis", "loop_analysis",
+    "write_frequency_report",
+]

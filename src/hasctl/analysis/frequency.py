@@ -1,0 +1,209 @@
+"""Frequency responses evaluated directly, without slycot.
+
+python-control's ``frequency_response`` of a ``StateSpace`` goes through
+slycot's ``tb05ad`` when slycot is installed, and the SI-scaled plant makes
+some slycot routines return silently wrong results (DESIGN.md, pitfall 1).
+:func:`freqresp` therefore evaluates ``C (j w I - A)^-1 B + D`` itself, after
+diagonal balancing of ``A`` (``scipy.linalg.matrix_balance``), with one
+batched LU solve per frequency grid. The result does not depend on whether
+slycot is installed.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import scipy.linalg
+
+from ..errors import ParameterError, suggest
+
+__all__ = ["freqresp", "log_grid", "signal_index", "bandwidth", "phase_bandwidth"]
+
+
+def signal_index(labels, key, kind: str) -> int:
+    """Index of signal ``key`` (name or int) in ``labels``; ParameterError if unknown."""
+    labels = list(labels)
+    if isinstance(key, (int, np.integer)):
+        if not 0 <= key < len(labels):
+            raise ParameterError(f"{kind} index {key} out of range; allowed 0..{len(labels) - 1}")
+        return int(key)
+    if key not in labels:
+        raise ParameterError(f"unknown {kind} signal {key!r}{suggest(str(key), labels)}; "
+                             f"allowed: {', '.join(labels)}")
+    return labels.index(key)
+
+
+def log_grid(w_min: float = 1e-2, w_max: float = 1e5, n: int = 2000) -> np.ndarray:
+    """Logarithmically spaced frequency grid [rad/s].
+
+    Parameters
+    ----------
+    w_min, w_max : float
+        Grid ends [rad/s], ``0 < w_min < w_max``.
+    n : int
+        Number of points (>= 2).
+    """
+    if not (0 < w_min < w_max) or n < 2:
+        raise ParameterError(f"log_grid: need 0 < w_min < w_max [rad/s] and n >= 2, got "
+                             f"w_min={w_min}, w_max={w_max}, n={n}")
+    return np.logspace(np.log10(w_min), np.log10(w_max), int(n))
+
+
+def freqresp(sys: control.StateSpace, w, input=0, output=0) -> np.ndarray:
+    """Complex frequency response of one channel of a continuous-time state-space model.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Model (continuous time), any scaling.
+    w : array_like
+        Frequencies [rad/s].
+    input, output : str or int
+        Channel (signal name or index).
+
+    Returns
+    -------
+    ndarray of complex
+        ``G(j w)`` in the model's units (output unit / input unit).
+
+    Notes
+    -----
+    ``G(jw) = C (jw I - A)^{-1} B + D`` with ``A`` balanced by a diagonal
+    similarity transform ``T`` (``A_b = T^-1 A T``, ``B_b = T^-1 B``,
+    ``C_b = C T``), which leaves ``G`` unchanged and keeps the LU solve well
+    conditioned for matrices whose entries span 15 decades (SI units).
+    """
+    i = signal_index(sys.input_labels, input, "input")
+    o = signal_index(sys.output_labels, output, "output")
+    w = np.atleast_1d(np.asarray(w, dtype=float))
+    A = np.asarray(sys.A, dtype=float)
+    b = np.asarray(sys.B, dtype=float)[:, i]
+    c = np.asarray(sys.C, dtype=float)[o, :]
+    d = float(np.asarray(sys.D, dtype=float)[o, i])
+    n = A.shape[0]
+    if n == 0:
+        return np.full(w.shape, d, dtype=complex)
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    Ab = A * (1.0 / scale)[:, None] * scale[None, :]
+    bb = b / scale
+    cb = c * scale
+    M = 1j * w[:, None, None] * np.eye(n)[None, :, :] - Ab[None, :, :]
+    rhs = np.broadcast_to(bb.astype(complex)[None, :, None], (w.size, n, 1))
+    x = np.linalg.solve(M, rhs)[:, :, 0]
+    return x @ cb + d
+
+
+def bandwidth(w, g, db: float = -3.0) -> float | None:
+    """First frequency [rad/s] where ``|g/g(w[0])|`` falls below ``db`` dB (log interpolation).
+
+    Parameters
+    ----------
+    w : ndarray
+        Increasing frequencies [rad/s].
+    g : ndarray of complex
+        Response on ``w``; ``g[0]`` is taken as the DC reference.
+    db : float
+        Threshold [dB] (negative).
+
+    Returns
+    -------
+    float or None
+        None if the magnitude never drops below the threshold on the grid.
+    """
+    m = 20 * np.log10(np.abs(g) / abs(g[0])) - db
+    idx = np.nonzero((m[:-1] >= 0) & (m[1:] < 0))[0]
+    if idx.size == 0:
+        return None
+    k = idx[0]
+    lw = np.log10(w[k:k + 2])
+    return float(10 ** (lw[0] - m[k] * (lw[1] - lw[0]) / (m[k + 1] - m[k])))
+
+
+def phase_bandwidth(w, g, deg: float = -90.0) -> float | None:
+    """First frequency [rad/s] where the unwrapped phase of ``g`` falls below ``deg`` [deg].
+
+    Returns None if it never does on the grid.
+    """
+    ph = np.degrees(np.unwrap(np.angle(g))) - deg
+    # reference the unwrapped phase to the DC phase branch (0 for a unit-DC response)
+    ph -= 360.0 * np.round((ph[0] + deg) / 360.0)
+    idx = np.nonzero((ph[:-1] >= 0) & (ph[1:] < 0))[0]
+    if idx.size == 0:
+        return None
+    k = idx[0]
+    lw = np.log10(w[k:k + 2])
+    return float(10 ** (lw[0] - ph[k] * (lw[1] - lw[0]) / (ph[k + 1] - ph[k])))
+
+
+class PlantBode:
+    """Open-loop Bode data of the SHA, the EMA and the coupled plant (result of :func:`plant_bode`).
+
+    Attributes
+    ----------
+    w : ndarray
+        Frequencies [rad/s].
+    responses : dict
+        ``label -> (complex response, unit)``; labels such as
+        ``"SHA blocked x_s/u_sv"`` [m/A].
+    """
+
+    def __init__(self, w, responses):
+        self.w = w
+        self.responses = responses
+
+    def to_dict(self) -> dict:
+        """Magnitudes [unit] and unwrapped phases [deg] on a thinned grid (every 10th point)."""
+        out = {"w_rad_s": self.w[::10].tolist(), "responses": {}}
+        for k, (g, unit) in self.responses.items():
+            out["responses"][k] = {"unit": unit, "magnitude": np.abs(g[::10]).tolist(),
+                                   "phase_deg": np.degrees(np.unwrap(np.angle(g)))[::10].tolist()}
+        return out
+
+    def plot(self, fig=None):
+        """Bode plot of every response, normalised by its value at the lowest frequency
+        where it is finite, magnitude [dB] and phase [deg]. Returns the figure."""
+        import matplotlib.pyplot as plt
+        fig = fig or plt.figure(figsize=(10, 6), layout="constrained")
+        a_m, a_p = fig.subplots(2, 1, sharex=True)
+        for k, (g, unit) in self.responses.items():
+            a_m.semilogx(self.w, 20 * np.log10(np.abs(g)), label=f"{k} [{unit}]")
+            a_p.semilogx(self.w, np.degrees(np.unwrap(np.angle(g))))
+        a_m.set_ylabel("magnitude [dB re unit]")
+        a_p.set_ylabel("phase [deg]")
+        a_p.set_xlabel("frequency [rad/s]")
+        a_m.legend(fontsize=7, ncol=2)
+        fig.suptitle("Open-loop plant (Table 5, linear model)")
+        return fig
+
+
+def plant_bode(plant=None, w=None) -> PlantBode:
+    """Open-loop frequency responses of the SHA, the EMA and the coupled plant.
+
+    Parameters
+    ----------
+    plant : hasctl.plant.Plant, optional
+        Default ``Plant()`` (Table 5).
+    w : array_like, optional
+        Frequencies [rad/s]; default 1e-1 .. 1e4 rad/s, 800 points.
+
+    Returns
+    -------
+    PlantBode
+        SHA alone (blocked, free) ``x_s/u_sv`` [m/A]; EMA alone ``x_m/u_m``
+        [m/V]; coupled plant (both attached, loops open) ``x_s/u_sv``,
+        ``x_m/u_m`` and ``theta_c/u_sv`` [rad/A], ``theta_c/u_m`` [rad/V]
+        (Eq. 4-15, corrected, DESIGN.md).
+    """
+    from ..plant import Plant
+    plant = Plant() if plant is None else plant
+    w = log_grid(1e-1, 1e4, 800) if w is None else np.asarray(w, dtype=float)
+    lin = plant.linear()
+    r = {}
+    for surf in ("blocked", "free"):
+        r[f"SHA {surf} x_s/u_sv"] = (freqresp(plant.sha_linear(surf), w, "u_sv", "x_s"), "m/A")
+        r[f"EMA {surf} x_m/u_m"] = (freqresp(plant.ema_linear(surf), w, "u_m", "x_m"), "m/V")
+    r["coupled x_s/u_sv"] = (freqresp(lin, w, "u_sv", "x_s"), "m/A")
+    r["coupled x_m/u_m"] = (freqresp(lin, w, "u_m", "x_m"), "m/V")
+    r["coupled theta_c/u_sv"] = (freqresp(lin, w, "u_sv", "theta_c"), "rad/A")
+    r["coupled theta_c/u_m"] = (freqresp(lin, w, "u_m", "theta_c"), "rad/V")
+    return PlantBode(w, r)

@@ -1,0 +1,202 @@
+"""The PID position loops of the SHA and the EMA as python-control systems.
+
+Each actuator has a parallel PID with a first-order filtered derivative on its
+own position error (DESIGN.md, section "gains"):
+
+    C(s) = k_p + k_i/s + k_d s/(1 + s/omega_d),   e = x_ref - x_s  (or x_m)
+
+with ``x_ref = r_c theta_ref`` [m]. The functions here build, from the
+analytic linear plant (:meth:`hasctl.plant.Plant.linear`, Eq. 4-15 corrected),
+
+- :func:`pid_ss` - the controller as a 2-state ``StateSpace``;
+- :func:`closed_loop` - both loops closed (inputs: the two position
+  references, additive input injections for feed-forward, the air load);
+- :func:`broken_loop` - one loop broken at its plant input (``u_sv`` or
+  ``u_m``), the other loop closed (``other="closed"``) or the other actuator
+  detached from the surface (``other="detached"``). Its outputs give the loop
+  transfer ``L = C P`` and the effective plant ``P`` seen by that loop.
+
+All models are SI-scaled; evaluate them with
+:func:`hasctl.analysis.frequency.freqresp`, never with slycot-based
+conversions (DESIGN.md, pitfall 1).
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from ..controllers.gains import HAND_TUNED, GainSet, PIDGains
+from ..errors import ParameterError
+from ..plant import Plant
+
+__all__ = ["LOOPS", "OTHER", "pid_ss", "pid_freqresp", "closed_loop", "broken_loop",
+           "closed_loop_poles", "is_stable"]
+
+LOOPS = ("sha", "ema")
+"""Loop names: ``"sha"`` (error [m] -> valve current [A]), ``"ema"`` (error [m] -> voltage [V])."""
+
+OTHER = ("closed", "detached")
+"""State of the other actuator when one loop is broken."""
+
+_SIG = {"sha": ("x_s", "u_sv", "e_s", "c_sv", "x_ref_s", "d_sv"),
+        "ema": ("x_m", "u_m", "e_m", "c_m", "x_ref_m", "d_m")}
+
+
+def pid_ss(gains: PIDGains, name: str | None = None) -> control.StateSpace:
+    """Parallel PID with filtered derivative as a state-space model.
+
+    Parameters
+    ----------
+    gains : PIDGains
+        ``kp`` [A/m or V/m], ``ki`` [A/(m s) or V/(m s)], ``kd`` [A s/m or V s/m],
+        ``omega_d`` [rad/s].
+    name : str, optional
+        System name (default ``"pid_<actuator>"``).
+
+    Returns
+    -------
+    control.StateSpace
+        Input ``e_s`` (or ``e_m``) [m], output ``c_sv`` [A] (or ``c_m`` [V]);
+        states: the integral of the error [m s] and the derivative filter state.
+
+    Notes
+    -----
+    ``C(s) = kp + ki/s + kd s/(1+s/wd) = (kp + kd wd) + ki/s - kd wd^2/(s + wd)``.
+    """
+    _, _, e, c, _, _ = _SIG[gains.actuator]
+    wd = gains.omega_d
+    A = np.array([[0.0, 0.0], [0.0, -wd]])
+    B = np.array([[1.0], [1.0]])
+    C = np.array([[gains.ki, -gains.kd * wd * wd]])
+    D = np.array([[gains.kp + gains.kd * wd]])
+    return control.ss(A, B, C, D, inputs=[e], outputs=[c],
+                      states=[f"int_{e}", f"der_{e}"], name=name or f"pid_{gains.actuator}")
+
+
+def pid_freqresp(gains: PIDGains, w) -> np.ndarray:
+    """``C(j w)`` of the PID [A/m or V/m], evaluated from its formula.
+
+    Parameters
+    ----------
+    gains : PIDGains
+    w : array_like
+        Frequencies [rad/s], > 0.
+    """
+    s = 1j * np.asarray(w, dtype=float)
+    return gains.kp + gains.ki / s + gains.kd * s / (1.0 + s / gains.omega_d)
+
+
+def _check(loop, other="closed"):
+    if loop not in LOOPS:
+        raise ParameterError(f"loop = {loop!r} is not allowed; allowed: 'sha', 'ema'")
+    if other not in OTHER:
+        raise ParameterError(f"other = {other!r} is not allowed; allowed: 'closed', 'detached'")
+
+
+def _interconnect(systems, inplist, outlist, name):
+    return control.interconnect(systems, inplist=inplist, outlist=outlist, name=name,
+                                inputs=list(inplist), outputs=list(outlist),
+                                check_unused=False)
+
+
+def closed_loop(plant: Plant | None = None, gains: GainSet = HAND_TUNED,
+                load_pressure: float = 0.0) -> control.StateSpace:
+    """Coupled plant with both PID position loops closed.
+
+    Parameters
+    ----------
+    plant : Plant, optional
+        Default ``Plant()`` (Table 5, linear valve law).
+    gains : GainSet
+        PID gains (default :data:`hasctl.controllers.HAND_TUNED`).
+    load_pressure : float
+        SHA operating load pressure [Pa] (orifice valve law only).
+
+    Returns
+    -------
+    control.StateSpace
+        12 states. Inputs ``x_ref_s, x_ref_m`` [m] (position references of
+        the two loops), ``d_sv`` [A], ``d_m`` [V] (added to the controller
+        outputs: feed-forward or test injection), ``F_air`` [N]. Outputs: the
+        plant outputs (states, ``theta_c`` [rad], ``F_s, F_m, F_fight`` [N]),
+        ``e_s, e_m`` [m], ``u_sv`` [A], ``u_m`` [V].
+    """
+    plant = Plant() if plant is None else plant
+    P = plant.linear(load_pressure=load_pressure)
+    systems = [P, pid_ss(gains.sha), pid_ss(gains.ema)]
+    for key in LOOPS:
+        x, u, e, c, r, d = _SIG[key]
+        systems.append(control.summing_junction([r, f"-{x}"], e, name=f"sum_{e}"))
+        systems.append(control.summing_junction([c, d], u, name=f"sum_{u}"))
+    outlist = list(P.output_labels) + ["e_s", "e_m", "u_sv", "u_m"]
+    return _interconnect(systems, ["x_ref_s", "x_ref_m", "d_sv", "d_m", "F_air"], outlist,
+                         "has_closed_loop")
+
+
+def broken_loop(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: str = "sha",
+                other: str = "closed", load_pressure: float = 0.0) -> control.StateSpace:
+    """One loop broken at its plant input, the other closed or detached.
+
+    Parameters
+    ----------
+    plant : Plant, optional
+        Default ``Plant()``.
+    gains : GainSet
+        PID gains.
+    loop : {"sha", "ema"}
+        The loop to break (at ``u_sv`` [A] or ``u_m`` [V]).
+    other : {"closed", "detached"}
+        ``"closed"``: the other actuator is attached and its loop closed
+        (loop-at-a-time analysis of the coupled MIMO plant). ``"detached"``:
+        the other actuator is removed, the surface is free
+        (:meth:`Plant.sha_linear` / :meth:`Plant.ema_linear` with
+        ``surface="free"``).
+    load_pressure : float
+        SHA operating load pressure [Pa] (orifice valve law only).
+
+    Returns
+    -------
+    control.StateSpace
+        Input: the broken plant input (``u_sv`` or ``u_m``). Outputs: the
+        actuator position (``x_s`` or ``x_m``) [m] -> effective plant ``P``;
+        ``L`` = minus the controller output for zero reference -> loop
+        transfer ``L = C P`` (negative-feedback convention, ``S = 1/(1+L)``).
+    """
+    _check(loop, other)
+    plant = Plant() if plant is None else plant
+    x, u, e, c, _, _ = _SIG[loop]
+    g = getattr(gains, loop)
+    if other == "closed":
+        P = plant.linear(load_pressure=load_pressure)
+        ok = "ema" if loop == "sha" else "sha"
+        xo, uo, eo, co, _, _ = _SIG[ok]
+        systems = [P, pid_ss(g), pid_ss(getattr(gains, ok)),
+                   control.summing_junction([f"-{xo}"], eo, name=f"sum_{eo}"),
+                   control.summing_junction([co], uo, name=f"sum_{uo}")]
+    elif loop == "sha":
+        P = plant.sha_linear("free", load_pressure=load_pressure)
+        systems = [P, pid_ss(g)]
+    else:
+        P = plant.ema_linear("free")
+        systems = [P, pid_ss(g)]
+    systems += [control.summing_junction([f"-{x}"], e, name=f"sum_{e}"),
+                control.summing_junction([f"-{c}"], "L", name="neg_c")]
+    return _interconnect(systems, [u], [x, "L"], f"{loop}_broken_{other}")
+
+
+def closed_loop_poles(sys: control.StateSpace) -> np.ndarray:
+    """Eigenvalues of the closed-loop A matrix [rad/s], sorted by modulus."""
+    ev = np.linalg.eigvals(np.asarray(sys.A, dtype=float))
+    return ev[np.argsort(np.abs(ev))]
+
+
+def is_stable(poles, tol: float = 1e-9) -> bool:
+    """True if every pole has ``Re < -tol * max(1, |pole|)`` [rad/s] (strictly stable).
+
+    The relative tolerance separates genuine left-half-plane poles from
+    eigenvalues that are zero up to rounding (a rigid-body mode that the loop
+    fails to stabilise).
+    """
+    poles = np.asarray(poles)
+    return bool(np.all(poles.real < -tol * np.maximum(1.0, np.abs(poles))))

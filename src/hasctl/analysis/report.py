@@ -1,0 +1,152 @@
+"""The frequency-response report: ``frequency_response.md``, PNG figures, ``results.json``.
+
+:func:`write_frequency_report` runs every linear analysis of this package on
+one parameter set and gain set and writes the report atomically
+(:func:`hasctl.io.atomic_directory`): a failed run leaves no half-written
+directory. ``hasctl frequency`` and ``analyses/frequency_response.py`` call it;
+the overall ``hasctl report`` can embed its returned results dict.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+from ..controllers.gains import HAND_TUNED, GainSet
+from ..io import atomic_directory
+from ..parameters import TABLE5, HASParameters
+from ..plant import Plant
+from .frequency import plant_bode
+from .requirements import DEFAULT_REQUIREMENTS, Requirements
+from .stability import loop_analysis
+
+__all__ = ["write_frequency_report", "RESULT_KEYS"]
+
+RESULT_KEYS = ("gain_margin_db", "phase_margin_deg", "gain_crossover_rad_s",
+               "phase_crossover_rad_s", "delay_margin_s", "sensitivity_peak",
+               "kp", "ki", "kd", "omega_d")
+"""Keys guaranteed in ``results["loops"]["sha"|"ema"]`` (units in docs/frequency_response.md)."""
+
+
+def _fmt(v, spec=".4g"):
+    if v is None:
+        return "inf"
+    if isinstance(v, float) and math.isnan(v):
+        return "-"
+    return format(v, spec)
+
+
+def _save(fig, out: Path, name: str) -> str:
+    import matplotlib.pyplot as plt
+    fig.savefig(out / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
+def _loops_section(la, lines):
+    d = la.to_dict()
+    req = la.requirements
+    lines += ["## Stability margins (loop at a time)", "",
+              "Each PID loop is broken at its plant input with the other loop closed "
+              "(`sha`, `ema`) or with the other actuator detached and the surface free "
+              "(`*_alone`). `L = C P`, `S = 1/(1+L)`. Margins come from the loop's frequency "
+              "response on a dense grid with brentq refinement of the crossings "
+              "(cross-checked against python-control `stability_margins` in the tests). "
+              "Closed-loop stability is from the eigenvalues of the closed-loop A matrix.", "",
+              "| loop | stable | GM [dB] | w_pc [rad/s] | PM [deg] | w_gc [rad/s] | "
+              "delay margin [s] | Ms | disk margin alpha | disk PM [deg] | requirement |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for k, m in d["loops"].items():
+        c = la.checks[k]
+        lines.append(
+            f"| {k} | {'yes' if m['closed_loop_stable'] else 'NO'} | "
+            f"{_fmt(m['gain_margin_db'], '.2f')} | {_fmt(m['phase_crossover_rad_s'])} | "
+            f"{_fmt(m['phase_margin_deg'], '.1f')} | {_fmt(m['gain_crossover_rad_s'])} | "
+            f"{_fmt(m['delay_margin_s'])} | {_fmt(m['sensitivity_peak'], '.3f')} | "
+            f"{_fmt(m['disk_margin'], '.3f')} | {_fmt(m['disk_phase_margin_deg'], '.1f')} | "
+            f"{'PASS' if c.passed else 'FAIL: ' + '; '.join(c.reasons)} |")
+    slow = d["closed_loop"]["slowest_pole_rad_s"]
+    lines += ["", f"Requirement: GM >= {req.gain_margin_db:g} dB and PM >= "
+              f"{req.phase_margin_deg:g} deg ({req.source}); the thresholds are configurable "
+              "(`Requirements` in `hasctl.analysis`).", ""]
+    failed = [c for c in la.checks.values() if not c.passed]
+    if failed:
+        for c in failed:
+            lines.append(f"- **{c.loop} FAILS**: {'; '.join(c.reasons)}.")
+    else:
+        lines.append("All loops meet the requirement.")
+    lines += ["", f"Coupled closed loop (both loops closed): "
+              f"{'stable' if la.stable else 'UNSTABLE'}; slowest pole "
+              f"{slow[0]:.4g} {'+' if slow[1] >= 0 else '-'} {abs(slow[1]):.3g}j rad/s.", "",
+              "Why the SHA loop crosses over so low with the EMA loop closed: the EMA loop "
+              "holds the surface stiffly through the 1e8 N/m attachments, so the SHA sees an "
+              "almost blocked load. A blocked hydraulic cylinder does not integrate the valve "
+              "flow into position; its flow goes into compressing oil and leakage "
+              "(x_s/u_sv is a lag with a small DC gain), so the SHA's PID has little loop gain "
+              "left and its loop crosses over near 0.36 rad/s. With the SHA alone on the free "
+              "surface it crosses over near 44 rad/s. The slow closed-loop pole (about "
+              f"{slow[0]:.2g} rad/s) is the two integrators working against each other through "
+              "the stiff coupling: each one slowly winds up to remove its own small position "
+              "error, which shows as a slowly decaying force fight, not in the surface "
+              "position.", ""]
+
+
+def write_frequency_report(out_dir, params: HASParameters = TABLE5,
+                           gains: GainSet = HAND_TUNED, quick: bool = False,
+                           requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
+    """Run the linear analyses and write the frequency-response report.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        Output directory; replaced atomically at the end (a failed run leaves
+        it untouched).
+    params : HASParameters
+        Plant parameters (default Table 5).
+    gains : GainSet
+        PID gains (default hand-tuned).
+    quick : bool
+        Coarser grids and fewer envelope/sensitivity points (for tests).
+    requirements : Requirements
+        Margin limits (default GM >= 6 dB, PM >= 45 deg).
+
+    Returns
+    -------
+    dict
+        The content of ``results.json``: ``loops`` (``sha``, ``ema``,
+        ``sha_alone``, ``ema_alone`` -> margins and gains, keys
+        :data:`RESULT_KEYS` guaranteed for ``sha`` and ``ema``),
+        ``requirements``, ``closed_loop``, ``parameters``, ``gains``, ``meta``.
+    """
+    t0 = time.perf_counter()
+    plant = Plant(params)
+    la = loop_analysis(plant, gains, requirements=requirements, quick=quick)
+    results = la.to_dict()
+    results["parameters"] = {"name": params.name, **params.to_dict()}
+    results["gains"] = gains.to_dict()
+    lines = ["# Frequency-response report", "",
+             f"Parameter set: {params.name}. Gains: {gains.name} ({gains.source}). "
+             f"Linear model of Eq. 4-15 (corrected, DESIGN.md), continuous time, SI units. "
+             f"{'Quick mode (coarse grids). ' if quick else ''}", "",
+             "Gain units: SHA kp [A/m], ki [A/(m s)], kd [A s/m]; EMA kp [V/m], "
+             "ki [V/(m s)], kd [V s/m]; omega_d [rad/s] (see docs/frequency_response.md).", "",
+             "| loop | kp | ki | kd | omega_d |", "|---|---|---|---|---|"]
+    for key in ("sha", "ema"):
+        g = getattr(gains, key)
+        lines.append(f"| {key} | {g.kp:g} | {g.ki:g} | {g.kd:g} | {g.omega_d:g} |")
+    lines.append("")
+    with atomic_directory(out_dir) as tmp:
+        figs = {}
+        figs["plant"] = _save(plant_bode(plant).plot(), tmp, "plant_bode.png")
+        figs["loops"] = _save(la.plot(), tmp, "loops_bode_nyquist.png")
+        lines += ["## Open-loop plant", "", f"![plant Bode]({figs['plant']})", ""]
+        _loops_section(la, lines)
+        lines += [f"![loops]({figs['loops']})", ""]
+        results["meta"] = {"quick": bool(quick), "figures": figs,
+                           "runtime_s": time.perf_counter() - t0}
+        (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        (tmp / "results.json").write_text(json.dumps(results, indent=2, allow_nan=False),
+                                          encoding="utf-8")
+    return results

@@ -1,0 +1,102 @@
+"""Requirement check of the loops' stability margins.
+
+Default limits: gain margin >= 6 dB and phase margin >= 45 deg, the classic
+flight-control guidance (MIL-F-9490D, 1975, section 3.1.3.6; its successor
+SAE AS94900). Both thresholds are configurable (:class:`Requirements`); a
+loop also fails when its closed loop is unstable, whatever its margins.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..errors import check_real
+from .margins import LoopMargins
+
+__all__ = ["Requirements", "RequirementCheck", "check_requirements", "DEFAULT_REQUIREMENTS"]
+
+
+@dataclass(frozen=True)
+class Requirements:
+    """Margin requirements.
+
+    Attributes
+    ----------
+    gain_margin_db : float
+        Minimum gain margin [dB] (default 6).
+    phase_margin_deg : float
+        Minimum phase margin [deg] (default 45).
+    source : str
+        Where the limits come from (shown in the report).
+    """
+
+    gain_margin_db: float = 6.0
+    phase_margin_deg: float = 45.0
+    source: str = "MIL-F-9490D / SAE AS94900 guidance (configurable)"
+
+    def __post_init__(self):
+        object.__setattr__(self, "gain_margin_db", check_real(
+            "requirements.gain_margin_db", self.gain_margin_db, "dB", low=0.0, low_open=False))
+        object.__setattr__(self, "phase_margin_deg", check_real(
+            "requirements.phase_margin_deg", self.phase_margin_deg, "deg", low=0.0,
+            low_open=False, high=180.0))
+
+
+DEFAULT_REQUIREMENTS = Requirements()
+
+
+@dataclass
+class RequirementCheck:
+    """Pass/fail of one loop (result of :func:`check_requirements`).
+
+    Attributes
+    ----------
+    loop : str
+        Loop label.
+    passed : bool
+        All checks passed.
+    reasons : list of str
+        Why it failed (empty if passed).
+    """
+
+    loop: str
+    passed: bool
+    reasons: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """``{"loop", "passed", "reasons"}``."""
+        return {"loop": self.loop, "passed": self.passed, "reasons": list(self.reasons)}
+
+
+def check_requirements(margins: LoopMargins,
+                       req: Requirements = DEFAULT_REQUIREMENTS) -> RequirementCheck:
+    """Check one loop's margins against the requirements.
+
+    Parameters
+    ----------
+    margins : LoopMargins
+        Margins of the loop (with closed-loop stability).
+    req : Requirements
+        Limits (default GM >= 6 dB, PM >= 45 deg).
+
+    Returns
+    -------
+    RequirementCheck
+        ``passed`` and the reasons of a failure. An infinite margin passes.
+        An unstable closed loop fails regardless of the margins.
+    """
+    reasons = []
+    if margins.stable is False:
+        reasons.append("closed loop unstable (closed-loop A matrix has eigenvalues with "
+                       "Re >= 0); margins are meaningless")
+    gm, pm = margins.gain_margin_db, margins.phase_margin_deg
+    if not gm >= req.gain_margin_db:
+        reasons.append(f"gain margin {gm:.2f} dB < {req.gain_margin_db:g} dB "
+                       f"(at {margins.phase_crossover_rad_s:.4g} rad/s)")
+    if not pm >= req.phase_margin_deg:
+        reasons.append(f"phase margin {pm:.2f} deg < {req.phase_margin_deg:g} deg "
+                       f"(at {margins.gain_crossover_rad_s:.4g} rad/s)")
+    if math.isnan(gm) or math.isnan(pm):
+        reasons.append("margin could not be computed (NaN)")
+    return RequirementCheck(margins.name, not reasons, reasons)

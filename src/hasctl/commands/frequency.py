@@ -1,0 +1,44 @@
+"""``hasctl frequency``: the linear frequency-response report (margins, responses, sensitivity)."""
+
+from __future__ import annotations
+
+from . import add_params_option, params_from_args
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    """Register the ``frequency`` subcommand."""
+    p = sub.add_parser(
+        "frequency", help="write the frequency-response report (margins, Bode, sensitivity)",
+        description="Linear analyses of the PID position loops on the coupled plant: "
+                    "loop-at-a-time stability margins, gang of four, closed-loop response, "
+                    "feed-forward benefit, fuzzy gain envelope, parameter sensitivity. "
+                    "Writes DIR/frequency_response.md, PNG figures and DIR/results.json "
+                    "(atomically).")
+    add_params_option(p)
+    p.add_argument("--out", metavar="DIR", default="frequency_report",
+                   help="output directory (default: ./frequency_report); replaced atomically")
+    p.add_argument("--gains", metavar="FILE",
+                   help="TOML gain file ([sha], [ema] with kp, ki, kd, omega_d) overriding "
+                        "the hand-tuned gains")
+    p.add_argument("--quick", action="store_true", help="coarse grids (a few seconds)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Execute ``hasctl frequency``."""
+    from ..analysis.report import write_frequency_report
+    from ..controllers.gains import HAND_TUNED, load_gains
+    gains = load_gains(args.gains) if args.gains else HAND_TUNED
+    res = write_frequency_report(args.out, params_from_args(args), gains, quick=args.quick)
+    for key in ("sha", "ema"):
+        m = res["loops"][key]
+        gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.2f} dB"
+        pm = "inf" if m["phase_margin_deg"] is None else f"{m['phase_margin_deg']:.1f} deg"
+        ok = res["requirements"]["checks"][key]["passed"]
+        print(f"{key}: GM {gm}, PM {pm}, Ms {m['sensitivity_peak']:.3f} "
+              f"-> {'PASS' if ok else 'FAIL'}")
+    print(f"report written to {args.out}/frequency_response.md "
+          f"({res['meta']['runtime_s']:.1f} s)")
+    return 0

@@ -1,0 +1,50 @@
+"""PID blocks and loop assembly against independent formulas."""
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from hasctl.analysis import broken_loop, closed_loop, freqresp, pid_ss
+from hasctl.analysis.loops import pid_freqresp
+from hasctl.controllers import HAND_TUNED
+from hasctl.errors import ParameterError
+from hasctl.plant import Plant
+
+
+@pytest.mark.parametrize("key", ["sha", "ema"])
+def test_pid_state_space_matches_formula(key):
+    g = getattr(HAND_TUNED, key)
+    w = np.logspace(-2, 5, 200)
+    # C(s) over a common denominator s(s+wd), evaluated by scipy.signal.freqs
+    wd = g.omega_d
+    num = np.polyadd(np.polymul([g.kp, g.ki], [1, wd]), [g.kd * wd, 0, 0])
+    _, ref = scipy.signal.freqs(num, [1, wd, 0], worN=w)
+    # rounding only: relative 1e-12 of values up to 1e6
+    np.testing.assert_allclose(freqresp(pid_ss(g), w), ref, rtol=1e-10)
+    np.testing.assert_allclose(pid_freqresp(g, w), ref, rtol=1e-10)
+
+
+def test_broken_loop_is_controller_times_plant():
+    # L(jw) of the SHA-alone loop = C(jw) * x_s/u_sv of Plant.sha_linear("free"),
+    # the plant evaluated independently through its slycot-free TF coefficients
+    plant = Plant()
+    w = np.logspace(-1, 4, 300)
+    tf = plant.sha_tf("free")
+    P = np.polyval(tf.num[0][0], 1j * w) / np.polyval(tf.den[0][0], 1j * w)
+    L = freqresp(broken_loop(plant, loop="sha", other="detached"), w, 0, "L")
+    # TF-coefficient evaluation loses ~1e-8 relative to cancellation in the polynomials
+    np.testing.assert_allclose(L, pid_freqresp(HAND_TUNED.sha, w) * P, rtol=1e-6)
+
+
+def test_closed_loop_dc_tracking():
+    # both loops have integrators: x_s = x_m = x_ref at DC, no force fight (k_s = k_ms)
+    cl = closed_loop()
+    w = np.array([1e-7])
+    for out in ("x_s", "x_m", "x_c"):
+        g = freqresp(cl, w, "x_ref_s", out) + freqresp(cl, w, "x_ref_m", out)
+        assert abs(g[0] - 1) < 1e-4  # residual ~ w / (slowest pole 0.21 rad/s)
+
+
+def test_bad_loop_name():
+    with pytest.raises(ParameterError, match="loop"):
+        broken_loop(loop="foo")

@@ -1,0 +1,142 @@
+"""Stability margins: dense-grid/brentq method vs hand calculation and python-control."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+
+from hasctl.analysis import (
+    broken_loop,
+    check_requirements,
+    loop_analysis,
+    loop_margins,
+    margins_from_response,
+    python_control_margins,
+)
+from hasctl.analysis.frequency import freqresp
+from hasctl.analysis.margins import disk_margin_from_sensitivity
+from hasctl.analysis.requirements import Requirements
+from hasctl.controllers import HAND_TUNED
+
+
+def textbook(K):
+    """L = K/(s(s+1)(s+2)) as a vectorised frequency-response function."""
+    def L(w):
+        s = 1j * np.asarray(w)
+        return K / (s * (s + 1) * (s + 2))
+    return L
+
+
+def test_textbook_margins_hand_computed():
+    # Phase -180 deg where w^2 = 2 (Im of (jw)(jw+1)(jw+2) = 2w - w^3 = 0);
+    # there |s(s+1)(s+2)| = sqrt2*sqrt3*sqrt6 = 6, so GM = 6/K. Gain crossover:
+    # w^2 (w^2+1)(w^2+4) = K^2, a cubic in w^2 solved by numpy.roots.
+    K = 2.0
+    m = margins_from_response(textbook(K), poles=np.roots([1, 3, 2, K]))
+    assert m.stable
+    # brentq refines to 1e-12 relative; 1e-9 leaves room for log/abs rounding
+    assert m.phase_crossover_rad_s == pytest.approx(math.sqrt(2), rel=1e-9)
+    assert m.gain_margin_db == pytest.approx(20 * math.log10(6 / K), rel=1e-9)
+    r = np.roots([1, 5, 4, -K ** 2])
+    wgc = math.sqrt(float(r[np.argmin(np.abs(r.imag) + (r.real < 0))].real))
+    pm = 180 - 90 - math.degrees(math.atan(wgc)) - math.degrees(math.atan(wgc / 2))
+    assert m.gain_crossover_rad_s == pytest.approx(wgc, rel=1e-9)
+    assert m.phase_margin_deg == pytest.approx(pm, rel=1e-9)
+    assert m.delay_margin_s == pytest.approx(math.radians(pm) / wgc, rel=1e-9)
+
+
+def test_textbook_against_python_control_and_disk_margins():
+    # A well-scaled TF: python-control's polynomial method is reliable here
+    K = 2.0
+    L = control.tf([K], [1, 3, 2, 0])
+    gm, pm, sm, wpc, wgc, _ = control.stability_margins(L)
+    m = margins_from_response(textbook(K))
+    assert m.gain_margin_db == pytest.approx(20 * math.log10(gm), rel=1e-8)  # both root-refined
+    assert m.phase_margin_deg == pytest.approx(pm, rel=1e-8)
+    # Ms on a 4000-point grid refined by a bounded search; sm = 1/Ms from python-control
+    assert m.sensitivity_peak == pytest.approx(1 / sm, rel=1e-6)
+    # disk margin (skew 0) on the same grid as python-control's disk_margins
+    w = np.logspace(-4, 6, 4000)
+    dm, dgm, dpm = control.disk_margins(L, w, skew=0.0)
+    alpha, lo, hi, ph = disk_margin_from_sensitivity(1 / (1 + textbook(K)(w)))
+    assert alpha == pytest.approx(dm, rel=1e-9)  # same formula, same grid
+    assert hi == pytest.approx(dgm, rel=1e-9)  # python-control returns DGM in dB
+    assert ph == pytest.approx(dpm, rel=1e-9)
+
+
+def test_infinite_margins_are_null_with_flag():
+    # 0.5/(s+1): |L| < 1 everywhere (no gain crossover), phase > -90 (no phase crossover)
+    m = margins_from_response(lambda w: 0.5 / (1j * np.asarray(w) + 1), poles=[-1.5])
+    d = m.to_dict()
+    assert d["gain_margin_db"] is None and d["gain_margin_infinite"]
+    assert d["phase_margin_deg"] is None and d["phase_margin_infinite"]
+    assert d["delay_margin_s"] is None and d["delay_margin_infinite"]
+    assert check_requirements(m).passed
+
+
+def test_unstable_loop_flagged_and_fails_requirement():
+    # K = 10 > 6: closed loop s^3+3s^2+2s+10 has right-half-plane roots
+    m = margins_from_response(textbook(10.0), poles=np.roots([1, 3, 2, 10.0]))
+    assert m.stable is False
+    assert m.gain_margin_db < 0
+    assert "UNSTABLE" in m.to_dict()["note"]
+    c = check_requirements(m)
+    assert not c.passed and any("unstable" in r for r in c.reasons)
+
+
+def test_requirement_thresholds_configurable():
+    m = margins_from_response(textbook(2.0), poles=np.roots([1, 3, 2, 2.0]))
+    # GM = 9.54 dB, PM ~ 32.6 deg (hand values above): fails PM 45, passes PM 30
+    assert not check_requirements(m).passed
+    assert check_requirements(m, Requirements(6.0, 30.0)).passed
+    assert not check_requirements(m, Requirements(10.0, 30.0)).passed
+
+
+@pytest.mark.parametrize("loop", ["sha", "ema"])
+@pytest.mark.parametrize("other", ["closed", "detached"])
+def test_has_loops_against_python_control(loop, other):
+    """Coupled-plant loops (PI + rigid-body integrators) vs python-control, two ways."""
+    m = loop_margins(loop=loop, other=other)
+    sys = broken_loop(loop=loop, other=other)
+    # (1) polynomial method on a slycot-free, time-scaled TF of the 12-state loop:
+    # the TF coefficients carry ~1e-6 relative conversion error (15-decade SI scaling)
+    pc = python_control_margins(sys)
+    assert m.gain_margin_db == pytest.approx(pc["gain_margin_db"], rel=1e-4)
+    assert m.phase_margin_deg == pytest.approx(pc["phase_margin_deg"], rel=1e-4)
+    assert m.gain_crossover_rad_s == pytest.approx(pc["gain_crossover_rad_s"], rel=1e-4)
+    assert m.phase_crossover_rad_s == pytest.approx(pc["phase_crossover_rad_s"], rel=1e-4)
+    assert m.sensitivity_peak == pytest.approx(1 / pc["stability_margin"], rel=1e-4)
+    # (2) python-control's frd method on a dense grid: it interpolates the data
+    # linearly between grid points, so agreement is limited by the grid spacing
+    w = np.logspace(-3, 5, 20000)
+    frd = control.frd(freqresp(sys, w, 0, "L"), w)
+    gm, pm, sm, wpc, wgc, _ = control.stability_margins(frd)
+    assert m.phase_margin_deg == pytest.approx(pm, rel=1e-3)
+    assert m.gain_margin_db == pytest.approx(20 * math.log10(gm), rel=1e-3)
+    assert m.stable
+
+
+def test_hand_tuned_coupled_loop_physics():
+    """Crossovers and slow pole quoted in the brief (independent eigen/TF computations)."""
+    la = loop_analysis(gains=HAND_TUNED)
+    # slow closed-loop pole: eigenvalues of the closed-loop A (brief: ~ -0.21 rad/s)
+    slow = la.poles[np.argmax(la.poles.real)]
+    assert slow.real == pytest.approx(-0.21, abs=0.01)  # 2-digit value from the brief
+    assert la.margins["sha"].gain_crossover_rad_s == pytest.approx(0.36, abs=0.01)
+    assert la.margins["ema"].gain_crossover_rad_s == pytest.approx(33, abs=0.5)
+    assert la.stable
+
+
+
+
+def test_identical_with_and_without_slycot(monkeypatch):
+    import sys
+    with_s = loop_analysis(quick=True).to_dict()
+    pc_with = {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")}
+    monkeypatch.setattr(control.exception, "slycot_installed", False, raising=False)
+    monkeypatch.setitem(sys.modules, "slycot", None)
+    without = loop_analysis(quick=True).to_dict()
+    pc_without = {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")}
+    assert with_s == without  # no slycot code path at all: bitwise identical
+    assert pc_with == pc_without
