@@ -7,6 +7,7 @@ Frequency responses are evaluated directly (:func:`freqresp`), so nothing
 depends on whether slycot is installed (DESIGN.md, pitfall 1).
 """
 
+from .closedloop import CommandResponse, GangOfFour, command_response, gang_of_four
 from .frequency import freqresp, log_grid, plant_bode
 from .loops import broken_loop, closed_loop, closed_loop_poles, is_stable, pid_ss
 from .margins import LoopMargins, loop_margins, margins_from_response, python_control_margins
@@ -20,5 +21,6 @@ __all__ = [
     "LoopMargins", "loop_margins", "margins_from_response", "python_control_margins",
     "Requirements", "DEFAULT_REQUIREMENTS", "check_requirements",
     "LoopAnalysis", "loop_analysis",
+    "GangOfFour", "gang_of_four", "CommandResponse", "command_response",
     "write_frequency_report",
 ]

@@ -18,6 +18,7 @@ from ..controllers.gains import HAND_TUNED, GainSet
 from ..io import atomic_directory
 from ..parameters import TABLE5, HASParameters
 from ..plant import Plant
+from .closedloop import command_response, gang_of_four
 from .frequency import plant_bode
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
 from .stability import loop_analysis
@@ -93,6 +94,50 @@ def _loops_section(la, lines):
               "position.", ""]
 
 
+def _response_section(plant, gains, quick, results, figs, tmp, lines):
+    gof = {k: gang_of_four(plant, gains, k) for k in ("sha", "ema")}
+    results["gang_of_four"] = {k: g.to_dict() for k, g in gof.items()}
+    lines += ["## Gang of four", "",
+              "Loop at a time (other loop closed). `S` output disturbance -> position, `T` "
+              "reference -> position, `PS` input disturbance -> position, `CS` reference/noise "
+              "-> actuator command.", "",
+              "| loop | max abs S | max abs T | max abs PS | max abs CS |", "|---|---|---|---|---|"]
+    for k, g in gof.items():
+        p = g.peaks()
+        lines.append(" | ".join([f"| {k}"] + [
+            f"{p[n][0]:.4g} {g.units[n]} at {p[n][1]:.3g} rad/s" for n in ("S", "T", "PS", "CS")])
+            + " |")
+    lines.append("")
+    for k, g in gof.items():
+        figs[f"gof_{k}"] = _save(g.plot(), tmp, f"gang_of_four_{k}.png")
+        lines += [f"![gang of four {k}]({figs[f'gof_{k}']})", ""]
+    lines += ["Low-frequency `CS` is large for the SHA: with the EMA loop holding the "
+              "surface, moving x_s alone needs a large valve current (`CS -> 1/P` where "
+              "`|L| >> 1`).", ""]
+    cr = command_response(plant, gains, t_final=1.0 if quick else 2.0)
+    d = cr.to_dict()
+    results["command_response"] = d
+    si = d["step_info_theta"]
+    figs["command"] = _save(cr.plot(), tmp, "command_response.png")
+    lines += ["## Closed-loop command response", "",
+              "Both loops closed, `x_ref = r_c theta_ref` to both PIDs, no trajectory filter "
+              "and no feed-forward, F_air = 0.", "",
+              "| quantity | value |", "|---|---|",
+              f"| -3 dB bandwidth of theta_c/theta_ref | {_fmt(d['bandwidth_3db_rad_s'])} rad/s |",
+              f"| -90 deg bandwidth | {_fmt(d['bandwidth_90deg_rad_s'])} rad/s |",
+              f"| resonance peak | {d['resonance_peak_db']:.2f} dB |",
+              f"| peak abs F_fight/theta_ref | {d['fight_peak_n_per_rad']:.4g} N/rad at "
+              f"{d['fight_peak_rad_s']:.4g} rad/s |",
+              f"| step rise time (10-90 %) | {_fmt(si['RiseTime'])} s |",
+              f"| step settling time (2 %) | {_fmt(si['SettlingTime'])} s |",
+              f"| step overshoot | {_fmt(si['Overshoot'], '.2f')} % |",
+              f"| step peak abs F_fight | {d['fight_step_peak_n_per_rad']:.4g} N/rad "
+              f"({d['fight_step_peak_n_per_rad'] * 0.03 / 1e3:.3g} kN for a 30 mrad step) |",
+              f"| F_fight at end of step ({d['step_horizon_s']:g} s) | "
+              f"{d['fight_step_final_n_per_rad']:.4g} N/rad (slow integrator-fight mode) |",
+              "", f"![command response]({figs['command']})", ""]
+
+
 def write_frequency_report(out_dir, params: HASParameters = TABLE5,
                            gains: GainSet = HAND_TUNED, quick: bool = False,
                            requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
@@ -144,6 +189,7 @@ def write_frequency_report(out_dir, params: HASParameters = TABLE5,
         lines += ["## Open-loop plant", "", f"![plant Bode]({figs['plant']})", ""]
         _loops_section(la, lines)
         lines += [f"![loops]({figs['loops']})", ""]
+        _response_section(plant, gains, quick, results, figs, tmp, lines)
         results["meta"] = {"quick": bool(quick), "figures": figs,
                            "runtime_s": time.perf_counter() - t0}
         (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
