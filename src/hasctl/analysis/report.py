@@ -19,6 +19,7 @@ from ..io import atomic_directory
 from ..parameters import TABLE5, HASParameters
 from ..plant import Plant
 from .closedloop import command_response, gang_of_four
+from .feedforward import EVAL_FREQUENCIES_RAD_S, feedforward_analysis
 from .frequency import plant_bode
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
 from .stability import loop_analysis
@@ -138,6 +139,51 @@ def _response_section(plant, gains, quick, results, figs, tmp, lines):
               "", f"![command response]({figs['command']})", ""]
 
 
+def _ff_section(params, gains, quick, results, figs, tmp, lines):
+    ffa = feedforward_analysis(params, gains, factors=(0.8, 1.2) if quick else
+                               (0.8, 0.9, 1.1, 1.2))
+    d = ffa.to_dict()
+    results["feedforward"] = d
+    figs["ff"] = _save(ffa.plot(), tmp, "feedforward.png")
+    ws = [str(w) for w in EVAL_FREQUENCIES_RAD_S]
+    lines += ["## Feed-forward (Eq. 18/19, corrected)", "",
+              f"Command -> trajectory generator (Eq. 17, linear part, omega_tr = "
+              f"{d['omega_tr_rad_s']:g} rad/s, zeta_tr = {d['zeta_tr']:g}) -> both PIDs, plus "
+              "the linear feed-forward (plant inversion along the trajectory) on the PID "
+              "outputs. The feed-forward's load terms are the predicted shares of the surface "
+              "load (M_c x_tr'' + aero spring, split by the attachment stiffnesses), not "
+              "measured forces, which would close a high-gain feedback path. Tracking error "
+              "`(x_tr - x_c)/x_r` [-], force fight `F_fight/x_r` [N/m]. Perturbed rows: the "
+              "plant parameter is off by the factor shown while the feed-forward keeps the "
+              "nominal model; the attenuation is relative to PID only on the same plant.", "",
+              "| case | " + " | ".join(f"error at {w} rad/s" for w in ws) + " | "
+              + " | ".join(f"error att. [dB] at {w}" for w in ws) + " | "
+              + " | ".join(f"F_fight [N/m] at {w}" for w in ws) + " | "
+              + " | ".join(f"fight att. [dB] at {w}" for w in ws) + " |",
+              "|---" * (1 + 4 * len(ws)) + "|"]
+    for k, r in d["cases"].items():
+        lines.append(f"| {k} | " + " | ".join(
+            [f"{r['error_abs'][w]:.3g}" for w in ws]
+            + [f"{r['error_attenuation_db'][w]:.1f}" for w in ws]
+            + [f"{r['fight_n_per_m'][w]:.3g}" for w in ws]
+            + [f"{r['fight_attenuation_db'][w]:.1f}" for w in ws]) + " |")
+    worst = {}
+    for k, r in d["cases"].items():
+        if k in ("none", "ff"):
+            continue
+        name = k.rsplit(" x", 1)[0]
+        worst[name] = max(worst.get(name, -1e9), max(r["fight_attenuation_db"].values()))
+    top = sorted(worst, key=worst.get, reverse=True)[:2]
+    lines += ["", "With the nominal model the feed-forward removes almost all of the force "
+              "fight (the two actuators are driven along the same trajectory) and leaves "
+              "only the attachment-compliance lag in the tracking error. The benefit "
+              f"degrades most with errors in {' and '.join(top)}; worst force-fight "
+              "attenuation per parameter over the perturbations and frequencies: "
+              + ", ".join(f"{k} {v:+.1f} dB" for k, v in worst.items())
+              + " (positive: the mismatched feed-forward makes the force fight worse than "
+              "PID alone).", "", f"![feed-forward]({figs['ff']})", ""]
+
+
 def write_frequency_report(out_dir, params: HASParameters = TABLE5,
                            gains: GainSet = HAND_TUNED, quick: bool = False,
                            requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
@@ -190,6 +236,7 @@ def write_frequency_report(out_dir, params: HASParameters = TABLE5,
         _loops_section(la, lines)
         lines += [f"![loops]({figs['loops']})", ""]
         _response_section(plant, gains, quick, results, figs, tmp, lines)
+        _ff_section(params, gains, quick, results, figs, tmp, lines)
         results["meta"] = {"quick": bool(quick), "figures": figs,
                            "runtime_s": time.perf_counter() - t0}
         (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
