@@ -48,3 +48,21 @@ def test_closed_loop_dc_tracking():
 def test_bad_loop_name():
     with pytest.raises(ParameterError, match="loop"):
         broken_loop(loop="foo")
+
+
+@pytest.mark.parametrize("loop", ["sha", "ema"])
+def test_direct_assembly_matches_interconnect(loop):
+    from hasctl.analysis.loops import broken_loop_direct
+    from hasctl.controllers import DEFAULT_RANGES
+    gains = DEFAULT_RANGES.gains_at((0.1, 1.15, 0.3), (1.15, 0.1, 0.7))
+    w = np.logspace(-3, 5, 300)
+    a = broken_loop(Plant(), gains, loop)
+    b = broken_loop_direct(Plant().linear(), gains, loop)
+    for out in (0, 1):
+        # same model, two assemblies: rounding only
+        np.testing.assert_allclose(freqresp(b, w, 0, out), freqresp(a, w, 0, out), rtol=1e-9)
+    # identical closed-loop spectra (eigenvalues are similarity invariant)
+    from hasctl.analysis.margins import closed_loop_from_broken
+    ea = np.sort_complex(np.linalg.eigvals(closed_loop_from_broken(a)))
+    eb = np.sort_complex(np.linalg.eigvals(closed_loop_from_broken(b)))
+    np.testing.assert_allclose(eb, ea, rtol=1e-8)

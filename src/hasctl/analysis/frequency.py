@@ -17,7 +17,8 @@ import scipy.linalg
 
 from ..errors import ParameterError, suggest
 
-__all__ = ["freqresp", "log_grid", "signal_index", "bandwidth", "phase_bandwidth"]
+__all__ = ["freqresp", "response_function", "log_grid", "signal_index", "bandwidth",
+           "phase_bandwidth", "plant_bode", "PlantBode"]
 
 
 def signal_index(labels, key, kind: str) -> int:
@@ -49,6 +50,44 @@ def log_grid(w_min: float = 1e-2, w_max: float = 1e5, n: int = 2000) -> np.ndarr
     return np.logspace(np.log10(w_min), np.log10(w_max), int(n))
 
 
+def response_function(sys: control.StateSpace, input=0, output=0):
+    """Return ``f(w) -> G(jw)`` for one channel, with the balancing done once.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Model (continuous time), any scaling.
+    input, output : str or int
+        Channel (signal name or index).
+
+    Returns
+    -------
+    callable
+        ``f(w)`` for an array of frequencies [rad/s] (see :func:`freqresp`).
+    """
+    i = signal_index(sys.input_labels, input, "input")
+    o = signal_index(sys.output_labels, output, "output")
+    A = np.asarray(sys.A, dtype=float)
+    b = np.asarray(sys.B, dtype=float)[:, i]
+    c = np.asarray(sys.C, dtype=float)[o, :]
+    d = float(np.asarray(sys.D, dtype=float)[o, i])
+    n = A.shape[0]
+    if n == 0:
+        return lambda w: np.full(np.shape(np.atleast_1d(w)), d, dtype=complex)
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    Ab = A * (1.0 / scale)[:, None] * scale[None, :]
+    bb = (b / scale).astype(complex)
+    cb = c * scale
+    eye = np.eye(n)
+
+    def f(w):
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        M = 1j * w[:, None, None] * eye[None, :, :] - Ab[None, :, :]
+        rhs = np.broadcast_to(bb[None, :, None], (w.size, n, 1))
+        return np.linalg.solve(M, rhs)[:, :, 0] @ cb + d
+    return f
+
+
 def freqresp(sys: control.StateSpace, w, input=0, output=0) -> np.ndarray:
     """Complex frequency response of one channel of a continuous-time state-space model.
 
@@ -73,24 +112,7 @@ def freqresp(sys: control.StateSpace, w, input=0, output=0) -> np.ndarray:
     ``C_b = C T``), which leaves ``G`` unchanged and keeps the LU solve well
     conditioned for matrices whose entries span 15 decades (SI units).
     """
-    i = signal_index(sys.input_labels, input, "input")
-    o = signal_index(sys.output_labels, output, "output")
-    w = np.atleast_1d(np.asarray(w, dtype=float))
-    A = np.asarray(sys.A, dtype=float)
-    b = np.asarray(sys.B, dtype=float)[:, i]
-    c = np.asarray(sys.C, dtype=float)[o, :]
-    d = float(np.asarray(sys.D, dtype=float)[o, i])
-    n = A.shape[0]
-    if n == 0:
-        return np.full(w.shape, d, dtype=complex)
-    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    Ab = A * (1.0 / scale)[:, None] * scale[None, :]
-    bb = b / scale
-    cb = c * scale
-    M = 1j * w[:, None, None] * np.eye(n)[None, :, :] - Ab[None, :, :]
-    rhs = np.broadcast_to(bb.astype(complex)[None, :, None], (w.size, n, 1))
-    x = np.linalg.solve(M, rhs)[:, :, 0]
-    return x @ cb + d
+    return response_function(sys, input, output)(w)
 
 
 def bandwidth(w, g, db: float = -3.0) -> float | None:

@@ -31,6 +31,7 @@ from ..errors import ParameterError
 from ..plant import Plant
 
 __all__ = ["LOOPS", "OTHER", "pid_ss", "pid_freqresp", "closed_loop", "broken_loop",
+           "broken_loop_direct",
            "closed_loop_poles", "is_stable"]
 
 LOOPS = ("sha", "ema")
@@ -200,3 +201,66 @@ def is_stable(poles, tol: float = 1e-9) -> bool:
     """
     poles = np.asarray(poles)
     return bool(np.all(poles.real < -tol * np.maximum(1.0, np.abs(poles))))
+
+
+def broken_loop_direct(lin: control.StateSpace, gains: GainSet, loop: str = "sha"
+                       ) -> control.StateSpace:
+    """Same as ``broken_loop(..., other="closed")`` by direct matrix assembly (fast path).
+
+    Used for sweeps (gain envelope, sensitivity), where ``control.interconnect``
+    costs more than the analysis; the tests check it against :func:`broken_loop`.
+
+    Parameters
+    ----------
+    lin : control.StateSpace
+        Coupled linear plant (:meth:`Plant.linear`).
+    gains : GainSet
+        PID gains.
+    loop : {"sha", "ema"}
+        Loop broken at its plant input.
+
+    Returns
+    -------
+    control.StateSpace
+        States ``[plant (8), PID SHA (2), PID EMA (2)]``; input the broken plant
+        input; outputs ``x`` (actuator position, m) and ``L``.
+
+    Notes
+    -----
+    With plant ``x' = A x + b_s u_sv + b_m u_m``, PIDs ``z_k' = A_k z_k + B_k e_k``,
+    ``c_k = C_k z_k + D_k e_k``, ``e_k = -x_k``; the other loop closes
+    ``u_other = c_other``; the output ``L = -c_loop``.
+    """
+    _check(loop)
+    A = np.asarray(lin.A, dtype=float)
+    Bp = np.asarray(lin.B, dtype=float)
+    n = A.shape[0]
+    labels = list(lin.state_labels)
+    ins = list(lin.input_labels)
+    ks = {"sha": labels.index("x_s"), "ema": labels.index("x_m")}
+    bu = {"sha": Bp[:, ins.index("u_sv")], "ema": Bp[:, ins.index("u_m")]}
+    pid = {k: pid_ss(getattr(gains, k)) for k in LOOPS}
+    N = n + 4
+    Af = np.zeros((N, N))
+    Af[:n, :n] = A
+    off = {"sha": n, "ema": n + 2}
+    for k in LOOPS:
+        P = pid[k]
+        o = off[k]
+        Af[o:o + 2, o:o + 2] = np.asarray(P.A)
+        Af[o:o + 2, ks[k]] -= np.asarray(P.B)[:, 0]
+    other = "ema" if loop == "sha" else "sha"
+    Po, oo = pid[other], off[other]
+    Af[:n, oo:oo + 2] += np.outer(bu[other], np.asarray(Po.C)[0])
+    Af[:n, ks[other]] -= bu[other] * float(np.asarray(Po.D)[0, 0])
+    Bf = np.zeros((N, 1))
+    Bf[:n, 0] = bu[loop]
+    Pl, ol = pid[loop], off[loop]
+    cL = np.zeros(N)
+    cL[ol:ol + 2] = -np.asarray(Pl.C)[0]
+    cL[ks[loop]] = float(np.asarray(Pl.D)[0, 0])
+    cx = np.zeros(N)
+    cx[ks[loop]] = 1.0
+    x, u = _SIG[loop][0], _SIG[loop][1]
+    return control.ss(Af, Bf, np.vstack([cx, cL]), np.zeros((2, 1)), inputs=[u],
+                      outputs=[x, "L"], name=f"{loop}_broken_direct")

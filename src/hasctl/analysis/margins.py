@@ -32,7 +32,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ..controllers.gains import HAND_TUNED, GainSet
 from ..plant import Plant, ss_to_tf
-from .frequency import freqresp, log_grid
+from .frequency import log_grid, response_function
 from .loops import broken_loop
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
@@ -356,7 +356,7 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: 
     sys = broken_loop(plant, gains, loop, other, load_pressure=load_pressure)
     poles = np.linalg.eigvals(closed_loop_from_broken(sys))
     label = name or (loop if other == "closed" else f"{loop}_alone")
-    return margins_from_response(lambda w: freqresp(sys, w, 0, "L"), name=label, quick=quick,
+    return margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
                                  poles=poles, gains=getattr(gains, loop).to_dict())
 
 

@@ -19,6 +19,7 @@ from ..io import atomic_directory
 from ..parameters import TABLE5, HASParameters
 from ..plant import Plant
 from .closedloop import command_response, gang_of_four
+from .envelope import STATEMENT, gain_envelope
 from .feedforward import EVAL_FREQUENCIES_RAD_S, feedforward_analysis
 from .frequency import plant_bode
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
@@ -184,6 +185,33 @@ def _ff_section(params, gains, quick, results, figs, tmp, lines):
               "PID alone).", "", f"![feed-forward]({figs['ff']})", ""]
 
 
+def _envelope_section(plant, gains, quick, requirements, results, figs, tmp, lines):
+    from ..controllers.ranges import GainRanges
+    ranges = GainRanges.scaled(gains, 0.5, 1.5)
+    env = gain_envelope(plant, ranges, n_interior=8 if quick else 64, quick=quick,
+                        requirements=requirements)
+    d = env.to_dict()
+    results["envelope"] = d
+    figs["envelope"] = _save(env.plot(), tmp, "envelope.png")
+    lines += ["## Fuzzy gain envelope (frozen gains)", "",
+              "Each scheduled gain K = (K_max - K_min) K' + K_min, K' in [0.1, 1.15] (Table 2), "
+              "K_min = 0.5 x and K_max = 1.5 x the analysed gains (`GainRanges`), so the "
+              "applied gains span 0.6 .. 1.65 x. Analysed: all "
+              f"{d['n_corners']} corners of K' in {{0.1, 1.15}}^6, the centre and "
+              f"{d['n_points'] - d['n_corners'] - 1} interior Latin-hypercube points "
+              f"({d['n_points']} frozen gain sets).", "",
+              f"Every frozen closed loop stable: **{'yes' if d['all_frozen_stable'] else 'NO'}**"
+              f" ({d['n_unstable']} unstable).", "",
+              "| loop | worst GM [dB] | worst PM [deg] | worst Ms | meets requirement "
+              "everywhere |", "|---|---|---|---|---|"]
+    for k, r in d["worst"].items():
+        lines.append(f"| {k} | {_fmt(r['gain_margin_db'], '.2f')} | "
+                     f"{_fmt(r['phase_margin_deg'], '.1f')} | "
+                     f"{_fmt(r['sensitivity_peak'], '.3f')} | "
+                     f"{'yes' if r['meets_requirement_everywhere'] else 'NO'} |")
+    lines += ["", f"**{STATEMENT}**", "", f"![envelope]({figs['envelope']})", ""]
+
+
 def write_frequency_report(out_dir, params: HASParameters = TABLE5,
                            gains: GainSet = HAND_TUNED, quick: bool = False,
                            requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
@@ -237,6 +265,7 @@ def write_frequency_report(out_dir, params: HASParameters = TABLE5,
         lines += [f"![loops]({figs['loops']})", ""]
         _response_section(plant, gains, quick, results, figs, tmp, lines)
         _ff_section(params, gains, quick, results, figs, tmp, lines)
+        _envelope_section(plant, gains, quick, requirements, results, figs, tmp, lines)
         results["meta"] = {"quick": bool(quick), "figures": figs,
                            "runtime_s": time.perf_counter() - t0}
         (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
