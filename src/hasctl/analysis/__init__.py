@@ -8,11 +8,14 @@ depends on whether slycot is installed (DESIGN.md, pitfall 1).
 """
 
 from .closedloop import CommandResponse, GangOfFour, command_response, gang_of_four
+from .envelope import GainEnvelope, gain_envelope
+from .feedforward import FeedforwardAnalysis, feedforward_analysis
 from .frequency import freqresp, log_grid, plant_bode
 from .loops import broken_loop, closed_loop, closed_loop_poles, is_stable, pid_ss
 from .margins import LoopMargins, loop_margins, margins_from_response, python_control_margins
 from .report import write_frequency_report
 from .requirements import DEFAULT_REQUIREMENTS, Requirements, check_requirements
+from .sensitivity import SensitivityResult, parameter_sensitivity
 from .stability import LoopAnalysis, loop_analysis
 
 __all__ = [
@@ -22,5 +25,8 @@ __all__ = [
     "Requirements", "DEFAULT_REQUIREMENTS", "check_requirements",
     "LoopAnalysis", "loop_analysis",
     "GangOfFour", "gang_of_four", "CommandResponse", "command_response",
+    "FeedforwardAnalysis", "feedforward_analysis",
+    "GainEnvelope", "gain_envelope",
+    "SensitivityResult", "parameter_sensitivity",
     "write_frequency_report",
 ]

@@ -135,8 +135,10 @@ def command_system(plant: Plant | None = None, gains: GainSet = HAND_TUNED
         SISO-input model with outputs ``theta_c, F_fight, x_s, x_m, e_s, e_m``.
     """
     plant = Plant() if plant is None else plant
-    cl = closed_loop(plant, gains)
-    rc = plant.params.surface.radius
+    return _command_from_closed(closed_loop(plant, gains), plant.params.surface.radius)
+
+
+def _command_from_closed(cl, rc):
     B = rc * (np.asarray(cl.B)[:, [0]] + np.asarray(cl.B)[:, [1]])
     outs = ["theta_c", "F_fight", "x_s", "x_m", "e_s", "e_m"]
     idx = [list(cl.output_labels).index(k) for k in outs]

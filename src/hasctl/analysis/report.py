@@ -23,6 +23,7 @@ from .envelope import STATEMENT, gain_envelope
 from .feedforward import EVAL_FREQUENCIES_RAD_S, feedforward_analysis
 from .frequency import plant_bode
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
+from .sensitivity import METRICS, parameter_sensitivity
 from .stability import loop_analysis
 
 __all__ = ["write_frequency_report", "RESULT_KEYS"]
@@ -212,6 +213,40 @@ def _envelope_section(plant, gains, quick, requirements, results, figs, tmp, lin
     lines += ["", f"**{STATEMENT}**", "", f"![envelope]({figs['envelope']})", ""]
 
 
+def _sensitivity_section(params, gains, quick, requirements, results, figs, tmp, lines):
+    sr = parameter_sensitivity(params, gains, factors=(0.8, 1.2) if quick else
+                               (0.8, 0.9, 1.1, 1.2), quick=quick)
+    d = sr.to_dict()
+    results["sensitivity"] = d
+    figs["tornado"] = _save(sr.plot(), tmp, "tornado.png")
+    head = ["SHA GM [dB]", "SHA PM [deg]", "SHA Ms", "EMA GM [dB]", "EMA PM [deg]", "EMA Ms",
+            "bandwidth [rad/s]"]
+    lines += ["## Parameter sensitivity", "",
+              "One parameter group at a time (both attachment stiffnesses together; motor "
+              "torque and back-EMF constants together), loops at a time with the other loop "
+              "closed, bandwidth = -3 dB of theta_ref -> theta_c. `load_pressure` rows: orifice "
+              "valve law linearised at the operating load pressure (fraction of supply "
+              "pressure).", "",
+              "| parameter | factor | " + " | ".join(head) + " | stable |",
+              "|---" * (3 + len(head)) + "|",
+              "| nominal | 1 | " + " | ".join(_fmt(d["nominal"][m], ".4g") for m in METRICS)
+              + " | yes |"]
+    fails = []
+    for p, rows in d["cases"].items():
+        for f, m in rows.items():
+            lines.append(f"| {p} | {f} | " + " | ".join(_fmt(m[k], ".4g") for k in METRICS)
+                         + f" | {'yes' if m['stable'] else 'NO'} |")
+            for loop in ("sha", "ema"):
+                gm, pm = m[f"{loop}_gm_db"], m[f"{loop}_pm_deg"]
+                if (gm is not None and gm < requirements.gain_margin_db) or (
+                        pm is not None and pm < requirements.phase_margin_deg) or \
+                        not m["stable"]:
+                    fails.append(f"{loop} loop at {p} x{f}")
+    lines += ["", "Requirement over the sensitivity cases: " + (
+        "met in every case." if not fails else "NOT met for " + ", ".join(fails) + "."),
+        "", f"![tornado]({figs['tornado']})", ""]
+
+
 def write_frequency_report(out_dir, params: HASParameters = TABLE5,
                            gains: GainSet = HAND_TUNED, quick: bool = False,
                            requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
@@ -266,6 +301,7 @@ def write_frequency_report(out_dir, params: HASParameters = TABLE5,
         _response_section(plant, gains, quick, results, figs, tmp, lines)
         _ff_section(params, gains, quick, results, figs, tmp, lines)
         _envelope_section(plant, gains, quick, requirements, results, figs, tmp, lines)
+        _sensitivity_section(params, gains, quick, requirements, results, figs, tmp, lines)
         results["meta"] = {"quick": bool(quick), "figures": figs,
                            "runtime_s": time.perf_counter() - t0}
         (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
