@@ -1,0 +1,310 @@
+"""The frequency-response report: ``frequency_response.md``, PNG figures, ``results.json``.
+
+:func:`write_frequency_report` runs every linear analysis of this package on
+one parameter set and gain set and writes the report atomically
+(:func:`hasctl.io.atomic_directory`): a failed run leaves no half-written
+directory. ``hasctl frequency`` and ``analyses/frequency_response.py`` call it;
+the overall ``hasctl report`` can embed its returned results dict.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+from ..controllers.gains import HAND_TUNED, GainSet
+from ..io import atomic_directory
+from ..parameters import TABLE5, HASParameters
+from ..plant import Plant
+from .closedloop import command_response, gang_of_four
+from .envelope import STATEMENT, gain_envelope
+from .feedforward import EVAL_FREQUENCIES_RAD_S, feedforward_analysis
+from .frequency import plant_bode
+from .requirements import DEFAULT_REQUIREMENTS, Requirements
+from .sensitivity import METRICS, parameter_sensitivity
+from .stability import loop_analysis
+
+__all__ = ["write_frequency_report", "RESULT_KEYS"]
+
+RESULT_KEYS = ("gain_margin_db", "phase_margin_deg", "gain_crossover_rad_s",
+               "phase_crossover_rad_s", "delay_margin_s", "sensitivity_peak",
+               "kp", "ki", "kd", "omega_d")
+"""Keys guaranteed in ``results["loops"]["sha"|"ema"]`` (units in docs/frequency_response.md)."""
+
+
+def _fmt(v, spec=".4g"):
+    if v is None:
+        return "inf"
+    if isinstance(v, float) and math.isnan(v):
+        return "-"
+    return format(v, spec)
+
+
+def _save(fig, out: Path, name: str) -> str:
+    import matplotlib.pyplot as plt
+    fig.savefig(out / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
+def _loops_section(la, lines):
+    d = la.to_dict()
+    req = la.requirements
+    lines += ["## Stability margins (loop at a time)", "",
+              "Each PID loop is broken at its plant input with the other loop closed "
+              "(`sha`, `ema`) or with the other actuator detached and the surface free "
+              "(`*_alone`). `L = C P`, `S = 1/(1+L)`. Margins come from the loop's frequency "
+              "response on a dense grid with brentq refinement of the crossings "
+              "(cross-checked against python-control `stability_margins` in the tests). "
+              "Closed-loop stability is from the eigenvalues of the closed-loop A matrix.", "",
+              "| loop | stable | GM [dB] | w_pc [rad/s] | PM [deg] | w_gc [rad/s] | "
+              "delay margin [s] | Ms | disk margin alpha | disk PM [deg] | requirement |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for k, m in d["loops"].items():
+        c = la.checks[k]
+        lines.append(
+            f"| {k} | {'yes' if m['closed_loop_stable'] else 'NO'} | "
+            f"{_fmt(m['gain_margin_db'], '.2f')} | {_fmt(m['phase_crossover_rad_s'])} | "
+            f"{_fmt(m['phase_margin_deg'], '.1f')} | {_fmt(m['gain_crossover_rad_s'])} | "
+            f"{_fmt(m['delay_margin_s'])} | {_fmt(m['sensitivity_peak'], '.3f')} | "
+            f"{_fmt(m['disk_margin'], '.3f')} | {_fmt(m['disk_phase_margin_deg'], '.1f')} | "
+            f"{'PASS' if c.passed else 'FAIL: ' + '; '.join(c.reasons)} |")
+    slow = d["closed_loop"]["slowest_pole_rad_s"]
+    lines += ["", f"Requirement: GM >= {req.gain_margin_db:g} dB and PM >= "
+              f"{req.phase_margin_deg:g} deg ({req.source}); the thresholds are configurable "
+              "(`Requirements` in `hasctl.analysis`).", ""]
+    failed = [c for c in la.checks.values() if not c.passed]
+    if failed:
+        for c in failed:
+            lines.append(f"- **{c.loop} FAILS**: {'; '.join(c.reasons)}.")
+    else:
+        lines.append("All loops meet the requirement.")
+    lines += ["", f"Coupled closed loop (both loops closed): "
+              f"{'stable' if la.stable else 'UNSTABLE'}; slowest pole "
+              f"{slow[0]:.4g} {'+' if slow[1] >= 0 else '-'} {abs(slow[1]):.3g}j rad/s.", "",
+              "Why the SHA loop crosses over so low with the EMA loop closed: the EMA loop "
+              "holds the surface stiffly through the 1e8 N/m attachments, so the SHA sees an "
+              "almost blocked load. A blocked hydraulic cylinder does not integrate the valve "
+              "flow into position; its flow goes into compressing oil and leakage "
+              "(x_s/u_sv is a lag with a small DC gain), so the SHA's PID has little loop gain "
+              "left and its loop crosses over near 0.36 rad/s. With the SHA alone on the free "
+              "surface it crosses over near 44 rad/s. The slow closed-loop pole (about "
+              f"{slow[0]:.2g} rad/s) is the two integrators working against each other through "
+              "the stiff coupling: each one slowly winds up to remove its own small position "
+              "error, which shows as a slowly decaying force fight, not in the surface "
+              "position.", ""]
+
+
+def _response_section(plant, gains, quick, results, figs, tmp, lines):
+    gof = {k: gang_of_four(plant, gains, k) for k in ("sha", "ema")}
+    results["gang_of_four"] = {k: g.to_dict() for k, g in gof.items()}
+    lines += ["## Gang of four", "",
+              "Loop at a time (other loop closed). `S` output disturbance -> position, `T` "
+              "reference -> position, `PS` input disturbance -> position, `CS` reference/noise "
+              "-> actuator command.", "",
+              "| loop | max abs S | max abs T | max abs PS | max abs CS |", "|---|---|---|---|---|"]
+    for k, g in gof.items():
+        p = g.peaks()
+        lines.append(" | ".join([f"| {k}"] + [
+            f"{p[n][0]:.4g} {g.units[n]} at {p[n][1]:.3g} rad/s" for n in ("S", "T", "PS", "CS")])
+            + " |")
+    lines.append("")
+    for k, g in gof.items():
+        figs[f"gof_{k}"] = _save(g.plot(), tmp, f"gang_of_four_{k}.png")
+        lines += [f"![gang of four {k}]({figs[f'gof_{k}']})", ""]
+    lines += ["Low-frequency `CS` is large for the SHA: with the EMA loop holding the "
+              "surface, moving x_s alone needs a large valve current (`CS -> 1/P` where "
+              "`|L| >> 1`).", ""]
+    cr = command_response(plant, gains, t_final=1.0 if quick else 2.0)
+    d = cr.to_dict()
+    results["command_response"] = d
+    si = d["step_info_theta"]
+    figs["command"] = _save(cr.plot(), tmp, "command_response.png")
+    lines += ["## Closed-loop command response", "",
+              "Both loops closed, `x_ref = r_c theta_ref` to both PIDs, no trajectory filter "
+              "and no feed-forward, F_air = 0.", "",
+              "| quantity | value |", "|---|---|",
+              f"| -3 dB bandwidth of theta_c/theta_ref | {_fmt(d['bandwidth_3db_rad_s'])} rad/s |",
+              f"| -90 deg bandwidth | {_fmt(d['bandwidth_90deg_rad_s'])} rad/s |",
+              f"| resonance peak | {d['resonance_peak_db']:.2f} dB |",
+              f"| peak abs F_fight/theta_ref | {d['fight_peak_n_per_rad']:.4g} N/rad at "
+              f"{d['fight_peak_rad_s']:.4g} rad/s |",
+              f"| step rise time (10-90 %) | {_fmt(si['RiseTime'])} s |",
+              f"| step settling time (2 %) | {_fmt(si['SettlingTime'])} s |",
+              f"| step overshoot | {_fmt(si['Overshoot'], '.2f')} % |",
+              f"| step peak abs F_fight | {d['fight_step_peak_n_per_rad']:.4g} N/rad "
+              f"({d['fight_step_peak_n_per_rad'] * 0.03 / 1e3:.3g} kN for a 30 mrad step) |",
+              f"| F_fight at end of step ({d['step_horizon_s']:g} s) | "
+              f"{d['fight_step_final_n_per_rad']:.4g} N/rad (slow integrator-fight mode) |",
+              "", f"![command response]({figs['command']})", ""]
+
+
+def _ff_section(params, gains, quick, results, figs, tmp, lines):
+    ffa = feedforward_analysis(params, gains, factors=(0.8, 1.2) if quick else
+                               (0.8, 0.9, 1.1, 1.2))
+    d = ffa.to_dict()
+    results["feedforward"] = d
+    figs["ff"] = _save(ffa.plot(), tmp, "feedforward.png")
+    ws = [str(w) for w in EVAL_FREQUENCIES_RAD_S]
+    lines += ["## Feed-forward (Eq. 18/19, corrected)", "",
+              f"Command -> trajectory generator (Eq. 17, linear part, omega_tr = "
+              f"{d['omega_tr_rad_s']:g} rad/s, zeta_tr = {d['zeta_tr']:g}) -> both PIDs, plus "
+              "the linear feed-forward (plant inversion along the trajectory) on the PID "
+              "outputs. The feed-forward's load terms are the predicted shares of the surface "
+              "load (M_c x_tr'' + aero spring, split by the attachment stiffnesses), not "
+              "measured forces, which would close a high-gain feedback path. Tracking error "
+              "`(x_tr - x_c)/x_r` [-], force fight `F_fight/x_r` [N/m]. Perturbed rows: the "
+              "plant parameter is off by the factor shown while the feed-forward keeps the "
+              "nominal model; the attenuation is relative to PID only on the same plant.", "",
+              "| case | " + " | ".join(f"error at {w} rad/s" for w in ws) + " | "
+              + " | ".join(f"error att. [dB] at {w}" for w in ws) + " | "
+              + " | ".join(f"F_fight [N/m] at {w}" for w in ws) + " | "
+              + " | ".join(f"fight att. [dB] at {w}" for w in ws) + " |",
+              "|---" * (1 + 4 * len(ws)) + "|"]
+    for k, r in d["cases"].items():
+        lines.append(f"| {k} | " + " | ".join(
+            [f"{r['error_abs'][w]:.3g}" for w in ws]
+            + [f"{r['error_attenuation_db'][w]:.1f}" for w in ws]
+            + [f"{r['fight_n_per_m'][w]:.3g}" for w in ws]
+            + [f"{r['fight_attenuation_db'][w]:.1f}" for w in ws]) + " |")
+    worst = {}
+    for k, r in d["cases"].items():
+        if k in ("none", "ff"):
+            continue
+        name = k.rsplit(" x", 1)[0]
+        worst[name] = max(worst.get(name, -1e9), max(r["fight_attenuation_db"].values()))
+    top = sorted(worst, key=worst.get, reverse=True)[:2]
+    lines += ["", "With the nominal model the feed-forward removes almost all of the force "
+              "fight (the two actuators are driven along the same trajectory) and leaves "
+              "only the attachment-compliance lag in the tracking error. The benefit "
+              f"degrades most with errors in {' and '.join(top)}; worst force-fight "
+              "attenuation per parameter over the perturbations and frequencies: "
+              + ", ".join(f"{k} {v:+.1f} dB" for k, v in worst.items())
+              + " (positive: the mismatched feed-forward makes the force fight worse than "
+              "PID alone).", "", f"![feed-forward]({figs['ff']})", ""]
+
+
+def _envelope_section(plant, gains, quick, requirements, results, figs, tmp, lines):
+    from ..controllers.ranges import GainRanges
+    ranges = GainRanges.scaled(gains, 0.5, 1.5)
+    env = gain_envelope(plant, ranges, n_interior=8 if quick else 64, quick=quick,
+                        requirements=requirements)
+    d = env.to_dict()
+    results["envelope"] = d
+    figs["envelope"] = _save(env.plot(), tmp, "envelope.png")
+    lines += ["## Fuzzy gain envelope (frozen gains)", "",
+              "Each scheduled gain K = (K_max - K_min) K' + K_min, K' in [0.1, 1.15] (Table 2), "
+              "K_min = 0.5 x and K_max = 1.5 x the analysed gains (`GainRanges`), so the "
+              "applied gains span 0.6 .. 1.65 x. Analysed: all "
+              f"{d['n_corners']} corners of K' in {{0.1, 1.15}}^6, the centre and "
+              f"{d['n_points'] - d['n_corners'] - 1} interior Latin-hypercube points "
+              f"({d['n_points']} frozen gain sets).", "",
+              f"Every frozen closed loop stable: **{'yes' if d['all_frozen_stable'] else 'NO'}**"
+              f" ({d['n_unstable']} unstable).", "",
+              "| loop | worst GM [dB] | worst PM [deg] | worst Ms | meets requirement "
+              "everywhere |", "|---|---|---|---|---|"]
+    for k, r in d["worst"].items():
+        lines.append(f"| {k} | {_fmt(r['gain_margin_db'], '.2f')} | "
+                     f"{_fmt(r['phase_margin_deg'], '.1f')} | "
+                     f"{_fmt(r['sensitivity_peak'], '.3f')} | "
+                     f"{'yes' if r['meets_requirement_everywhere'] else 'NO'} |")
+    lines += ["", f"**{STATEMENT}**", "", f"![envelope]({figs['envelope']})", ""]
+
+
+def _sensitivity_section(params, gains, quick, requirements, results, figs, tmp, lines):
+    sr = parameter_sensitivity(params, gains, factors=(0.8, 1.2) if quick else
+                               (0.8, 0.9, 1.1, 1.2), quick=quick)
+    d = sr.to_dict()
+    results["sensitivity"] = d
+    figs["tornado"] = _save(sr.plot(), tmp, "tornado.png")
+    head = ["SHA GM [dB]", "SHA PM [deg]", "SHA Ms", "EMA GM [dB]", "EMA PM [deg]", "EMA Ms",
+            "bandwidth [rad/s]"]
+    lines += ["## Parameter sensitivity", "",
+              "One parameter group at a time (both attachment stiffnesses together; motor "
+              "torque and back-EMF constants together), loops at a time with the other loop "
+              "closed, bandwidth = -3 dB of theta_ref -> theta_c. `load_pressure` rows: orifice "
+              "valve law linearised at the operating load pressure (fraction of supply "
+              "pressure).", "",
+              "| parameter | factor | " + " | ".join(head) + " | stable |",
+              "|---" * (3 + len(head)) + "|",
+              "| nominal | 1 | " + " | ".join(_fmt(d["nominal"][m], ".4g") for m in METRICS)
+              + " | yes |"]
+    fails = []
+    for p, rows in d["cases"].items():
+        for f, m in rows.items():
+            lines.append(f"| {p} | {f} | " + " | ".join(_fmt(m[k], ".4g") for k in METRICS)
+                         + f" | {'yes' if m['stable'] else 'NO'} |")
+            for loop in ("sha", "ema"):
+                gm, pm = m[f"{loop}_gm_db"], m[f"{loop}_pm_deg"]
+                if (gm is not None and gm < requirements.gain_margin_db) or (
+                        pm is not None and pm < requirements.phase_margin_deg) or \
+                        not m["stable"]:
+                    fails.append(f"{loop} loop at {p} x{f}")
+    lines += ["", "Requirement over the sensitivity cases: " + (
+        "met in every case." if not fails else "NOT met for " + ", ".join(fails) + "."),
+        "", f"![tornado]({figs['tornado']})", ""]
+
+
+def write_frequency_report(out_dir, params: HASParameters = TABLE5,
+                           gains: GainSet = HAND_TUNED, quick: bool = False,
+                           requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
+    """Run the linear analyses and write the frequency-response report.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        Output directory; replaced atomically at the end (a failed run leaves
+        it untouched).
+    params : HASParameters
+        Plant parameters (default Table 5).
+    gains : GainSet
+        PID gains (default hand-tuned).
+    quick : bool
+        Coarser grids and fewer envelope/sensitivity points (for tests).
+    requirements : Requirements
+        Margin limits (default GM >= 6 dB, PM >= 45 deg).
+
+    Returns
+    -------
+    dict
+        The content of ``results.json``: ``loops`` (``sha``, ``ema``,
+        ``sha_alone``, ``ema_alone`` -> margins and gains, keys
+        :data:`RESULT_KEYS` guaranteed for ``sha`` and ``ema``),
+        ``requirements``, ``closed_loop``, ``parameters``, ``gains``, ``meta``.
+    """
+    t0 = time.perf_counter()
+    plant = Plant(params)
+    la = loop_analysis(plant, gains, requirements=requirements, quick=quick)
+    results = la.to_dict()
+    results["parameters"] = {"name": params.name, **params.to_dict()}
+    results["gains"] = gains.to_dict()
+    lines = ["# Frequency-response report", "",
+             f"Parameter set: {params.name}. Gains: {gains.name} ({gains.source}). "
+             f"Linear model of Eq. 4-15 (corrected, DESIGN.md), continuous time, SI units. "
+             f"{'Quick mode (coarse grids). ' if quick else ''}", "",
+             "Gain units: SHA kp [A/m], ki [A/(m s)], kd [A s/m]; EMA kp [V/m], "
+             "ki [V/(m s)], kd [V s/m]; omega_d [rad/s] (see docs/frequency_response.md).", "",
+             "| loop | kp | ki | kd | omega_d |", "|---|---|---|---|---|"]
+    for key in ("sha", "ema"):
+        g = getattr(gains, key)
+        lines.append(f"| {key} | {g.kp:g} | {g.ki:g} | {g.kd:g} | {g.omega_d:g} |")
+    lines.append("")
+    with atomic_directory(out_dir) as tmp:
+        figs = {}
+        figs["plant"] = _save(plant_bode(plant).plot(), tmp, "plant_bode.png")
+        figs["loops"] = _save(la.plot(), tmp, "loops_bode_nyquist.png")
+        lines += ["## Open-loop plant", "", f"![plant Bode]({figs['plant']})", ""]
+        _loops_section(la, lines)
+        lines += [f"![loops]({figs['loops']})", ""]
+        _response_section(plant, gains, quick, results, figs, tmp, lines)
+        _ff_section(params, gains, quick, results, figs, tmp, lines)
+        _envelope_section(plant, gains, quick, requirements, results, figs, tmp, lines)
+        _sensitivity_section(params, gains, quick, requirements, results, figs, tmp, lines)
+        results["meta"] = {"quick": bool(quick), "figures": figs,
+                           "runtime_s": time.perf_counter() - t0}
+        (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        (tmp / "results.json").write_text(json.dumps(results, indent=2, allow_nan=False),
+                                          encoding="utf-8")
+    return results
