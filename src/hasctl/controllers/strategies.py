@@ -1,0 +1,244 @@
+"""Control strategies as data: which components are on, and their gains.
+
+A :class:`Strategy` is a small frozen object. :data:`STRATEGIES` holds
+
+- ``"pid"`` - the PID baseline: parallel PID with filtered derivative per
+  actuator on the raw command (no trajectory, feed-forward or force loop);
+- ``"intelligent"`` - the paper's nested-loop controller (Figure 2): trajectory
+  generator, feed-forward, fuzzy-scheduled PID position loops, fuzzy force loops;
+- every ablation in between, named ``"pid+" + "+".join(components)`` with the
+  components in the order ``traj, ff, fuzzy, force`` (e.g. ``"pid+traj+ff"``),
+  plus the aliases ``"intelligent-no-<component>"`` for removing one component
+  (removing ``traj`` also removes ``ff``: the feed-forward needs the trajectory's
+  derivatives).
+
+Strategies are read from TOML with :func:`load_strategy`::
+
+    base = "intelligent"        # optional: start from a named strategy
+    name = "my-run"
+    trajectory = true
+    feedforward = true
+    fuzzy = true
+    force_loop = false
+    ff_load = "predicted"       # or "measured"
+    [trajectory_params]  omega = 40.0 ...
+    [gains.sha] kp = 80.0 ...   (as hasctl.controllers.gains)
+    [ranges]    sha_kp = [40.0, 120.0] ...
+    [scaling]   g_e = 1e4, g_de = 500
+    [force]     d_f1 = 2e-3 ...
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import ParameterError, suggest
+from .force import DEFAULT_FORCE, DEFAULT_SCALING, ForceLoopParams, PositionScaling
+from .gains import HAND_TUNED, GainSet, gains_from_dict
+from .ranges import DEFAULT_RANGES, GainRanges
+from .trajectory import TrajectoryParams
+
+__all__ = ["Strategy", "STRATEGIES", "COMPONENTS", "get_strategy", "load_strategy",
+           "strategy_from_dict"]
+
+COMPONENTS = ("traj", "ff", "fuzzy", "force")
+_FF_LOADS = ("predicted", "measured")
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """One controller configuration.
+
+    Attributes
+    ----------
+    name : str
+        Label.
+    trajectory : bool
+        Use the trajectory generator (Eq. 17); otherwise the loops track the raw command.
+    feedforward : bool
+        Add the model-inversion feed-forward (Eq. 18-19); needs ``trajectory``.
+    fuzzy : bool
+        Schedule the position (and force) PID gains with the fuzzy schedulers (Eq. 20-22).
+    force_loop : bool
+        Add the force controllers' outputs u_11, u_21 (Figure 5).
+    gains : GainSet
+        Fixed position-loop gains (used when ``fuzzy`` is off).
+    ranges : GainRanges
+        Scheduled position-gain ranges (Eq. 21, used when ``fuzzy`` is on).
+    trajectory_params : TrajectoryParams
+        omega_tr, zeta_tr and the limits.
+    scaling : PositionScaling
+        Input gains of the position schedulers.
+    force : ForceLoopParams
+        D_f1, D_f2 and the force-gain ranges.
+    ff_load : {"predicted", "measured"}
+        Load force fed to the feed-forward: the predicted equal share of the
+        surface's inertia (and air spring) load, or the measured actuator force
+        with its numerically differentiated rate (the paper's literal form).
+    """
+
+    name: str = "custom"
+    trajectory: bool = False
+    feedforward: bool = False
+    fuzzy: bool = False
+    force_loop: bool = False
+    gains: GainSet = HAND_TUNED
+    ranges: GainRanges = DEFAULT_RANGES
+    trajectory_params: TrajectoryParams = field(default_factory=TrajectoryParams)
+    scaling: PositionScaling = DEFAULT_SCALING
+    force: ForceLoopParams = DEFAULT_FORCE
+    ff_load: str = "predicted"
+
+    def __post_init__(self):
+        for key in ("trajectory", "feedforward", "fuzzy", "force_loop"):
+            if not isinstance(getattr(self, key), bool):
+                raise ParameterError(
+                    f"strategy.{key} = {getattr(self, key)!r} must be true or false")
+        if self.feedforward and not self.trajectory:
+            raise ParameterError(
+                f"strategy '{self.name}': feedforward = true needs trajectory = true "
+                "(the feed-forward uses the trajectory's velocity, acceleration and jerk)")
+        if self.ff_load not in _FF_LOADS:
+            raise ParameterError(
+                f"strategy.ff_load = {self.ff_load!r}{suggest(str(self.ff_load), _FF_LOADS)} "
+                f"is not allowed; allowed: {', '.join(_FF_LOADS)}")
+        checks = (("gains", GainSet), ("ranges", GainRanges),
+                  ("trajectory_params", TrajectoryParams), ("scaling", PositionScaling),
+                  ("force", ForceLoopParams))
+        for key, cls in checks:
+            if not isinstance(getattr(self, key), cls):
+                raise ParameterError(f"strategy.{key} must be a {cls.__name__}")
+
+    @property
+    def components(self) -> tuple[str, ...]:
+        """The enabled components, in the order of :data:`COMPONENTS`."""
+        flags = (self.trajectory, self.feedforward, self.fuzzy, self.force_loop)
+        return tuple(c for c, f in zip(COMPONENTS, flags, strict=True) if f)
+
+    def replace(self, **changes) -> Strategy:
+        """Return a copy with fields replaced (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """JSON/TOML-ready dict of every field."""
+        return {"name": self.name, "trajectory": self.trajectory,
+                "feedforward": self.feedforward, "fuzzy": self.fuzzy,
+                "force_loop": self.force_loop, "ff_load": self.ff_load,
+                "gains": self.gains.to_dict(), "ranges": self.ranges.to_dict(),
+                "trajectory_params": self.trajectory_params.to_dict(),
+                "scaling": self.scaling.to_dict(), "force": self.force.to_dict()}
+
+
+def _build_all() -> dict[str, Strategy]:
+    out = {}
+    for traj, ff, fz, fc in itertools.product((False, True), repeat=4):
+        if ff and not traj:
+            continue
+        flags = (traj, ff, fz, fc)
+        comps = [c for c, f in zip(COMPONENTS, flags, strict=True) if f]
+        name = "pid+" + "+".join(comps) if comps else "pid"
+        if all(flags):
+            name = "intelligent"
+        out[name] = Strategy(name=name, trajectory=traj, feedforward=ff, fuzzy=fz,
+                             force_loop=fc)
+    full = out["intelligent"]
+    out["intelligent-no-traj"] = full.replace(name="intelligent-no-traj", trajectory=False,
+                                              feedforward=False)
+    out["intelligent-no-ff"] = full.replace(name="intelligent-no-ff", feedforward=False)
+    out["intelligent-no-fuzzy"] = full.replace(name="intelligent-no-fuzzy", fuzzy=False)
+    out["intelligent-no-force"] = full.replace(name="intelligent-no-force", force_loop=False)
+    out["intelligent-measured-ff"] = full.replace(name="intelligent-measured-ff",
+                                                  ff_load="measured")
+    return out
+
+
+STRATEGIES: dict[str, Strategy] = _build_all()
+"""Named strategies: ``pid``, ``intelligent`` and every ablation (module docstring)."""
+
+
+def get_strategy(name: str) -> Strategy:
+    """Return the named strategy, or raise ParameterError with the close match.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`STRATEGIES`.
+    """
+    if name not in STRATEGIES:
+        raise ParameterError(f"strategy '{name}' is unknown{suggest(name, STRATEGIES)}; "
+                             f"allowed: {', '.join(STRATEGIES)}")
+    return STRATEGIES[name]
+
+
+_KEYS = ("base", "name", "trajectory", "feedforward", "fuzzy", "force_loop", "ff_load",
+         "gains", "ranges", "trajectory_params", "scaling", "force")
+
+
+def _sub(cls, data, base, section, source):
+    if not isinstance(data, dict):
+        raise ParameterError(f"{source}: [{section}] must be a table")
+    names = [f.name for f in dataclasses.fields(cls)]
+    for k in data:
+        if k not in names:
+            raise ParameterError(f"{source}: unknown key {section}.{k}{suggest(k, names)}; "
+                                 f"allowed: {', '.join(names)}")
+    vals = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+    return dataclasses.replace(base, **vals)
+
+
+def strategy_from_dict(data: dict, source: str = "strategy") -> Strategy:
+    """Build a strategy from a dict (the TOML layout of the module docstring).
+
+    Parameters
+    ----------
+    data : dict
+        Keys as in the module docstring; ``base`` names the starting strategy.
+    source : str
+        Origin used in error messages.
+
+    Raises
+    ------
+    ParameterError
+        Unknown keys (with the close match) or invalid values.
+    """
+    for k in data:
+        if k not in _KEYS:
+            raise ParameterError(f"{source}: unknown key '{k}'{suggest(k, _KEYS)}; "
+                                 f"allowed: {', '.join(_KEYS)}")
+    base = get_strategy(data.get("base", "pid"))
+    kw = {k: data[k] for k in ("name", "trajectory", "feedforward", "fuzzy", "force_loop",
+                               "ff_load") if k in data}
+    if "gains" in data:
+        kw["gains"] = gains_from_dict(data["gains"], base=base.gains, source=source)
+    for key, cls in (("ranges", GainRanges), ("trajectory_params", TrajectoryParams),
+                     ("scaling", PositionScaling), ("force", ForceLoopParams)):
+        if key in data:
+            kw[key] = _sub(cls, data[key], getattr(base, key), key, source)
+    kw.setdefault("name", data.get("base", base.name) if "base" in data else "custom")
+    return base.replace(**kw)
+
+
+def load_strategy(path) -> Strategy:
+    """Read a strategy from a TOML file (layout in the module docstring).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        TOML file.
+
+    Returns
+    -------
+    Strategy
+    """
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ParameterError(f"strategy file {p}: cannot be read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"strategy file {p}: invalid TOML ({exc})") from None
+    return strategy_from_dict(data, source=str(p))

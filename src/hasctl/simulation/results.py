@@ -1,0 +1,170 @@
+"""Result of one simulation: logged time series, metrics, CSV, dict, plot."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..controllers.loop import OUTPUT_NAMES, OUTPUT_UNITS
+from .engine import COUNT_NAMES, LOG_COLUMNS
+from .metrics import compute_metrics
+
+__all__ = ["SimulationResult", "SIGNALS"]
+
+_IDX = {name: i for i, name in enumerate(LOG_COLUMNS)}
+
+
+def _sig(name, unit, scale=1.0, src=None):
+    return (name, unit, src or name, scale)
+
+
+SIGNALS = (
+    [_sig("t", "s"), _sig("theta_ref", "mrad", 1.0, "theta"),
+     _sig("theta_tr", "mrad", 1.0, "theta"), _sig("theta_c", "mrad", 1.0, "theta"),
+     _sig("x_ref", "m"), _sig("x_tr", "m"), _sig("v_tr", "m/s"), _sig("a_tr", "m/s^2"),
+     _sig("j_tr", "m/s^3"),
+     _sig("x_s", "m"), _sig("v_s", "m/s"), _sig("p_f", "MPa", 1e-6), _sig("x_m", "m"),
+     _sig("v_m", "m/s"), _sig("i_m", "A"), _sig("x_c", "m"), _sig("v_c", "m/s"),
+     _sig("F_s", "kN", 1e-3), _sig("F_m", "kN", 1e-3), _sig("F_fight", "kN", 1e-3, "fight"),
+     _sig("F_load", "kN", 1e-3), _sig("sync_error", "um", 1e6, "sync"),
+     _sig("lim_isv", "-"), _sig("lim_xsv", "-"), _sig("lim_um", "-"), _sig("lim_im", "-")]
+    + [_sig(n, u) for n, u in zip(OUTPUT_NAMES, OUTPUT_UNITS, strict=True)
+       if n not in ("x_ref", "x_tr", "v_tr", "a_tr", "j_tr")])
+"""(name, display unit, source, scale) of every CSV/dict column."""
+
+
+class SimulationResult:
+    """Time series and bookkeeping of one run (returned by :func:`hasctl.simulate`).
+
+    Attributes
+    ----------
+    scenario, strategy, params, options
+        What was run.
+    log : ndarray, shape (n_log, len(LOG_COLUMNS))
+        Raw log in SI units (``hasctl.simulation.engine.LOG_COLUMNS``).
+    counts : ndarray
+        Per-sample counts (limits, limited fuzzy inputs, anti-windup), names in
+        ``COUNT_NAMES``.
+    log_every : int
+        Logging decimation.
+    final_state : ndarray, shape (8,)
+        Plant state at the end [SI].
+    wall_time : float
+        Wall time of the compiled loop [s].
+    """
+
+    def __init__(self, scenario, strategy, params, options, log, counts, log_every,
+                 final_state, wall_time):
+        self.scenario = scenario
+        self.strategy = strategy
+        self.params = params
+        self.options = options
+        self.log = log
+        self.counts = counts
+        self.log_every = log_every
+        self.final_state = final_state
+        self.wall_time = wall_time
+
+    def raw(self, name: str) -> np.ndarray:
+        """A raw logged column in SI units (name from ``LOG_COLUMNS``)."""
+        return self.log[:, _IDX[name]]
+
+    def signal(self, name: str) -> np.ndarray:
+        """A signal in its display unit (see :data:`SIGNALS`), e.g. ``theta_c`` [mrad]."""
+        for n, _unit, src, scale in SIGNALS:
+            if n == name:
+                return self._eval(src, name) * scale
+        raise KeyError(f"unknown signal '{name}'")
+
+    def _eval(self, src, name):
+        r_c = self.params.surface.radius
+        if src == "theta":
+            col = {"theta_ref": "x_r", "theta_tr": "x_tr", "theta_c": "x_c"}[name]
+            return self.raw(col) / r_c * 1e3
+        if src == "fight":
+            return self.raw("F_s") - self.raw("F_m")
+        if src == "sync":
+            return self.raw("x_s") - self.raw("x_m")
+        return self.raw(src)
+
+    @property
+    def t(self) -> np.ndarray:
+        """Logged times [s]."""
+        return self.raw("t")
+
+    def metrics(self) -> dict:
+        """Metrics of :mod:`hasctl.simulation.metrics` (paper units)."""
+        r_c = self.params.surface.radius
+        return compute_metrics(self.t, self.raw("x_r") / r_c, self.raw("x_c") / r_c,
+                               self.raw("F_s") - self.raw("F_m"), self.raw("x_s"),
+                               self.raw("x_m"), self.raw("u_sv"), self.raw("u_m"),
+                               self.scenario.load.start_time, self.counts, COUNT_NAMES,
+                               self.scenario.dt)
+
+    def columns(self) -> dict:
+        """``{"name [unit]": array}`` of every signal in :data:`SIGNALS`."""
+        return {f"{n} [{u}]": self.signal(n) for n, u, _s, _c in SIGNALS}
+
+    def to_csv(self, path) -> Path:
+        """Write one column per signal, header ``name [unit]`` (e.g. ``theta_c [mrad]``).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Output file.
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        path = Path(path)
+        cols = self.columns()
+        data = np.column_stack(list(cols.values()))
+        np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+        return path
+
+    def to_dict(self, series: bool = True) -> dict:
+        """JSON-ready dict: what was run, metrics, and (optionally) the series.
+
+        Non-finite metric values are written as ``None`` with ``nonfinite`` listing them.
+        """
+        met = self.metrics()
+        bad = [k for k, v in met.items() if isinstance(v, float) and not math.isfinite(v)]
+        d = {"scenario": self.scenario.to_dict(), "strategy": self.strategy.to_dict(),
+             "params": self.params.to_dict(), "options": vars(self.options).copy(),
+             "log_every": self.log_every, "wall_time_s": self.wall_time,
+             "metrics": {k: (None if k in bad else v) for k, v in met.items()},
+             "nonfinite": bad,
+             "counts": dict(zip(COUNT_NAMES, self.counts.tolist(), strict=True))}
+        if series:
+            d["series"] = {k: v.tolist() for k, v in self.columns().items()}
+        return d
+
+    def plot(self, fig=None):
+        """Surface angle, tracking error, force fight and commands; returns the Figure."""
+        import matplotlib.pyplot as plt
+        if fig is None:
+            fig = plt.figure(figsize=(9, 9))
+        ax = fig.subplots(4, 1, sharex=True)
+        t = self.t
+        ax[0].plot(t, self.signal("theta_ref"), "k--", label="theta_ref")
+        if self.strategy.trajectory:
+            ax[0].plot(t, self.signal("theta_tr"), ":", label="theta_tr")
+        ax[0].plot(t, self.signal("theta_c"), label="theta_c")
+        ax[0].set_ylabel("angle [mrad]")
+        ax[0].legend(loc="best")
+        ax[1].plot(t, self.signal("theta_ref") - self.signal("theta_c"))
+        ax[1].set_ylabel("tracking error [mrad]")
+        ax[2].plot(t, self.signal("F_fight"), label="F_fight")
+        ax[2].plot(t, self.signal("F_load"), "--", label="F_load")
+        ax[2].set_ylabel("force [kN]")
+        ax[2].legend(loc="best")
+        ax[3].plot(t, self.signal("u_sv") * 1e3, label="u_sv [mA]")
+        ax[3].plot(t, self.signal("u_m"), label="u_m [V]")
+        ax[3].set_ylabel("commands")
+        ax[3].set_xlabel("t [s]")
+        ax[3].legend(loc="best")
+        fig.suptitle(f"{self.scenario.name} / {self.strategy.name}")
+        return fig

@@ -1,0 +1,334 @@
+"""Scenarios as data: command signal, jerk load, duration, controller sample rate.
+
+:data:`SCENARIOS` holds the paper's two test cases (Section 5):
+
+- ``"step"`` - a 30 mrad step of the surface command at t = 0, 5 s long;
+- ``"dynamic"`` - the paper's unnamed "dynamic signal"; we choose a 30 mrad,
+  1 Hz sinusoid starting at t = 0 (docs/assumptions.md);
+
+plus ``"sine"``, ``"chirp"`` (0.1 -> 3 Hz) and ``"multisine"`` (0.5, 1, 2 Hz).
+Each has the jerk load of :class:`JerkLoad` at 2.5 s: a force on the surface
+attachment (opposing positive motion) that rises linearly in ``rise_time``
+(a constant force rate, the "jerk" edge), is held for ``hold_time`` and is
+released linearly in ``fall_time``.
+
+TOML layout (:func:`load_scenario`; unknown keys are rejected)::
+
+    base = "step"          # optional, a named scenario to start from
+    name = "my-step"
+    duration = 5.0         # [s]
+    sample_rate = 10000.0  # controller rate [Hz]
+    substeps = 2           # RK4 steps per controller sample
+    [command]  kind = "step", amplitude = 0.03 [rad], start_time, frequency [Hz],
+               f_end [Hz], frequencies [Hz, list]
+    [load]     enabled, start_time [s], amplitude [N], rise_time, hold_time, fall_time [s]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .._jit import njit
+from ..errors import ParameterError, check_real, suggest
+
+__all__ = ["Command", "JerkLoad", "Scenario", "SCENARIOS", "get_scenario", "load_scenario",
+           "scenario_from_dict", "load_force"]
+
+_KINDS = ("step", "sine", "chirp", "multisine")
+
+
+@dataclass(frozen=True)
+class Command:
+    """Surface angle command theta_ref(t).
+
+    Attributes
+    ----------
+    kind : {"step", "sine", "chirp", "multisine"}
+        Signal type.
+    amplitude : float
+        Step height or peak amplitude [rad] (default 0.03 = 30 mrad).
+    start_time : float
+        Time the signal starts [s]; zero before.
+    frequency : float
+        Sine frequency, chirp start frequency [Hz].
+    f_end : float
+        Chirp end frequency at the end of the run [Hz].
+    frequencies : tuple of float
+        Multisine frequencies [Hz]; each component has ``amplitude/len`` so the
+        peak never exceeds ``amplitude``.
+    """
+
+    kind: str = "step"
+    amplitude: float = 0.03
+    start_time: float = 0.0
+    frequency: float = 1.0
+    f_end: float = 3.0
+    frequencies: tuple = (0.5, 1.0, 2.0)
+
+    def __post_init__(self):
+        if self.kind not in _KINDS:
+            raise ParameterError(f"command.kind = {self.kind!r}{suggest(str(self.kind), _KINDS)}"
+                                 f" is not allowed; allowed: {', '.join(_KINDS)}")
+        check_real("command.amplitude", self.amplitude, "rad", low=-0.5, high=0.5)
+        check_real("command.start_time", self.start_time, "s", low=0.0, low_open=False)
+        check_real("command.frequency", self.frequency, "Hz", low=0.0)
+        check_real("command.f_end", self.f_end, "Hz", low=0.0)
+        if not isinstance(self.frequencies, (tuple, list)) or not self.frequencies:
+            raise ParameterError("command.frequencies must be a non-empty list of Hz values")
+        object.__setattr__(self, "frequencies", tuple(
+            check_real("command.frequencies[]", f, "Hz", low=0.0) for f in self.frequencies))
+
+    def evaluate(self, t, duration: float = 5.0) -> np.ndarray:
+        """theta_ref [rad] at times ``t`` [s] (chirp sweeps over ``duration``)."""
+        t = np.asarray(t, dtype=float)
+        tau = t - self.start_time
+        on = tau >= 0.0
+        a = self.amplitude
+        if self.kind == "step":
+            y = np.full_like(t, a)
+        elif self.kind == "sine":
+            y = a * np.sin(2 * np.pi * self.frequency * tau)
+        elif self.kind == "chirp":
+            span = max(duration - self.start_time, 1e-12)
+            k = (self.f_end - self.frequency) / span
+            y = a * np.sin(2 * np.pi * (self.frequency * tau + 0.5 * k * tau**2))
+        else:
+            n = len(self.frequencies)
+            y = sum(a / n * np.sin(2 * np.pi * f * tau) for f in self.frequencies)
+        return np.where(on, y, 0.0)
+
+    def to_dict(self) -> dict:
+        """JSON/TOML-ready dict."""
+        d = dataclasses.asdict(self)
+        d["frequencies"] = list(self.frequencies)
+        return d
+
+
+@dataclass(frozen=True)
+class JerkLoad:
+    """Trapezoidal external load on the surface attachment (opposes positive motion).
+
+    Attributes
+    ----------
+    enabled : bool
+        Apply the load.
+    start_time : float
+        Onset [s] (paper: 2.5 s).
+    amplitude : float
+        Held force [N] (docs/assumptions.md: sized so that the PID baseline deviates
+        by about the paper's 3 mrad).
+    rise_time, fall_time : float
+        Linear ramp durations [s] (> 0: a finite force rate).
+    hold_time : float
+        Duration at the full level [s].
+    """
+
+    enabled: bool = True
+    start_time: float = 2.5
+    amplitude: float = 3.5e3
+    rise_time: float = 0.01
+    hold_time: float = 1.0
+    fall_time: float = 0.01
+
+    def __post_init__(self):
+        if not isinstance(self.enabled, bool):
+            raise ParameterError(f"load.enabled = {self.enabled!r} must be true or false")
+        check_real("load.start_time", self.start_time, "s", low=0.0, low_open=False)
+        check_real("load.amplitude", self.amplitude, "N", low=-1e7, high=1e7)
+        check_real("load.rise_time", self.rise_time, "s", low=0.0)
+        check_real("load.fall_time", self.fall_time, "s", low=0.0)
+        check_real("load.hold_time", self.hold_time, "s", low=0.0, low_open=False)
+
+    @property
+    def end_time(self) -> float:
+        """Time the load is fully released [s]."""
+        return self.start_time + self.rise_time + self.hold_time + self.fall_time
+
+    def as_array(self) -> np.ndarray:
+        """``[start, rise, hold, fall, amplitude]`` for :func:`load_force` (amplitude 0 if off)."""
+        return np.array([self.start_time, self.rise_time, self.hold_time, self.fall_time,
+                         self.amplitude if self.enabled else 0.0])
+
+    def to_dict(self) -> dict:
+        """JSON/TOML-ready dict."""
+        return dataclasses.asdict(self)
+
+
+@njit
+def load_force(t, lp):
+    """Jerk-load force [N] at time ``t`` [s] for ``lp = JerkLoad.as_array()``.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    lp : ndarray, shape (5,)
+        ``[start [s], rise [s], hold [s], fall [s], amplitude [N]]``.
+
+    Returns
+    -------
+    float
+        Force [N]; trapezoid with linear edges (constant force rate).
+    """
+    tau = t - lp[0]
+    if tau <= 0.0:
+        return 0.0
+    if tau < lp[1]:
+        return lp[4] * tau / lp[1]
+    tau -= lp[1]
+    if tau <= lp[2]:
+        return lp[4]
+    tau -= lp[2]
+    if tau < lp[3]:
+        return lp[4] * (1.0 - tau / lp[3])
+    return 0.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One simulation case.
+
+    Attributes
+    ----------
+    name : str
+        Label.
+    command : Command
+        theta_ref(t).
+    load : JerkLoad
+        External load.
+    duration : float
+        Simulated time [s].
+    sample_rate : float
+        Controller sample rate [Hz] (default 10 kHz; the engine also checks it
+        against the plant's fastest mode).
+    substeps : int
+        RK4 steps of the plant per controller sample.
+    """
+
+    name: str = "custom"
+    command: Command = field(default_factory=Command)
+    load: JerkLoad = field(default_factory=JerkLoad)
+    duration: float = 5.0
+    sample_rate: float = 10_000.0
+    substeps: int = 2
+
+    def __post_init__(self):
+        check_real("scenario.duration", self.duration, "s", low=0.0, high=3600.0)
+        check_real("scenario.sample_rate", self.sample_rate, "Hz", low=0.0, high=1e7)
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) or not (
+                1 <= self.substeps <= 1000):
+            raise ParameterError(f"scenario.substeps = {self.substeps!r} must be an integer "
+                                 "in [1, 1000]")
+        if not isinstance(self.command, Command) or not isinstance(self.load, JerkLoad):
+            raise ParameterError("scenario.command must be a Command and scenario.load a JerkLoad")
+        if self.load.enabled and self.load.end_time > self.duration + 1e-12:
+            raise ParameterError(
+                f"scenario '{self.name}': load window {self.load.start_time:g}-"
+                f"{self.load.end_time:g} s ends beyond the run's end, duration = "
+                f"{self.duration:g} s; allowed: load.start_time + rise_time + hold_time + "
+                "fall_time <= duration")
+        n = self.duration * self.sample_rate
+        if abs(n - round(n)) > 1e-6 * max(n, 1.0):
+            raise ParameterError(f"scenario.duration = {self.duration:g} s is not a whole "
+                                 f"number of samples at {self.sample_rate:g} Hz")
+
+    @property
+    def dt(self) -> float:
+        """Controller sample period [s]."""
+        return 1.0 / self.sample_rate
+
+    @property
+    def n_samples(self) -> int:
+        """Number of controller samples."""
+        return int(round(self.duration * self.sample_rate))
+
+    def replace(self, **changes) -> Scenario:
+        """Return a copy with fields replaced (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """JSON/TOML-ready dict."""
+        return {"name": self.name, "duration": self.duration, "sample_rate": self.sample_rate,
+                "substeps": self.substeps, "command": self.command.to_dict(),
+                "load": self.load.to_dict()}
+
+
+SCENARIOS: dict[str, Scenario] = {
+    "step": Scenario("step", Command("step")),
+    "dynamic": Scenario("dynamic", Command("sine", frequency=1.0)),
+    "sine": Scenario("sine", Command("sine", frequency=1.0)),
+    "chirp": Scenario("chirp", Command("chirp", frequency=0.1, f_end=3.0)),
+    "multisine": Scenario("multisine", Command("multisine")),
+}
+"""Named scenarios (module docstring)."""
+
+
+def get_scenario(name: str) -> Scenario:
+    """Return the named scenario or raise ParameterError with the close match."""
+    if name not in SCENARIOS:
+        raise ParameterError(f"scenario '{name}' is unknown{suggest(name, SCENARIOS)}; "
+                             f"allowed: {', '.join(SCENARIOS)}")
+    return SCENARIOS[name]
+
+
+_TOP = ("base", "name", "duration", "sample_rate", "substeps", "command", "load")
+
+
+def _sub(cls, data, base, section, source):
+    if not isinstance(data, dict):
+        raise ParameterError(f"{source}: [{section}] must be a table")
+    names = [f.name for f in dataclasses.fields(cls)]
+    for k in data:
+        if k not in names:
+            raise ParameterError(f"{source}: unknown key {section}.{k}{suggest(k, names)}; "
+                                 f"allowed: {', '.join(names)}")
+    vals = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+    return dataclasses.replace(base, **vals)
+
+
+def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
+    """Build a scenario from a dict (TOML layout of the module docstring).
+
+    Raises
+    ------
+    ParameterError
+        Unknown keys (with the close match) or invalid values.
+    """
+    for k in data:
+        if k not in _TOP:
+            raise ParameterError(f"{source}: unknown key '{k}'{suggest(k, _TOP)}; "
+                                 f"allowed: {', '.join(_TOP)}")
+    base = get_scenario(data.get("base", "step"))
+    kw = {k: data[k] for k in ("name", "duration", "sample_rate", "substeps") if k in data}
+    if "command" in data:
+        kw["command"] = _sub(Command, data["command"], base.command, "command", source)
+    if "load" in data:
+        kw["load"] = _sub(JerkLoad, data["load"], base.load, "load", source)
+    return base.replace(**kw)
+
+
+def load_scenario(path) -> Scenario:
+    """Read a scenario from a TOML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        TOML file.
+
+    Returns
+    -------
+    Scenario
+    """
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ParameterError(f"scenario file {p}: cannot be read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"scenario file {p}: invalid TOML ({exc})") from None
+    return scenario_from_dict(data, source=str(p))
