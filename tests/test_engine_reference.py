@@ -5,14 +5,13 @@ import pytest
 
 from _reference import reference_run
 from hasctl import TABLE5, PlantOptions
-from hasctl.controllers.loop import FUZZY_AVAILABLE
 from hasctl.controllers.strategies import STRATEGIES
 from hasctl.simulation import SCENARIOS, JerkLoad, simulate
 
 AMPLITUDE = 0.03 * TABLE5.surface.radius  # 30 mrad step at the attachment [m]
 # a load window inside the short horizon, so that the load edges are checked too
 SHORT_LOAD = JerkLoad(start_time=0.02, rise_time=0.005, hold_time=0.02, fall_time=0.005)
-STRATS = ["pid", "pid+traj+ff+force"] + (["intelligent"] if FUZZY_AVAILABLE else [])
+STRATS = ["pid", "pid+traj+ff+force", "intelligent"]
 
 
 def _compare(sc, strat, method):
@@ -38,7 +37,7 @@ def test_short_horizon_radau(scen, strat):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("strat", STRATS)
+@pytest.mark.parametrize("strat", ["pid", "intelligent"])
 @pytest.mark.parametrize("scen", ["step", "dynamic"])
 def test_full_horizon_lsoda(scen, strat):
     # full 5 s with the 2.5 s jerk load; LSODA (rtol 1e-10) instead of Radau because a

@@ -26,8 +26,12 @@ import numpy as np
 from .._jit import njit
 from ..plant import rhs
 from .feedforward import ff_ema, ff_sha, predicted_share
+from .fuzzy import FORCE as _FORCE_SCHED
+from .fuzzy import POSITION as _POS_SCHED
+from .fuzzy import infer as _infer
+from .fuzzy import limit as _limit
 from .pid import filtered_rate, pid_integrate, pid_output, tustin_coefficients
-from .trajectory import trajectory_derivs, trajectory_step
+from .trajectory import sample_jerk, trajectory_step
 
 __all__ = ["pack_controller", "controller_step", "OUTPUT_NAMES", "OUTPUT_UNITS",
            "N_OUT", "N_CSTATE", "FUZZY_AVAILABLE"]
@@ -42,8 +46,8 @@ C_F0 = 36                     # 12 force ranges from C_F0
 C_LIM0 = 48                   # 8 fuzzy input limits: pos e lo/hi, de lo/hi, force e lo/hi, de lo/hi
 N_CP = 56
 
-N_CSTATE = 18
-S_TR, S_PS, S_PM, S_FS, S_FM, S_MS, S_MM = 0, 2, 5, 8, 11, 14, 16
+N_CSTATE = 19
+S_TR, S_PS, S_PM, S_FS, S_FM, S_MS, S_MM, S_XRP = 0, 2, 5, 8, 11, 14, 16, 18
 
 OUTPUT_NAMES = (
     "u_sv", "u_m", "x_ref", "x_tr", "v_tr", "a_tr", "j_tr", "u_1", "u_2", "u_ff_sv", "u_ff_m",
@@ -61,28 +65,7 @@ O_GAIN0 = 13
 O_AW0 = 25
 O_FZ0 = 27
 
-try:  # the fuzzy engine (branch "fuzzy"); the loop compiles without it
-    from .fuzzy import FORCE as _FORCE_SCHED
-    from .fuzzy import POSITION as _POS_SCHED
-    FUZZY_AVAILABLE = True
-except ImportError:  # pragma: no cover - only before the fuzzy engine is merged
-    _POS_SCHED = _FORCE_SCHED = None
-    FUZZY_AVAILABLE = False
-
-
-@njit
-def _limit(x, lo, hi):
-    if x > hi:
-        return hi, True
-    if x < lo:
-        return lo, True
-    return x, False
-
-
-@njit
-def _infer(e, de, e_mf, de_mf, rules, out_mf):
-    # placeholder until the fuzzy engine is merged: output M (0.5)
-    return 0.5
+FUZZY_AVAILABLE = True
 
 
 @njit
@@ -136,7 +119,9 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
     if cp[C_TRAJ] != 0.0:
         xt = cs[S_TR]
         vt = cs[S_TR + 1]
-        at, jt = trajectory_derivs(xt, vt, x_r, cp[C_TW], cp[C_TZ], cp[C_TV], cp[C_TA])
+        tp = np.empty(4)
+        tp[0], tp[1], tp[2], tp[3] = cp[C_TW], cp[C_TZ], cp[C_TV], cp[C_TA]
+        at, jt = sample_jerk(xt, vt, x_r, cs[S_XRP], dt, tp)
         x_ref = xt
     else:
         xt, vt, at, jt = x_r, 0.0, 0.0, 0.0
@@ -252,6 +237,7 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
         tp = np.empty(4)
         tp[0], tp[1], tp[2], tp[3] = cp[C_TW], cp[C_TZ], cp[C_TV], cp[C_TA]
         trajectory_step(cs[S_TR:S_TR + 2], x_r, dt, tp)
+    cs[S_XRP] = x_r
 
 
 def _fuzzy_tables():
@@ -265,10 +251,10 @@ def _fuzzy_tables():
         fz_in[0], fz_in[1], fz_in[2], fz_in[3] = pos.e_mf, pos.de_mf, frc.e_mf, frc.de_mf
         fz_rules[0], fz_rules[1] = pos.rules, frc.rules
         names = ("Kp", "Ki", "Kd")
-        sets = pos.output_sets if hasattr(pos, "output_sets") else pos.outputs
+        sets = pos.outputs
         for q, nm in enumerate(names):
             fz_out[q] = sets[nm]
-        fsets = frc.output_sets if hasattr(frc, "output_sets") else frc.outputs
+        fsets = frc.outputs
         for q, nm in enumerate(("Kph", "Kih", "Kdh", "Kpm", "Kim", "Kdm")):
             fz_out[3 + q] = fsets[nm]
         (a, b), (c, d) = pos.limits()

@@ -10,13 +10,22 @@ a cascade so that each limit acts on a physical signal::
 
 Without active limits this is exactly Eq. 17,
 ``a_tr = omega^2 (x_r - x_tr) - 2 zeta omega v_tr``. The jerk ``j_tr`` is the
-analytic time derivative of ``a_tr`` along the generator's own state (the
-command is held constant between controller samples), so the feed-forward
-gets x_tr''' without differencing::
+analytic time derivative of ``a_tr`` along the generator's own state, so the
+feed-forward gets x_tr''' without differencing the trajectory::
 
     j_tr = 0                                  if the acceleration limit is active
     j_tr = 2 zeta omega (dv_cmd/dt - a_tr)    otherwise, with
-    dv_cmd/dt = 0 if the velocity limit is active, else -omega/(2 zeta) v_tr
+    dv_cmd/dt = 0 if the velocity limit is active, else omega/(2 zeta) (r_rate - v_tr)
+
+The command is sampled and held: between samples ``r_rate = 0``, and at each
+sample the command update makes ``a_tr`` jump (by ``omega^2 dx_r`` unsaturated,
+from 0 to ``a_max`` at a large step). The jerk handed to the feed-forward is the
+sample average, ``j_tr + (a_tr(x_r[k]) - a_tr(x_r[k-1]))/dt`` with both
+accelerations evaluated from the generator's own law at its current state
+(:func:`sample_jerk`). Leaving the jump out makes the jerk wrong by as much as
+its own size on a 1 Hz sine (the EMA's ``L_m di/dt`` term then drifts the
+open-loop position by ~0.2 mm per 0.1 s) and misses the current impulse an
+acceleration step needs.
 
 The generator is stepped once per controller sample with classical RK4 on its
 two states (exact to O(dt^5) per step between limit switches).
@@ -33,7 +42,7 @@ from .._jit import njit
 from ..errors import check_real
 
 __all__ = ["OMEGA_TR", "ZETA_TR", "V_MAX", "A_MAX", "TrajectoryParams",
-           "trajectory_derivs", "trajectory_step", "generate_trajectory"]
+           "trajectory_derivs", "sample_jerk", "trajectory_step", "generate_trajectory"]
 
 OMEGA_TR = 40.0
 """Default natural frequency omega_tr [rad/s]: no faster than the hand-tuned
@@ -85,7 +94,7 @@ class TrajectoryParams:
 
 
 @njit
-def trajectory_derivs(x_tr, v_tr, x_r, omega, zeta, v_max, a_max):
+def trajectory_derivs(x_tr, v_tr, x_r, omega, zeta, v_max, a_max, r_rate=0.0):
     """Acceleration and jerk of the generator at state ``(x_tr, v_tr)`` (Eq. 17).
 
     Parameters
@@ -94,6 +103,8 @@ def trajectory_derivs(x_tr, v_tr, x_r, omega, zeta, v_max, a_max):
         Generator position [m] and velocity [m/s].
     x_r : float
         Command [m], held constant over the sample.
+    r_rate : float
+        Command rate [m/s] used in the jerk (module docstring); 0 inside a sample.
     omega, zeta : float
         omega_tr [rad/s], zeta_tr [-].
     v_max, a_max : float
@@ -112,8 +123,35 @@ def trajectory_derivs(x_tr, v_tr, x_r, omega, zeta, v_max, a_max):
     a_lin = 2.0 * zeta * omega * (v_cmd - v_tr)
     if abs(a_lin) > a_max:
         return math.copysign(a_max, a_lin), 0.0
-    dv_cmd = 0.0 if v_sat else -omega / (2.0 * zeta) * v_tr
+    dv_cmd = 0.0 if v_sat else omega / (2.0 * zeta) * (r_rate - v_tr)
     return a_lin, 2.0 * zeta * omega * (dv_cmd - a_lin)
+
+
+@njit
+def sample_jerk(x_tr, v_tr, x_r, x_r_prev, dt, tp):
+    """Acceleration and sample-averaged jerk at a controller sample.
+
+    Parameters
+    ----------
+    x_tr, v_tr : float
+        Generator state [m, m/s].
+    x_r, x_r_prev : float
+        Command of this and of the previous sample [m].
+    dt : float
+        Sample period [s].
+    tp : ndarray, shape (4,)
+        ``[omega, zeta, v_max, a_max]``.
+
+    Returns
+    -------
+    a_tr : float
+        Acceleration after the command update [m/s^2].
+    j_tr : float
+        Analytic jerk plus the acceleration jump of the update over ``dt`` [m/s^3].
+    """
+    a, j = trajectory_derivs(x_tr, v_tr, x_r, tp[0], tp[1], tp[2], tp[3])
+    a_old, _ = trajectory_derivs(x_tr, v_tr, x_r_prev, tp[0], tp[1], tp[2], tp[3])
+    return a, j + (a - a_old) / dt
 
 
 @njit
@@ -173,8 +211,10 @@ def _generate(x_r, dt, tp):
     n = x_r.shape[0]
     out = np.empty((n, 4))
     st = np.zeros(2)
+    prev = 0.0
     for k in range(n):
-        a, j = trajectory_derivs(st[0], st[1], x_r[k], tp[0], tp[1], tp[2], tp[3])
+        a, j = sample_jerk(st[0], st[1], x_r[k], prev, dt, tp)
+        prev = x_r[k]
         out[k, 0] = st[0]
         out[k, 1] = st[1]
         out[k, 2] = a
