@@ -100,3 +100,14 @@ def test_measured_force_ff_is_worse():
     meas = simulate(sc, STRATEGIES["pid+traj+ff"].replace(ff_load="measured")).metrics()
     assert meas["initial_force_fight_peak_kN"] > 2 * pred["initial_force_fight_peak_kN"]
     assert meas["time_at_limit_isv_s"] > pred["time_at_limit_isv_s"]
+
+
+@pytest.mark.parametrize("name", sorted(STRATEGIES))
+def test_every_strategy_runs_on_both_scenarios(name):
+    load = JerkLoad(start_time=0.1, hold_time=0.05)
+    for scen in ("step", "dynamic"):
+        r = simulate(SCENARIOS[scen].replace(duration=0.3, load=load), STRATEGIES[name])
+        m = r.metrics()
+        # every run ends finite and near the command: |e| below the 30 mrad amplitude
+        assert np.all(np.isfinite(r.final_state))
+        assert m["tracking_error_max_after_load_mrad"] < 30.0

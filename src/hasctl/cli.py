@@ -17,7 +17,7 @@ from .errors import ParameterError, SimulationError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS = ["model", "fuzzy"]
+COMMANDS = ["model", "fuzzy", "simulate"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,150 @@
+"""``hasctl simulate``: run one scenario with one strategy, write metrics, CSV and figures.
+
+Run configuration (``--config run.toml``; command-line options override it)::
+
+    scenario = "step"            # a name, or a table in the scenario TOML layout
+    strategy = "intelligent"     # a name, or a table in the strategy TOML layout
+    params = "p.toml"            # optional parameter file (relative to the config)
+    log_every = 1
+    [options]                    # plant options
+    valve_law = "linear"
+    efficiency = "paper"
+    limits = true
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+from ..controllers.strategies import STRATEGIES, get_strategy, load_strategy, strategy_from_dict
+from ..errors import ParameterError, suggest
+from ..parameters import TABLE5, load_parameters
+from ..plant import PlantOptions
+from ..simulation import SCENARIOS, get_scenario, load_scenario, simulate
+from ..simulation.metrics import PAPER_METRICS
+from ..simulation.scenarios import scenario_from_dict
+from . import add_params_option
+
+__all__ = ["register", "run", "run_config"]
+
+_CONFIG_KEYS = ("scenario", "strategy", "params", "log_every", "options")
+
+
+def register(sub) -> None:
+    """Register the ``simulate`` subcommand."""
+    p = sub.add_parser(
+        "simulate", help="simulate a scenario with a control strategy",
+        description="Simulate the nonlinear plant with a sampled-data controller; print the "
+                    "metrics and optionally write metrics.json, timeseries.csv and "
+                    "figure.png into --out.")
+    p.add_argument("--scenario", metavar="NAME|FILE",
+                   help=f"scenario name ({', '.join(SCENARIOS)}) or TOML file "
+                        "(default: step)")
+    p.add_argument("--strategy", metavar="NAME|FILE",
+                   help="strategy name (pid, intelligent, an ablation such as pid+traj+ff "
+                        "or intelligent-no-force; see --list) or TOML file "
+                        "(default: intelligent)")
+    add_params_option(p)
+    p.add_argument("--config", metavar="FILE", help="run configuration TOML (see docs)")
+    p.add_argument("--out", metavar="DIR", help="write metrics.json, timeseries.csv, figure.png")
+    p.add_argument("--log-every", type=int, default=None, metavar="N",
+                   help="keep every N-th sample in the time series (default 1)")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.add_argument("--list", action="store_true", help="list scenarios and strategies")
+    p.set_defaults(func=run)
+
+
+def _resolve(value, names, getter, loader, from_dict, kind, base_dir):
+    if isinstance(value, dict):
+        return from_dict(value, source=f"config [{kind}]")
+    if not isinstance(value, str):
+        raise ParameterError(f"{kind} must be a name or a file, got {value!r}")
+    if value in names:
+        return getter(value)
+    path = Path(value) if base_dir is None else base_dir / value
+    if value.endswith(".toml") or path.exists():
+        return loader(path)
+    raise ParameterError(f"{kind} '{value}' is neither a known name{suggest(value, names)} "
+                         f"nor a file; names: {', '.join(names)}")
+
+
+def run_config(scenario=None, strategy=None, params_file=None, config=None, log_every=None):
+    """Resolve a run from command-line values and an optional config file.
+
+    Returns
+    -------
+    tuple
+        ``(scenario, strategy, params, options, log_every)``.
+    """
+    cfg, base = {}, None
+    if config:
+        cp = Path(config)
+        try:
+            cfg = tomllib.loads(cp.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise ParameterError(f"config file {cp}: cannot be read ({exc.strerror})") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ParameterError(f"config file {cp}: invalid TOML ({exc})") from None
+        base = cp.parent
+        for k in cfg:
+            if k not in _CONFIG_KEYS:
+                raise ParameterError(f"config {cp}: unknown key '{k}'{suggest(k, _CONFIG_KEYS)};"
+                                     f" allowed: {', '.join(_CONFIG_KEYS)}")
+    sc = _resolve(scenario or cfg.get("scenario", "step"), SCENARIOS, get_scenario,
+                  load_scenario, scenario_from_dict, "scenario",
+                  None if scenario else base)
+    st = _resolve(strategy or cfg.get("strategy", "intelligent"), STRATEGIES, get_strategy,
+                  load_strategy, strategy_from_dict, "strategy", None if strategy else base)
+    if params_file:
+        params = load_parameters(params_file)
+    elif "params" in cfg:
+        params = load_parameters(base / cfg["params"])
+    else:
+        params = TABLE5
+    opts = cfg.get("options", {})
+    if not isinstance(opts, dict):
+        raise ParameterError("config: [options] must be a table")
+    allowed = ("valve_law", "efficiency", "limits")
+    for k in opts:
+        if k not in allowed:
+            raise ParameterError(f"config: unknown option '{k}'{suggest(k, allowed)}; "
+                                 f"allowed: {', '.join(allowed)}")
+    le = log_every if log_every is not None else cfg.get("log_every", 1)
+    return sc, st, params, PlantOptions(**opts), le
+
+
+def run(args) -> int:
+    """Entry point of ``hasctl simulate``."""
+    if args.list:
+        print("scenarios: " + ", ".join(SCENARIOS))
+        print("strategies: " + ", ".join(STRATEGIES))
+        return 0
+    sc, st, params, opts, le = run_config(args.scenario, args.strategy, args.params,
+                                          args.config, args.log_every)
+    res = simulate(sc, st, params, opts, log_every=le)
+    met = res.to_dict(series=False)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "metrics.json").write_text(json.dumps(met, indent=2) + "\n", encoding="utf-8")
+        res.to_csv(out / "timeseries.csv")
+        import matplotlib
+        matplotlib.use("Agg")
+        fig = res.plot()
+        fig.savefig(out / "figure.png", dpi=110)
+        import matplotlib.pyplot as plt
+        plt.close(fig)
+    if args.json:
+        print(json.dumps(met["metrics"], indent=2))
+        return 0
+    print(f"scenario {sc.name}, strategy {st.name}, {sc.duration:g} s at "
+          f"{sc.sample_rate:g} Hz, loop wall time {res.wall_time * 1e3:.1f} ms")
+    paper = PAPER_METRICS.get(st.name, {}) if sc.name == "step" else {}
+    for k, v in met["metrics"].items():
+        ref = f"   (paper: {paper[k]:g})" if k in paper else ""
+        print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}{ref}")
+    if args.out:
+        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.csv, figure.png")
+    return 0
