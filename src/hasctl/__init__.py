@@ -8,6 +8,8 @@ load_parameters
     Read a parameter set from TOML (partial files override Table 5).
 Plant, PlantOptions
     The coupled plant as python-control linear and nonlinear systems.
+simulate, simulate_many
+    Sampled-data simulation of a scenario with a control strategy (and batches).
 ParameterError, SimulationError
     Errors for bad input and failed runs.
 """
@@ -23,6 +25,7 @@ from .parameters import (
     load_parameters,
 )
 from .plant import Plant, PlantOptions, ss_to_tf
+from .simulation import simulate, simulate_many
 
 __version__ = "0.1.0.dev0"
 
@@ -37,6 +40,8 @@ __all__ = [
     "Plant",
     "PlantOptions",
     "ss_to_tf",
+    "simulate",
+    "simulate_many",
     "ParameterError",
     "SimulationError",
     "__version__",
