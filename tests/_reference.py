@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from hasctl.controllers.loop import N_OUT, controller_step
+from hasctl.controllers.loop import N_OUT, N_WORK, controller_step
 from hasctl.plant.rhs import plant_derivative
 from hasctl.simulation.engine import prepare
 from hasctl.simulation.scenarios import load_force
@@ -30,13 +30,14 @@ def reference_run(scenario, strategy, params, options, method="Radau", rtol=1e-1
     tables, cmd, lp, dt = job["tables"], job["cmd"], job["lp"], job["dt"]
     x = np.zeros(8)
     out = np.zeros(N_OUT)
+    ws = np.zeros(N_WORK)
     n = scenario.n_samples
     t_log = np.empty(n)
     xc = np.empty(n)
     fight = np.empty(n)
     for k in range(n):
         t = k * dt
-        controller_step(cmd[k], x, p, cp, cs, *tables, out)
+        controller_step(cmd[k], x, p, cp, cs, *tables, out, ws)
         t_log[k] = t
         xc[k] = x[6]
         fight[k] = p[9] * (x[0] - x[6]) - p[22] * (x[3] - x[6])

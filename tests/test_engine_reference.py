@@ -31,8 +31,9 @@ def _compare(sc, strat, method):
 def test_short_horizon_radau(scen, strat):
     sc = SCENARIOS[scen].replace(duration=0.06, load=SHORT_LOAD)
     err = _compare(sc, strat, "Radau")
-    # RK4 with 2 substeps of 50 us on modes <= 2.4e3 rad/s: local error ~(lambda h)^5/120
-    # ~ 1e-6 relative; the run is far inside the 0.1 % requirement, check a 100x margin too
+    # RK4 with one 100 us step per sample on modes <= 2.4e3 rad/s (lambda h = 0.23): local
+    # error ~ (lambda h)^5/120 ~ 5e-6 relative on the fastest, least excited mode; measured
+    # ~1e-8 of the step. Check a 100x margin below the 0.1 % requirement as well
     assert err <= 1e-5 * AMPLITUDE
 
 

@@ -6,7 +6,7 @@ import pytest
 from hasctl import TABLE5, PlantOptions
 from hasctl.controllers import HAND_TUNED, POSITION
 from hasctl.controllers.gains import GainSet, PIDGains
-from hasctl.controllers.loop import N_OUT, O_GAIN0, controller_step, pack_controller
+from hasctl.controllers.loop import N_OUT, N_WORK, O_GAIN0, controller_step, pack_controller
 from hasctl.controllers.ranges import DEFAULT_RANGES
 from hasctl.controllers.strategies import STRATEGIES, load_strategy
 from hasctl.errors import ParameterError
@@ -57,7 +57,7 @@ def test_loop_schedules_gains_with_eq21():
     x[0] = -2.0e-4          # SHA error e_s = +0.2 mm with x_ref = 0 (trajectory at rest)
     x[3] = 3.0e-4           # EMA error e_m = -0.3 mm
     out = np.zeros(N_OUT)
-    controller_step(0.0, x, p, cp, cs, *tables, out)
+    controller_step(0.0, x, p, cp, cs, *tables, out, np.zeros(N_WORK))
     # filtered rate at the first sample from rest: b * e (Tustin, hand derivation)
     b = 2 * 1000.0 / (2 + 1000.0 * dt)
     for act, e, k0 in (("sha", 2.0e-4, 0), ("ema", -3.0e-4, 3)):

@@ -34,7 +34,7 @@ from .pid import filtered_rate, pid_integrate, pid_output, tustin_coefficients
 from .trajectory import sample_jerk, trajectory_step
 
 __all__ = ["pack_controller", "controller_step", "OUTPUT_NAMES", "OUTPUT_UNITS",
-           "N_OUT", "N_CSTATE", "FUZZY_AVAILABLE"]
+           "N_OUT", "N_CSTATE", "N_WORK", "FUZZY_AVAILABLE"]
 
 (C_DT, C_TRAJ, C_FF, C_FUZZY, C_FORCE, C_FF_MEAS,
  C_TW, C_TZ, C_TV, C_TA,
@@ -61,6 +61,7 @@ OUTPUT_UNITS = (
     "A/N", "A/(N*s)", "A*s/N", "V/N", "V/(N*s)", "V*s/N", "-", "-",
     "-", "-", "-", "-", "-", "-", "-", "-")
 N_OUT = len(OUTPUT_NAMES)
+N_WORK = 32
 O_GAIN0 = 13
 O_AW0 = 25
 O_FZ0 = 27
@@ -86,7 +87,7 @@ def _schedule(e, de, cp, lim0, fz_in, i_in, fz_rules, i_rule, fz_out, fz_same, k
 
 
 @njit
-def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
+def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws):
     """One controller sample: commands ``out[0] = u_sv`` [A], ``out[1] = u_m`` [V].
 
     Parameters
@@ -105,6 +106,8 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
         Fuzzy tables (:func:`pack_controller`).
     out : ndarray, shape (N_OUT,)
         Outputs, layout :data:`OUTPUT_NAMES`.
+    ws : ndarray, shape (N_WORK,)
+        Scratch space (no meaning between calls; avoids allocation in the loop).
 
     Notes
     -----
@@ -119,7 +122,7 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
     if cp[C_TRAJ] != 0.0:
         xt = cs[S_TR]
         vt = cs[S_TR + 1]
-        tp = np.empty(4)
+        tp = ws[18:22]
         tp[0], tp[1], tp[2], tp[3] = cp[C_TW], cp[C_TZ], cp[C_TV], cp[C_TA]
         at, jt = sample_jerk(xt, vt, x_r, cs[S_XRP], dt, tp)
         x_ref = xt
@@ -141,9 +144,9 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
     a_m, b_m = tustin_coefficients(cp[C_MWD], dt)
     d_s = filtered_rate(cs[S_PS:S_PS + 3], e_s, a_s, b_s)
     d_m = filtered_rate(cs[S_PM:S_PM + 3], e_m, a_m, b_m)
-    g = np.empty(6)
+    g = ws[0:6]
     if cp[C_FUZZY] != 0.0:
-        kq = np.empty(3)
+        kq = ws[6:9]
         _schedule(cp[C_GE] * e_s, cp[C_GDE] * d_s, cp, C_LIM0, fz_in, 0, fz_rules, 0,
                   fz_out, fz_same, 0, 3, kq, out, O_FZ0)
         for z in range(3):
@@ -188,7 +191,9 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
     u21 = 0.0
     e_fs = 0.0
     e_fm = 0.0
-    gf = np.zeros(6)
+    gf = ws[12:18]
+    for z in range(6):
+        gf[z] = 0.0
     if cp[C_FORCE] != 0.0:
         f_ref = 0.5 * (f_s + f_m)
         e_fs = f_ref - f_s
@@ -196,12 +201,14 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
         af, bf = tustin_coefficients(cp[C_FWD], dt)
         dfs_e = filtered_rate(cs[S_FS:S_FS + 3], e_fs, af, bf)
         dfm_e = filtered_rate(cs[S_FM:S_FM + 3], e_fm, af, bf)
-        kq = np.full(6, 0.5)
+        kq = ws[6:12]
+        for z in range(6):
+            kq[z] = 0.5
         if cp[C_FUZZY] != 0.0:
-            ks = np.empty(3)
+            ks = ws[22:25]
             _schedule(cp[C_DF1] * e_fs, cp[C_DF2] * dfs_e, cp, C_LIM0 + 4, fz_in, 2, fz_rules,
                       1, fz_out, fz_same, 3, 3, ks, out, O_FZ0 + 4)
-            km = np.empty(3)
+            km = ws[25:28]
             _schedule(cp[C_DF1] * e_fm, cp[C_DF2] * dfm_e, cp, C_LIM0 + 4, fz_in, 2, fz_rules,
                       1, fz_out, fz_same, 6, 3, km, out, O_FZ0 + 6)
             for z in range(3):
@@ -234,8 +241,7 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
     out[O_AW0] = 1.0 if hs else 0.0
     out[O_AW0 + 1] = 1.0 if hm else 0.0
     if cp[C_TRAJ] != 0.0:
-        tp = np.empty(4)
-        tp[0], tp[1], tp[2], tp[3] = cp[C_TW], cp[C_TZ], cp[C_TV], cp[C_TA]
+        tp = ws[18:22]
         trajectory_step(cs[S_TR:S_TR + 2], x_r, dt, tp)
     cs[S_XRP] = x_r
 

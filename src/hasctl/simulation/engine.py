@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from .._jit import njit
-from ..controllers.loop import N_OUT, controller_step, pack_controller
+from ..controllers.loop import N_OUT, N_WORK, controller_step, pack_controller
 from ..controllers.strategies import Strategy
 from ..errors import ParameterError, SimulationError
 from ..parameters import TABLE5, HASParameters
@@ -82,9 +82,10 @@ def _run_chunk(k0, k1, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, lp, 
     u = np.zeros(3)
     flags = np.zeros(4)
     w = np.zeros((5, 8))
+    ws = np.zeros(N_WORK)
     for k in range(k0, k1):
         t = k * dt
-        controller_step(cmd[k], x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out)
+        controller_step(cmd[k], x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws)
         u[0] = out[0]
         u[1] = out[1]
         u[2] = load_force(t, lp)

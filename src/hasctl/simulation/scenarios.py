@@ -18,7 +18,7 @@ TOML layout (:func:`load_scenario`; unknown keys are rejected)::
     name = "my-step"
     duration = 5.0         # [s]
     sample_rate = 10000.0  # controller rate [Hz]
-    substeps = 2           # RK4 steps per controller sample
+    substeps = 1           # RK4 steps per controller sample
     [command]  kind = "step", amplitude = 0.03 [rad], start_time, frequency [Hz],
                f_end [Hz], frequencies [Hz, list]
     [load]     enabled, start_time [s], amplitude [N], rise_time, hold_time, fall_time [s]
@@ -215,7 +215,7 @@ class Scenario:
     load: JerkLoad = field(default_factory=JerkLoad)
     duration: float = 5.0
     sample_rate: float = 10_000.0
-    substeps: int = 2
+    substeps: int = 1
 
     def __post_init__(self):
         check_real("scenario.duration", self.duration, "s", low=0.0, high=3600.0)
