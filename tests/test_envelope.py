@@ -23,7 +23,7 @@ def test_gains_at_hand_computed():
 
 
 def test_gains_at_rejects_outside_universe_and_bad_ranges():
-    with pytest.raises(ParameterError, match=r"kprime_sha\.kp"):
+    with pytest.raises(ParameterError, match=r"K'_sha\.kp = 1.2 - is out of range"):
         DEFAULT_RANGES.gains_at((1.2, 0.5, 0.5), (0.5, 0.5, 0.5))
     with pytest.raises(ParameterError, match="sha_kp"):
         GainRanges.scaled().__class__(sha_kp=(2.0, 1.0), **{

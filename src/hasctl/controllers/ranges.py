@@ -1,51 +1,41 @@
-"""Ranges [K_min, K_max] of the fuzzily scheduled PID gains (Eq. 20-22).
+"""Ranges of the fuzzy-scheduled position-loop gains (paper Eq. 21).
 
-The fuzzy schedulers (Tables 1-4) output a normalised gain ``K'`` in the
-output universe of Table 2, ``[0.1, 1.15]``, and the applied gain is
-
-    K = (K_max - K_min) K' + K_min          (Eq. 21/22)
-
-The paper does not give ``K_min``/``K_max``. Default (:data:`DEFAULT_RANGES`):
-``K_min = 0.5`` and ``K_max = 1.5`` times the hand-tuned gain
-(:data:`hasctl.controllers.HAND_TUNED`) for ``kp``, ``ki`` and ``kd`` of each
-actuator, so ``K' = 0.5`` gives the hand-tuned gain. Because the universe
-reaches ``K' = 1.15``, the applied gain spans ``[0.6, 1.65]`` times the
-hand-tuned value. ``omega_d`` is not scheduled.
-
-Units: SHA ``kp`` [A/m], ``ki`` [A/(m s)], ``kd`` [A s/m]; EMA ``kp`` [V/m],
-``ki`` [V/(m s)], ``kd`` [V s/m].
+The fuzzy scheduler returns ``K'_z`` in about [0.1, 1.15] (Table 2 output
+sets); the gain applied is ``K_z = (K_zmax - K_zmin) K'_z + K_zmin``. The
+paper gives no K_zmin/K_zmax. :data:`DEFAULT_RANGES` spans 0.5x to 1.5x the
+hand-tuned gains, so that at rest (error and rate in the ZE sets, output M
+with centroid 0.5) the scheduled gains equal :data:`HAND_TUNED` exactly and
+the scheduler can halve or raise them by half (docs/assumptions.md).
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
-from ..errors import ParameterError, check_real
-from .gains import HAND_TUNED, GainSet
+import numpy as np
 
-__all__ = ["KPRIME_UNIVERSE", "GainRanges", "DEFAULT_RANGES"]
+from ..errors import ParameterError, check_real
+from .gains import HAND_TUNED, GainSet, PIDGains
+
+__all__ = ["GainRanges", "DEFAULT_RANGES", "ranges_around", "KPRIME_UNIVERSE"]
 
 KPRIME_UNIVERSE = (0.1, 1.15)
 """Output universe of the normalised gain ``K'`` [-] (Table 2)."""
 
-_FIELDS = ("sha_kp", "sha_ki", "sha_kd", "ema_kp", "ema_ki", "ema_kd")
-_UNITS = {"sha_kp": "A/m", "sha_ki": "A/(m*s)", "sha_kd": "A*s/m",
-          "ema_kp": "V/m", "ema_ki": "V/(m*s)", "ema_kd": "V*s/m"}
+_FIELDS = {"sha_kp": "A/m", "sha_ki": "A/(m*s)", "sha_kd": "A*s/m",
+           "ema_kp": "V/m", "ema_ki": "V/(m*s)", "ema_kd": "V*s/m"}
 
 
 @dataclass(frozen=True)
 class GainRanges:
-    """``(K_min, K_max)`` of every scheduled gain.
+    """(K_min, K_max) of each scheduled position-loop gain (Eq. 21).
 
     Attributes
     ----------
     sha_kp, sha_ki, sha_kd : tuple of float
-        SHA ``(min, max)`` [A/m], [A/(m s)], [A s/m].
+        SHA ranges [A/m, A/(m s), A s/m], ``0 <= min <= max``.
     ema_kp, ema_ki, ema_kd : tuple of float
-        EMA ``(min, max)`` [V/m], [V/(m s)], [V s/m].
-    base : GainSet
-        Supplies ``omega_d`` (not scheduled), name and source.
+        EMA ranges [V/m, V/(m s), V s/m], ``0 <= min <= max``.
     """
 
     sha_kp: tuple
@@ -54,64 +44,105 @@ class GainRanges:
     ema_kp: tuple
     ema_ki: tuple
     ema_kd: tuple
-    base: GainSet = HAND_TUNED
 
     def __post_init__(self):
-        for f in _FIELDS:
-            v = getattr(self, f)
-            if not isinstance(v, (tuple, list)) or len(v) != 2:
-                raise ParameterError(f"ranges.{f} = {v!r} must be a (min, max) pair in "
-                                     f"{_UNITS[f]}")
-            lo = check_real(f"ranges.{f}[0]", v[0], _UNITS[f], low=0.0, low_open=False)
-            hi = check_real(f"ranges.{f}[1]", v[1], _UNITS[f], low=lo, low_open=False)
-            object.__setattr__(self, f, (lo, hi))
-
-    @classmethod
-    def scaled(cls, gains: GainSet = HAND_TUNED, low: float = 0.5,
-               high: float = 1.5) -> GainRanges:
-        """Ranges ``(low, high) x`` each gain of ``gains`` [-]."""
-        kw = {}
-        for f in _FIELDS:
-            act, k = f.split("_")
-            g = getattr(getattr(gains, act), k)
-            kw[f] = (low * g, high * g)
-        return cls(base=gains, **kw)
+        for name, unit in _FIELDS.items():
+            val = getattr(self, name)
+            if not isinstance(val, (tuple, list)) or len(val) != 2:
+                raise ParameterError(
+                    f"ranges.{name} = {val!r} must be a (min, max) pair in {unit}")
+            lo = check_real(f"ranges.{name}[0]", val[0], unit, low=0.0, low_open=False)
+            hi = check_real(f"ranges.{name}[1]", val[1], unit, low=0.0, low_open=False)
+            if hi < lo:
+                raise ParameterError(
+                    f"ranges.{name} = ({lo:g}, {hi:g}) {unit}: max must be >= min")
+            object.__setattr__(self, name, (lo, hi))
 
     def gains_at(self, kprime_sha, kprime_ema) -> GainSet:
-        """Applied gains for normalised gains ``K'`` (Eq. 21/22).
+        """Gains at the scheduler outputs ``K'`` (Eq. 21).
 
         Parameters
         ----------
-        kprime_sha, kprime_ema : sequence of 3 float
-            ``(K'_p, K'_i, K'_d)`` of each actuator, in :data:`KPRIME_UNIVERSE`.
+        kprime_sha, kprime_ema : float or sequence of 3 floats
+            ``K'`` of each loop, one value for P, I and D or ``(K'_p, K'_i, K'_d)`` [-].
 
         Returns
         -------
         GainSet
-            ``K = (K_max - K_min) K' + K_min`` for each gain; ``omega_d`` from ``base``.
+            With ``omega_d`` of :data:`HAND_TUNED`.
 
         Raises
         ------
         ParameterError
-            If a ``K'`` lies outside ``[0.1, 1.15]`` (nothing is clipped).
+            If a ``K'`` lies outside ``[0, 1.15]`` (nothing is clipped).
         """
         out = {}
         for act, kp in (("sha", kprime_sha), ("ema", kprime_ema)):
-            if len(kp) != 3:
-                raise ParameterError(f"kprime_{act} = {kp!r} must have 3 values (p, i, d)")
-            vals = {}
-            for k, x in zip(("kp", "ki", "kd"), kp, strict=True):
-                x = check_real(f"kprime_{act}.{k}", x, "-", low=KPRIME_UNIVERSE[0],
+            kk = tuple(kp) if np.ndim(kp) == 1 else (kp, kp, kp)
+            if len(kk) != 3:
+                raise ParameterError(f"K'_{act} = {kp!r} must be one number or three")
+            vals = []
+            for z, k in zip(("kp", "ki", "kd"), kk, strict=True):
+                # K' = 0 gives K_min by Eq. 21; the scheduler's outputs lie in
+                # KPRIME_UNIVERSE, anything above its top is an error
+                k = check_real(f"K'_{act}.{z}", k, "-", low=0.0,
                                high=KPRIME_UNIVERSE[1], low_open=False)
-                lo, hi = getattr(self, f"{act}_{k}")
-                vals[k] = (hi - lo) * x + lo
-            out[act] = dataclasses.replace(getattr(self.base, act), **vals)
-        return dataclasses.replace(self.base, name=f"{self.base.name} (scheduled)", **out)
+                lo, hi = getattr(self, f"{act}_{z}")
+                vals.append((hi - lo) * k + lo)
+            out[act] = PIDGains(*vals, getattr(HAND_TUNED, act).omega_d, act)
+        return GainSet(out["sha"], out["ema"], name="scheduled", source="GainRanges.gains_at")
+
+    @classmethod
+    def scaled(cls, gains: GainSet = HAND_TUNED, low: float = 0.5,
+               high: float = 1.5) -> GainRanges:
+        """Ranges ``(low*K, high*K)`` around ``gains`` (see :func:`ranges_around`).
+
+        Parameters
+        ----------
+        gains : GainSet
+            Centre gains.
+        low, high : float
+            Factors [-].
+
+        Returns
+        -------
+        GainRanges
+        """
+        return ranges_around(gains, low, high)
+
+    def as_list(self) -> list[float]:
+        """Flat ``[sha_kp_min, sha_kp_max, sha_ki_min, ..., ema_kd_max]``."""
+        return [v for name in _FIELDS for v in getattr(self, name)]
 
     def to_dict(self) -> dict:
-        """``{field: [min, max]}`` (units in the module docstring)."""
-        return {f: list(getattr(self, f)) for f in _FIELDS}
+        """Return ``{field: [min, max]}``."""
+        return {name: list(getattr(self, name)) for name in _FIELDS}
 
 
-DEFAULT_RANGES = GainRanges.scaled(HAND_TUNED, 0.5, 1.5)
-"""Default ranges: 0.5 .. 1.5 x the hand-tuned gains (docs/assumptions.md)."""
+def ranges_around(gains: GainSet = HAND_TUNED, low: float = 0.5, high: float = 1.5) -> GainRanges:
+    """Ranges ``(low*K, high*K)`` around a gain set.
+
+    Parameters
+    ----------
+    gains : GainSet
+        Centre gains.
+    low, high : float
+        Factors [-], ``0 <= low <= high``.
+
+    Returns
+    -------
+    GainRanges
+    """
+    lo = check_real("low", low, "-", low=0.0, low_open=False)
+    hi = check_real("high", high, "-", low=lo, low_open=False)
+    kw = {}
+    for act in ("sha", "ema"):
+        g = getattr(gains, act)
+        for z in ("kp", "ki", "kd"):
+            k = getattr(g, z)
+            kw[f"{act}_{z}"] = (lo * k, hi * k)
+    return GainRanges(**kw)
+
+
+DEFAULT_RANGES = ranges_around(HAND_TUNED, 0.5, 1.5)
+"""0.5x-1.5x the hand-tuned gains; mid-range (K' = 0.5) equals HAND_TUNED."""
