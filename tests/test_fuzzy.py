@@ -12,7 +12,7 @@ import pytest
 
 from hasctl.controllers import fuzzy_tables as T
 from hasctl.controllers.fuzzy import FORCE, POSITION, FuzzyScheduler, infer, limit
-from hasctl.controllers.fuzzy_core import centroid
+from hasctl.controllers.fuzzy_core import _centroid_general, centroid
 from hasctl.errors import ParameterError
 
 # --- the paper's tables, transcribed a second time, literally (Section 4.2, 4.3) ---------
@@ -179,6 +179,26 @@ def test_general_path_against_fine_grid():
         w = rng.uniform(0.0, 1.0, 5) * (rng.random(5) < 0.7)
         w[rng.integers(5)] = rng.uniform(0.1, 1.0)
         assert centroid(w, out_mf) == pytest.approx(_fine_centroid(w, out_mf), abs=1e-6)
+
+
+@pytest.mark.parametrize("out_mf", [POSITION.outputs["Kp"], FORCE.outputs["Kpm"]],
+                         ids=["standard", "Kpm"])
+def test_chain_closed_form_equals_general_sweep(out_mf):
+    # the paper's output sets take the closed-form chain path; the general breakpoint sweep
+    # (itself checked against the fine grid above) must agree to rounding (1e-12)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        w = rng.uniform(0.0, 1.0, 5) * (rng.random(5) < 0.6)
+        if w.max() == 0:
+            continue
+        assert centroid(w, out_mf) == pytest.approx(_centroid_general(w, out_mf), abs=1e-12)
+
+
+def test_nan_in_nan_out():
+    # a NaN input must not produce a plausible gain (tri() alone would see no comparison
+    # succeed); the caller's loop then reports the non-finite value
+    assert np.isnan(infer(np.nan, 0.0, *POSITION.core_args("Kp")))
+    assert np.isnan(infer(0.0, np.nan, *FORCE.core_args("Kpm")))
 
 
 @pytest.mark.parametrize("sched", [POSITION, FORCE], ids=["position", "force"])

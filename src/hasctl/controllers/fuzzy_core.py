@@ -71,7 +71,9 @@ def tri(x, a, b, c):
     float
         Membership degree in [0, 1].
     """
-    if x <= a or x >= c:
+    if x <= a:
+        return 0.0
+    if x >= c:
         return 0.0
     if x < b:
         return (x - a) / (b - a)
@@ -93,7 +95,7 @@ def _piece(y0, y1, p, q):
     # the falling edge of one set (clipped at p) and the rising edge of its neighbour
     # (clipped at q), as in a chain partition. f - g is non-increasing, so the maximum
     # switches from f to g once, at us, where both equal v = min(p, q, 1/2).
-    if p <= 0.0 and q <= 0.0:
+    if max(p, q) <= 0.0:
         return 0.0, 0.0
     v = min(p, q, 0.5)
     if v == 0.5:
@@ -134,7 +136,9 @@ def _piece(y0, y1, p, q):
 def _is_chain(out_mf):
     # each set's feet are its neighbours' peaks (S..B a "Ruspini chain", as in Tables 2, 4)
     for k in range(1, out_mf.shape[0]):
-        if out_mf[k, 0] != out_mf[k - 1, 1] or out_mf[k - 1, 2] != out_mf[k, 1]:
+        if out_mf[k, 0] != out_mf[k - 1, 1]:
+            return False
+        if out_mf[k - 1, 2] != out_mf[k, 1]:
             return False
     return True
 
@@ -228,7 +232,7 @@ def _centroid_general(w, out_mf):
                     ds = slope[j, r] - slope[k, s]
                     if ds != 0.0:
                         y = (icept[k, s] - icept[j, r]) / ds
-                        if lo < y < hi:
+                        if (lo < y) & (y < hi):
                             pts[npts] = y
                             npts += 1
     ys = np.sort(pts[:npts])
@@ -289,7 +293,8 @@ def infer(e, de, e_mf, de_mf, rules, out_mf):
     Returns
     -------
     float
-        Crisp output (exact centroid) [output units]; NaN if no rule fires.
+        Crisp output (exact centroid) [output units]; NaN if no rule fires
+        or an input is NaN.
 
     Notes
     -----
@@ -300,6 +305,10 @@ def infer(e, de, e_mf, de_mf, rules, out_mf):
     as in Tables 2 and 4) a closed form per segment is used, otherwise a
     general breakpoint sweep (slower: it allocates).
     """
+    if e != e:                    # NaN in, NaN out (the caller's loop reports it)
+        return np.nan
+    if de != de:
+        return np.nan
     w0 = 0.0
     w1 = 0.0
     w2 = 0.0
