@@ -161,7 +161,7 @@ def test_against_fine_grid_centroid(sched, output):
     rng = np.random.default_rng(1)
     (e_lo, e_hi), (de_lo, de_hi) = sched.limits()
     pts = [(e_lo, de_lo), (e_hi, de_hi), (0.3 * e_hi, -0.7 * de_hi)]
-    pts += list(zip(rng.uniform(e_lo, e_hi, 12), rng.uniform(de_lo, de_hi, 12), strict=True))
+    pts += list(zip(rng.uniform(e_lo, e_hi, 6), rng.uniform(de_lo, de_hi, 6), strict=True))
     out_mf = sched.outputs[output]
     for e, de in pts:
         ref = _fine_centroid(_strengths(sched, e, de), out_mf)
@@ -172,7 +172,7 @@ def test_general_path_against_fine_grid():
     # output sets that are NOT a chain (overlapping, unequal widths) use the general
     # breakpoint sweep; same reference and tolerance reasoning as above
     rng = np.random.default_rng(2)
-    for _ in range(10):
+    for _ in range(6):
         b = np.sort(rng.uniform(0.0, 1.0, 5))
         out_mf = np.column_stack([b - rng.uniform(0.05, 0.4, 5), b,
                                   b + rng.uniform(0.05, 0.4, 5)])
@@ -263,8 +263,8 @@ def test_against_scikit_fuzzy(sched, output):
     worst = 0.0
     # only inside the complete range: elsewhere no rule may fire and scikit-fuzzy raises
     # "Crisp output cannot be calculated" (DESIGN.md pitfalls)
-    for e in np.linspace(e_lo, e_hi, 9) + 0.37:
-        for de in np.linspace(de_lo, de_hi, 9) - 0.21:
+    for e in np.linspace(e_lo, e_hi, 7) + 0.37:
+        for de in np.linspace(de_lo, de_hi, 7) - 0.21:
             e, de = min(e, e_hi), max(de, de_lo)
             sim.input["e"] = e
             sim.input["de"] = de

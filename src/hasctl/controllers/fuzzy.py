@@ -13,6 +13,11 @@ the simulation loop calls directly::
     de, lim_de = limit(de_raw, de_lo, de_hi)
     kp_prime = infer(e, de, e_mf, de_mf, rules, out_mf)
 
+Outputs that share one output set (K'_p, K'_i, K'_d; the five standard force
+gains) give identical K': :meth:`FuzzyScheduler.output_groups` lists the groups so
+that a loop infers once per group; :meth:`FuzzyScheduler.stacked_outputs` packs
+output sets as one (n, 5, 3) array whose ``[k]`` views ``infer`` accepts.
+
 The Python-level methods (:meth:`FuzzyScheduler.evaluate`,
 :meth:`~FuzzyScheduler.firing`, :meth:`~FuzzyScheduler.surface`) are
 vectorised conveniences on top of the same core; none holds state.
