@@ -134,12 +134,22 @@ class FuzzyScheduler:
         ((e_lo, e_hi), (de_lo, de_hi)) : tuple of float
             Inside this range the input memberships sum to one (Ruspini
             partition) and at most two sets per input fire [universe units].
+
+        Notes
+        -----
+        Peaks b_r of the outermost sets NB, PB of Table 2 (position) or Table 4
+        (force), paper Eq. 22.
         """
         return ((float(self.e_mf[0, 1]), float(self.e_mf[-1, 1])),
                 (float(self.de_mf[0, 1]), float(self.de_mf[-1, 1])))
 
     def out_mf(self, output: str) -> np.ndarray:
-        """Output sets of one scheduled gain, shape (5, 3) ``(a, b, c)`` for S .. B."""
+        """Output sets of one scheduled gain, shape (5, 3) ``(a, b, c)`` [-] for S .. B.
+
+        Notes
+        -----
+        Table 2 (K'_p, K'_i, K'_d) or Table 4 (force gains; K'_pm separate), Eq. 22.
+        """
         try:
             return self.outputs[output]
         except KeyError:
@@ -159,6 +169,7 @@ class FuzzyScheduler:
         -------
         tuple of ndarray
             float64 (5, 3), float64 (5, 3), int64 (5, 5), float64 (5, 3); read-only.
+            Input sets in universe units, output sets in [-] (Tables 1-4, Eq. 22).
         """
         return self.e_mf, self.de_mf, self.rules, self.out_mf(output)
 
@@ -257,6 +268,11 @@ class FuzzyScheduler:
 
     def memberships(self, e: float, de: float) -> tuple:
         """Membership degrees of one input pair (paper Eq. 22), no limiting.
+
+        Parameters
+        ----------
+        e, de : float
+            Inputs [universe units, Table 2/4].
 
         Returns
         -------
