@@ -437,3 +437,13 @@ def test_callable_from_numba_loop():
     groups = FORCE.output_groups()
     assert [g[0] for g in groups] == [("Kph", "Kih", "Kdh", "Kim", "Kdm"), ("Kpm",)]
     assert [g[0] for g in POSITION.output_groups()] == [("Kp", "Ki", "Kd")]
+
+
+def test_surface_without_limit_marks_non_finite():
+    # e = +-15 is the foot of NB/PB: no rule fires there without limiting -> null + count
+    s = POSITION.surface(n=3, limit=False)
+    d = s.to_dict()
+    assert d["Kp"][1][0] is None and d["Kp"][1][1] == pytest.approx(0.5, abs=1e-12)
+    # every border point of the 3 x 3 grid has e or de at a foot (membership 0 for all
+    # sets), so only the centre is finite, in each of the 3 outputs
+    assert d["n_non_finite"] == 3 * 8 and d["limited"] is False

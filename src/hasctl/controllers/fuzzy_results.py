@@ -166,6 +166,8 @@ class ControlSurface:
         d["n_limited_e"] = self.n_limited_e
         d["n_limited_de"] = self.n_limited_de
         d["n_limited_points"] = self.n_limited_points
+        # NaN (no rule fired; only without limiting) is written as null and counted
+        d["n_non_finite"] = int(sum(int((~np.isfinite(v)).sum()) for v in self.values.values()))
         d["output_sources"] = dict(self.output_sources)
         return d
 
