@@ -13,6 +13,7 @@ largest difference between the two over the benchmark inputs.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -40,12 +41,12 @@ def _loop(e, de, e_lo, e_hi, de_lo, de_hi, e_mf, de_mf, rules, out_mf):
     return s, n_lim
 
 
-def _median_ns(fn, n_calls, repeats):
+def _median_ns(fn, n_calls, repeats, clock=time.perf_counter):
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times) / n_calls * 1e9
 
 
@@ -66,6 +67,9 @@ def bench(sched, output, n_numba, n_sk, repeats, rng):
                          n_numba, repeats)
     ns_smooth = _median_ns(lambda: _loop(e_s, de_s, e_lo, e_hi, de_lo, de_hi, *args),
                            n_numba, repeats)
+    # CPU time of this process: less disturbed by other processes on a busy machine
+    ns_cpu = _median_ns(lambda: _loop(e, de, e_lo, e_hi, de_lo, de_hi, *args),
+                        n_numba, repeats, clock=time.process_time)
     sim = skfuzzy_simulation(sched, output)
     ek = np.clip(e[:n_sk], e_lo, e_hi)
     dk = np.clip(de[:n_sk], de_lo, de_hi)
@@ -82,7 +86,8 @@ def bench(sched, output, n_numba, n_sk, repeats, rng):
     ours = np.array([infer(a, b, *args) for a, b in zip(ek, dk, strict=True)])
     worst = float(np.max(np.abs(ours - sk_vals)))
     print(f"{sched.name:>8} {output:<4} infer (numba loop): {ns_rand:7.1f} ns/call random, "
-          f"{ns_smooth:7.1f} ns/call smooth | skfuzzy compute(): {ns_sk / 1e3:9.1f} us/call | "
+          f"{ns_smooth:7.1f} ns/call smooth, {ns_cpu:7.1f} ns/call random CPU time | "
+          f"skfuzzy compute(): {ns_sk / 1e3:9.1f} us/call | "
           f"ratio {ns_sk / ns_rand:10.0f}x | max |diff| {worst:.2e} over {n_sk} inputs "
           f"(skfuzzy consequent spacing 5e-4) | first-call compile/load {compile_s:.2f} s")
     return ns_rand, ns_sk
@@ -96,7 +101,8 @@ def main(argv=None):
     rng = np.random.default_rng(0)
     print(f"python benchmarks/bench_fuzzy.py{' --quick' if a.quick else ''}  "
           f"(numba {numba.__version__}; medians of {repeats} runs of {n_numba} calls, "
-          f"{n_sk} skfuzzy calls)")
+          f"{n_sk} skfuzzy calls; load average {os.getloadavg()[0]:.2f} on "
+          f"{os.cpu_count()} CPUs)")
     for sched, output in ((POSITION, "Kp"), (FORCE, "Kph"), (FORCE, "Kpm")):
         bench(sched, output, n_numba, n_sk, repeats, rng)
     return 0
