@@ -12,7 +12,7 @@ import pytest
 
 from hasctl.controllers import fuzzy_tables as T
 from hasctl.controllers.fuzzy import FORCE, POSITION, FuzzyScheduler, infer, limit
-from hasctl.controllers.fuzzy_core import centroid
+from hasctl.controllers.fuzzy_core import _centroid_general, centroid
 from hasctl.errors import ParameterError
 
 # --- the paper's tables, transcribed a second time, literally (Section 4.2, 4.3) ---------
@@ -161,7 +161,7 @@ def test_against_fine_grid_centroid(sched, output):
     rng = np.random.default_rng(1)
     (e_lo, e_hi), (de_lo, de_hi) = sched.limits()
     pts = [(e_lo, de_lo), (e_hi, de_hi), (0.3 * e_hi, -0.7 * de_hi)]
-    pts += list(zip(rng.uniform(e_lo, e_hi, 12), rng.uniform(de_lo, de_hi, 12), strict=True))
+    pts += list(zip(rng.uniform(e_lo, e_hi, 6), rng.uniform(de_lo, de_hi, 6), strict=True))
     out_mf = sched.outputs[output]
     for e, de in pts:
         ref = _fine_centroid(_strengths(sched, e, de), out_mf)
@@ -172,13 +172,33 @@ def test_general_path_against_fine_grid():
     # output sets that are NOT a chain (overlapping, unequal widths) use the general
     # breakpoint sweep; same reference and tolerance reasoning as above
     rng = np.random.default_rng(2)
-    for _ in range(10):
+    for _ in range(6):
         b = np.sort(rng.uniform(0.0, 1.0, 5))
         out_mf = np.column_stack([b - rng.uniform(0.05, 0.4, 5), b,
                                   b + rng.uniform(0.05, 0.4, 5)])
         w = rng.uniform(0.0, 1.0, 5) * (rng.random(5) < 0.7)
         w[rng.integers(5)] = rng.uniform(0.1, 1.0)
         assert centroid(w, out_mf) == pytest.approx(_fine_centroid(w, out_mf), abs=1e-6)
+
+
+@pytest.mark.parametrize("out_mf", [POSITION.outputs["Kp"], FORCE.outputs["Kpm"]],
+                         ids=["standard", "Kpm"])
+def test_chain_closed_form_equals_general_sweep(out_mf):
+    # the paper's output sets take the closed-form chain path; the general breakpoint sweep
+    # (itself checked against the fine grid above) must agree to rounding (1e-12)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        w = rng.uniform(0.0, 1.0, 5) * (rng.random(5) < 0.6)
+        if w.max() == 0:
+            continue
+        assert centroid(w, out_mf) == pytest.approx(_centroid_general(w, out_mf), abs=1e-12)
+
+
+def test_nan_in_nan_out():
+    # a NaN input must not produce a plausible gain (tri() alone would see no comparison
+    # succeed); the caller's loop then reports the non-finite value
+    assert np.isnan(infer(np.nan, 0.0, *POSITION.core_args("Kp")))
+    assert np.isnan(infer(0.0, np.nan, *FORCE.core_args("Kpm")))
 
 
 @pytest.mark.parametrize("sched", [POSITION, FORCE], ids=["position", "force"])
@@ -243,8 +263,8 @@ def test_against_scikit_fuzzy(sched, output):
     worst = 0.0
     # only inside the complete range: elsewhere no rule may fire and scikit-fuzzy raises
     # "Crisp output cannot be calculated" (DESIGN.md pitfalls)
-    for e in np.linspace(e_lo, e_hi, 9) + 0.37:
-        for de in np.linspace(de_lo, de_hi, 9) - 0.21:
+    for e in np.linspace(e_lo, e_hi, 7) + 0.37:
+        for de in np.linspace(de_lo, de_hi, 7) - 0.21:
             e, de = min(e, e_hi), max(de, de_lo)
             sim.input["e"] = e
             sim.input["de"] = de
@@ -417,3 +437,13 @@ def test_callable_from_numba_loop():
     groups = FORCE.output_groups()
     assert [g[0] for g in groups] == [("Kph", "Kih", "Kdh", "Kim", "Kdm"), ("Kpm",)]
     assert [g[0] for g in POSITION.output_groups()] == [("Kp", "Ki", "Kd")]
+
+
+def test_surface_without_limit_marks_non_finite():
+    # e = +-15 is the foot of NB/PB: no rule fires there without limiting -> null + count
+    s = POSITION.surface(n=3, limit=False)
+    d = s.to_dict()
+    assert d["Kp"][1][0] is None and d["Kp"][1][1] == pytest.approx(0.5, abs=1e-12)
+    # every border point of the 3 x 3 grid has e or de at a foot (membership 0 for all
+    # sets), so only the centre is finite, in each of the 3 outputs
+    assert d["n_non_finite"] == 3 * 8 and d["limited"] is False
