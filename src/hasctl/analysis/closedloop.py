@@ -129,10 +129,18 @@ def command_system(plant: Plant | None = None, gains: GainSet = HAND_TUNED
     Both PIDs get ``x_ref = r_c theta_ref`` (no trajectory filter, no
     feed-forward); ``F_air = 0``.
 
+    Parameters
+    ----------
+    plant : Plant, optional
+        Default ``Plant()`` (Table 5); its surface radius ``r_c`` [m] scales the command.
+    gains : GainSet
+        PID gains of the SHA and EMA position loops.
+
     Returns
     -------
     control.StateSpace
-        SISO-input model with outputs ``theta_c, F_fight, x_s, x_m, e_s, e_m``.
+        SISO-input model (input ``theta_ref`` [rad]) with outputs ``theta_c`` [rad],
+        ``F_fight`` [N], ``x_s, x_m`` [m] and the position errors ``e_s, e_m`` [m].
     """
     plant = Plant() if plant is None else plant
     return _command_from_closed(closed_loop(plant, gains), plant.params.surface.radius)
@@ -147,7 +155,22 @@ def _command_from_closed(cl, rc):
 
 
 def dc_gain(sys: control.StateSpace, output) -> float:
-    """Steady-state gain ``-C A^-1 B + D`` of one output of a stable SISO-input model."""
+    """Steady-state gain ``-C A^-1 B + D`` of one output of a stable SISO-input model.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time model; only its first input is used. ``A`` must be
+        invertible (no pole at ``s = 0``).
+    output : str or int
+        Output signal name or index.
+
+    Returns
+    -------
+    float
+        DC gain in the model's units (output unit / input unit), e.g. [rad/rad]
+        for ``theta_c`` of :func:`command_system`.
+    """
     k = list(sys.output_labels).index(output) if isinstance(output, str) else int(output)
     x = np.linalg.solve(np.asarray(sys.A), np.asarray(sys.B)[:, 0])
     return float(-np.asarray(sys.C)[k] @ x + np.asarray(sys.D)[k, 0])

@@ -58,7 +58,22 @@ EVAL_FREQUENCIES_RAD_S = (1.0, 10.0, 40.0)
 
 def trajectory_filter(w, omega: float = TRAJECTORY_OMEGA_RAD_S,
                       zeta: float = TRAJECTORY_ZETA) -> np.ndarray:
-    """``x_tr/x_r (jw) = omega^2/(s^2 + 2 zeta omega s + omega^2)`` (Eq. 17, linear part) [-]."""
+    """``x_tr/x_r (jw) = omega^2/(s^2 + 2 zeta omega s + omega^2)`` (Eq. 17, linear part) [-].
+
+    Parameters
+    ----------
+    w : array_like
+        Frequencies [rad/s].
+    omega : float
+        Natural frequency ``omega_tr`` of the trajectory generator [rad/s].
+    zeta : float
+        Damping ratio ``zeta_tr`` of the trajectory generator [-].
+
+    Returns
+    -------
+    ndarray of complex
+        ``x_tr/x_r`` at ``s = j w`` [m/m].
+    """
     s = 1j * np.asarray(w, dtype=float)
     return omega ** 2 / (s ** 2 + 2 * zeta * omega * s + omega ** 2)
 

@@ -22,7 +22,27 @@ __all__ = ["freqresp", "response_function", "log_grid", "signal_index", "bandwid
 
 
 def signal_index(labels, key, kind: str) -> int:
-    """Index of signal ``key`` (name or int) in ``labels``; ParameterError if unknown."""
+    """Index of signal ``key`` (name or int) in ``labels``; ParameterError if unknown.
+
+    Parameters
+    ----------
+    labels : iterable of str
+        Signal names, e.g. a model's ``input_labels`` or ``output_labels``.
+    key : str or int
+        Signal name, or index in ``0 .. len(labels) - 1``.
+    kind : str
+        Signal kind (e.g. ``"input"``, ``"output"``) used in the error message.
+
+    Returns
+    -------
+    int
+        Index [-] of ``key`` in ``labels``.
+
+    Raises
+    ------
+    ParameterError
+        Index out of range, or unknown name (with the close match and the allowed names).
+    """
     labels = list(labels)
     if isinstance(key, (int, np.integer)):
         if not 0 <= key < len(labels):
@@ -144,7 +164,22 @@ def bandwidth(w, g, db: float = -3.0) -> float | None:
 def phase_bandwidth(w, g, deg: float = -90.0) -> float | None:
     """First frequency [rad/s] where the unwrapped phase of ``g`` falls below ``deg`` [deg].
 
-    Returns None if it never does on the grid.
+    Parameters
+    ----------
+    w : ndarray
+        Increasing frequencies [rad/s].
+    g : ndarray of complex
+        Response on ``w``; its unwrapped phase is shifted by a multiple of 360 deg
+        so that the phase at ``w[0]`` lies within +-180 deg (0 deg for a response
+        with positive DC gain).
+    deg : float
+        Threshold [deg] (negative).
+
+    Returns
+    -------
+    float or None
+        Crossing frequency [rad/s] (log interpolation), or None if the phase never
+        falls below the threshold on the grid.
     """
     ph = np.degrees(np.unwrap(np.angle(g))) - deg
     # reference the unwrapped phase to the DC phase branch (0 for a unit-DC response)

@@ -187,7 +187,18 @@ def broken_loop(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: s
 
 
 def closed_loop_poles(sys: control.StateSpace) -> np.ndarray:
-    """Eigenvalues of the closed-loop A matrix [rad/s], sorted by modulus."""
+    """Eigenvalues of the closed-loop A matrix [rad/s], sorted by modulus.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time closed-loop model (e.g. :func:`closed_loop`).
+
+    Returns
+    -------
+    ndarray of complex
+        Poles [rad/s], in increasing ``|pole|``.
+    """
     ev = np.linalg.eigvals(np.asarray(sys.A, dtype=float))
     return ev[np.argsort(np.abs(ev))]
 
@@ -198,6 +209,19 @@ def is_stable(poles, tol: float = 1e-9) -> bool:
     The relative tolerance separates genuine left-half-plane poles from
     eigenvalues that are zero up to rounding (a rigid-body mode that the loop
     fails to stabilise).
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        Poles [rad/s], e.g. from :func:`closed_loop_poles`.
+    tol : float
+        Relative stability margin [-] (scaled by ``max(1, |pole|)``, so it acts
+        as an absolute margin [rad/s] for poles with ``|pole| < 1 rad/s``).
+
+    Returns
+    -------
+    bool
+        True if all poles satisfy the bound (also True for an empty array).
     """
     poles = np.asarray(poles)
     return bool(np.all(poles.real < -tol * np.maximum(1.0, np.abs(poles))))

@@ -48,7 +48,18 @@ resolve the narrowest resonance (surface mode, relative half-width ~ zeta = 0.05
 
 
 def json_float(v):
-    """``float(v)`` or None for inf/nan (JSON has no infinity)."""
+    """``float(v)`` or None for inf/nan (JSON has no infinity).
+
+    Parameters
+    ----------
+    v : float, int or None
+        Value in any unit (e.g. a margin [dB] or a frequency [rad/s]).
+
+    Returns
+    -------
+    float or None
+        ``float(v)`` in the same unit, or None if ``v`` is None, infinite or nan.
+    """
     if v is None:
         return None
     v = float(v)
@@ -319,6 +330,17 @@ def closed_loop_from_broken(sys: control.StateSpace) -> np.ndarray:
 
     Closing ``u = -y_L`` with ``y_L = C_L x + D_L u`` gives
     ``A_cl = A - B (1 + D_L)^-1 C_L``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Broken-loop model with one input (the broken plant input) and an
+        output labelled ``"L"``.
+
+    Returns
+    -------
+    ndarray
+        Closed-loop A matrix; its eigenvalues are the closed-loop poles [rad/s].
     """
     A, B = np.asarray(sys.A), np.asarray(sys.B)
     k = list(sys.output_labels).index("L")
@@ -369,6 +391,14 @@ def python_control_margins(sys: control.StateSpace, output="L") -> dict:
     python-control's polynomial method then gives the margins in ``s'``,
     and the crossover frequencies are scaled back by ``w0``. Used as the
     independent cross-check of :func:`margins_from_response`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time loop model, e.g. :func:`~hasctl.analysis.loops.broken_loop`;
+        its first input is used.
+    output : str or int
+        Output carrying the loop transfer ``L`` [-] (signal name or index).
 
     Returns
     -------

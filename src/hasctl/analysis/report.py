@@ -264,13 +264,13 @@ def write_frequency_report(out_dir, params: HASParameters = TABLE5,
     quick : bool
         Coarser grids and fewer envelope/sensitivity points (for tests).
     requirements : Requirements
-        Margin limits (default GM >= 6 dB, PM >= 45 deg).
+        Margin limits (default gain margin >= 6 [dB], phase margin >= 45 [deg]).
 
     Returns
     -------
     dict
-        The content of ``results.json``: ``loops`` (``sha``, ``ema``,
-        ``sha_alone``, ``ema_alone`` -> margins and gains, keys
+        The content of ``results.json`` (SI units, frequencies [rad/s]): ``loops``
+        (``sha``, ``ema``, ``sha_alone``, ``ema_alone`` -> margins and gains, keys
         :data:`RESULT_KEYS` guaranteed for ``sha`` and ``ema``),
         ``requirements``, ``closed_loop``, ``parameters``, ``gains``, ``meta``.
     """

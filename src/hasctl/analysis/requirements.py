@@ -57,7 +57,9 @@ class RequirementCheck:
     passed : bool
         All checks passed.
     reasons : list of str
-        Why it failed (empty if passed).
+        Why it failed (empty if passed): unstable closed loop, gain margin [dB] or
+        phase margin [deg] below the limit (with the crossover frequency [rad/s]),
+        or a margin that could not be computed.
     """
 
     loop: str
@@ -78,12 +80,13 @@ def check_requirements(margins: LoopMargins,
     margins : LoopMargins
         Margins of the loop (with closed-loop stability).
     req : Requirements
-        Limits (default GM >= 6 dB, PM >= 45 deg).
+        Limits (default gain margin >= 6 [dB], phase margin >= 45 [deg]).
 
     Returns
     -------
     RequirementCheck
-        ``passed`` and the reasons of a failure. An infinite margin passes.
+        ``passed`` and the reasons of a failure. An infinite margin passes; a NaN
+        margin fails.
         An unstable closed loop fails regardless of the margins.
     """
     reasons = []

@@ -65,10 +65,15 @@ class SensitivityResult:
     Attributes
     ----------
     nominal : dict
-        Metrics (:data:`METRICS`) of the nominal plant, plus ``stable``.
+        Metrics (:data:`METRICS`: gain margins [dB], phase margins [deg], sensitivity
+        peaks [-], command bandwidth [rad/s]) of the nominal plant, plus ``stable``.
     cases : dict
-        ``(parameter, factor) -> metrics``; for the load-pressure sweep the key is
-        ``("load_pressure", fraction of supply)``.
+        ``(parameter, factor [-]) -> metrics``; for the load-pressure sweep the key is
+        ``("load_pressure", fraction of supply [-])``.
+    factors : tuple of float
+        Parameter scale factors [-] of the sweep.
+    load_fractions : tuple of float
+        SHA operating load pressures as fractions of the supply pressure [-] (orifice law).
     """
 
     def __init__(self, nominal, cases, factors, load_fractions):

@@ -8,7 +8,15 @@ __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
-    """Register the ``frequency`` subcommand."""
+    """Register the ``frequency`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        Subparsers of the ``hasctl`` parser (from ``add_subparsers``); the new parser
+        gets ``--params``, ``--out``, ``--gains`` and ``--quick`` and :func:`run` as
+        its ``func`` default.
+    """
     p = sub.add_parser(
         "frequency", help="write the frequency-response report (margins, Bode, sensitivity)",
         description="Linear analyses of the PID position loops on the coupled plant: "
@@ -27,7 +35,24 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    """Execute ``hasctl frequency``."""
+    """Execute ``hasctl frequency``.
+
+    Writes the report with :func:`hasctl.analysis.report.write_frequency_report` and
+    prints the gain and phase margins, peak sensitivity and requirement verdict of
+    the SHA and EMA loops.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments: ``params`` (parameter file or None), ``out`` (output
+        directory), ``gains`` (gain TOML file or None for the hand-tuned gains) and
+        ``quick`` (coarse grids).
+
+    Returns
+    -------
+    int
+        Exit status, 0.
+    """
     from ..analysis.report import write_frequency_report
     from ..controllers.gains import HAND_TUNED, load_gains
     gains = load_gains(args.gains) if args.gains else HAND_TUNED

@@ -33,7 +33,16 @@ _CONFIG_KEYS = ("scenario", "strategy", "params", "log_every", "options")
 
 
 def register(sub) -> None:
-    """Register the ``simulate`` subcommand."""
+    """Register the ``simulate`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        Subparsers of the ``hasctl`` parser (from ``add_subparsers``); the new parser
+        gets ``--scenario``, ``--strategy``, ``--params``, ``--config``, ``--out``,
+        ``--log-every``, ``--json`` and ``--list`` and :func:`run` as its ``func``
+        default.
+    """
     p = sub.add_parser(
         "simulate", help="simulate a scenario with a control strategy",
         description="Simulate the nonlinear plant with a sampled-data controller; print the "
@@ -73,10 +82,36 @@ def _resolve(value, names, getter, loader, from_dict, kind, base_dir):
 def run_config(scenario=None, strategy=None, params_file=None, config=None, log_every=None):
     """Resolve a run from command-line values and an optional config file.
 
+    Command-line values take precedence over the config file. Relative file names
+    given in the config file are resolved against the config file's directory,
+    those given on the command line against the working directory.
+
+    Parameters
+    ----------
+    scenario : str, optional
+        Scenario name (:data:`hasctl.simulation.SCENARIOS`) or TOML file; default the
+        config's ``scenario``, else ``"step"``.
+    strategy : str, optional
+        Strategy name (:data:`hasctl.controllers.strategies.STRATEGIES`) or TOML file;
+        default the config's ``strategy``, else ``"intelligent"``.
+    params_file : str or pathlib.Path, optional
+        Parameter TOML file; default the config's ``params``, else Table 5.
+    config : str or pathlib.Path, optional
+        Run configuration TOML (layout in the module docstring).
+    log_every : int, optional
+        Keep every N-th sample; default the config's ``log_every``, else 1.
+
     Returns
     -------
     tuple
-        ``(scenario, strategy, params, options, log_every)``.
+        ``(scenario, strategy, params, options, log_every)``: a ``Scenario``, a
+        ``Strategy``, a ``HASParameters``, a ``PlantOptions`` and an int.
+
+    Raises
+    ------
+    ParameterError
+        Unreadable or invalid config file, unknown config key or option, or a
+        scenario/strategy that is neither a known name nor a file.
     """
     cfg, base = {}, None
     if config:
@@ -116,7 +151,24 @@ def run_config(scenario=None, strategy=None, params_file=None, config=None, log_
 
 
 def run(args) -> int:
-    """Entry point of ``hasctl simulate``."""
+    """Entry point of ``hasctl simulate``.
+
+    With ``--list`` prints the scenario and strategy names. Otherwise resolves the
+    run (:func:`run_config`), simulates it, optionally writes ``metrics.json``,
+    ``timeseries.csv`` and ``figure.png`` into ``--out``, and prints the metrics
+    (as JSON with ``--json``; next to the paper's values for the step scenario).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments: ``scenario``, ``strategy``, ``params``, ``config``,
+        ``out``, ``log_every``, ``json`` and ``list``.
+
+    Returns
+    -------
+    int
+        Exit status, 0.
+    """
     if args.list:
         print("scenarios: " + ", ".join(SCENARIOS))
         print("strategies: " + ", ".join(STRATEGIES))

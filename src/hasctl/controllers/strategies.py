@@ -66,15 +66,17 @@ class Strategy:
     force_loop : bool
         Add the force controllers' outputs u_11, u_21 (Figure 5).
     gains : GainSet
-        Fixed position-loop gains (used when ``fuzzy`` is off).
+        Fixed position-loop gains (used when ``fuzzy`` is off): SHA kp, ki, kd
+        [A/m, A/(m s), A s/m], EMA [V/m, V/(m s), V s/m], omega_d [rad/s].
     ranges : GainRanges
-        Scheduled position-gain ranges (Eq. 21, used when ``fuzzy`` is on).
+        Scheduled position-gain ranges (Eq. 21, used when ``fuzzy`` is on), in the
+        units of ``gains``.
     trajectory_params : TrajectoryParams
-        omega_tr, zeta_tr and the limits.
+        omega_tr [rad/s], zeta_tr [-] and the limits v_max [m/s], a_max [m/s^2].
     scaling : PositionScaling
-        Input gains of the position schedulers.
+        Input gains of the position schedulers, g_e [1/m] and g_de [s/m].
     force : ForceLoopParams
-        D_f1, D_f2 and the force-gain ranges.
+        D_f1 [1/N], D_f2 [s/N] and the force-gain ranges.
     ff_load : {"predicted", "measured"}
         Load force fed to the feed-forward: the predicted equal share of the
         surface's inertia (and air spring) load, or the measured actuator force
@@ -167,6 +169,17 @@ def get_strategy(name: str) -> Strategy:
     ----------
     name : str
         A key of :data:`STRATEGIES`.
+
+    Returns
+    -------
+    Strategy
+        The shared frozen instance, with the default gains and parameters (SI
+        units, e.g. trajectory omega_tr [rad/s]; see :class:`Strategy`).
+
+    Raises
+    ------
+    ParameterError
+        Unknown name (with the close match and the allowed names).
     """
     if name not in STRATEGIES:
         raise ParameterError(f"strategy '{name}' is unknown{suggest(name, STRATEGIES)}; "
@@ -196,9 +209,18 @@ def strategy_from_dict(data: dict, source: str = "strategy") -> Strategy:
     Parameters
     ----------
     data : dict
-        Keys as in the module docstring; ``base`` names the starting strategy.
+        Keys as in the module docstring, values in SI units (``gains`` as
+        :func:`hasctl.controllers.gains.gains_from_dict`, e.g. SHA kp [A/m];
+        ``trajectory_params.omega`` [rad/s]; ``scaling.g_e`` [1/m];
+        ``force.d_f1`` [1/N]); ``base`` names the starting strategy (default
+        ``"pid"``), whose values are kept where ``data`` is silent.
     source : str
         Origin used in error messages.
+
+    Returns
+    -------
+    Strategy
+        Named ``data["name"]``, else the ``base`` name, else ``"custom"``.
 
     Raises
     ------
@@ -228,11 +250,17 @@ def load_strategy(path) -> Strategy:
     Parameters
     ----------
     path : str or pathlib.Path
-        TOML file.
+        TOML file; values in SI units as for :func:`strategy_from_dict` (e.g.
+        ``trajectory_params.omega`` [rad/s], SHA gain kp [A/m]).
 
     Returns
     -------
     Strategy
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file, invalid TOML, unknown keys or invalid values.
     """
     p = Path(path)
     try:

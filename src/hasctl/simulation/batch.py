@@ -26,10 +26,31 @@ _RETURNS = ("result", "metrics")
 
 
 class SerialExecutor:
-    """An executor that runs jobs one after another in this process (``map`` = builtin map)."""
+    """An executor that runs jobs one after another in this process (``map`` = builtin map).
+
+    Pass it as ``simulate_many(jobs, executor=SerialExecutor())`` to avoid worker
+    processes (debugging, profiling, or jobs that cannot be pickled). The results
+    are the same as with a process pool, e.g. the metric ``load_force_fight_peak_kN``
+    [kN] of each run, since the engine is deterministic.
+    """
 
     def map(self, fn, *iterables, **_kwargs):
-        """Apply ``fn`` to the jobs in order."""
+        """Apply ``fn`` to the jobs in order.
+
+        Parameters
+        ----------
+        fn : callable
+            Function of one job (:func:`run_job` when called by :func:`simulate_many`).
+        *iterables : iterable
+            Jobs, as for the builtin ``map``.
+        **_kwargs
+            Ignored (accepts executor options such as ``chunksize``).
+
+        Returns
+        -------
+        iterator
+            Lazy ``map`` of ``fn`` over the jobs, in job order.
+        """
         return map(fn, *iterables)
 
 
@@ -39,12 +60,16 @@ def run_job(job):
     Parameters
     ----------
     job : tuple
-        ``(scenario, strategy, params, options, log_every, returns)``.
+        ``(scenario, strategy, params, options, log_every, returns)``: the arguments
+        of :func:`hasctl.simulation.simulate` (``log_every`` [samples]) and
+        ``returns`` in ``{"result", "metrics"}``.
 
     Returns
     -------
     SimulationResult or dict
-        The result, or its metrics when ``returns == "metrics"``.
+        The result, or its metrics (:mod:`hasctl.simulation.metrics`, paper units
+        in the names, e.g. ``load_max_deviation_mrad`` [mrad]) when
+        ``returns == "metrics"``.
     """
     scenario, strategy, params, options, log_every, returns = job
     res = simulate(scenario, strategy, params, options, log_every=log_every)
@@ -66,7 +91,7 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     workers : int, optional
         Worker processes of the default executor (default 2, the machine's cores).
     log_every : int
-        Logging decimation of every run.
+        Logging decimation of every run: keep every ``log_every``-th sample [-].
     returns : {"result", "metrics"}
         Return full :class:`SimulationResult` objects, or only their metrics dicts
         (much less data to send back from worker processes: a 5-s run logs ~20 MB).
@@ -74,7 +99,14 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     Returns
     -------
     list
-        One entry per job, in job order.
+        One entry per job, in job order: ``SimulationResult`` objects, or metric
+        dicts (units in the names, e.g. ``initial_force_fight_peak_kN`` [kN]).
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``returns``, malformed job, executor without ``map``, or
+        ``workers`` not an integer >= 1.
 
     Notes
     -----

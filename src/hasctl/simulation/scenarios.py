@@ -269,7 +269,25 @@ SCENARIOS: dict[str, Scenario] = {
 
 
 def get_scenario(name: str) -> Scenario:
-    """Return the named scenario or raise ParameterError with the close match."""
+    """Return the named scenario or raise ParameterError with the close match.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`SCENARIOS` (``"step"``, ``"dynamic"``, ``"sine"``,
+        ``"chirp"``, ``"multisine"``).
+
+    Returns
+    -------
+    Scenario
+        The shared frozen instance; all named scenarios have a command amplitude
+        of 0.03 [rad], the jerk load at 2.5 [s] and run 5 [s] at 10 [kHz].
+
+    Raises
+    ------
+    ParameterError
+        Unknown name (with the close match and the allowed names).
+    """
     if name not in SCENARIOS:
         raise ParameterError(f"scenario '{name}' is unknown{suggest(name, SCENARIOS)}; "
                              f"allowed: {', '.join(SCENARIOS)}")
@@ -293,6 +311,21 @@ def _sub(cls, data, base, section, source):
 
 def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
     """Build a scenario from a dict (TOML layout of the module docstring).
+
+    Parameters
+    ----------
+    data : dict
+        Top-level keys ``base``, ``name``, ``duration`` [s], ``sample_rate`` [Hz],
+        ``substeps`` and the tables ``command`` (amplitude [rad], times [s],
+        frequencies [Hz]) and ``load`` (amplitude [N], times [s]); ``base`` names
+        the starting scenario (default ``"step"``), whose values (and name) are
+        kept where ``data`` is silent.
+    source : str
+        Origin used in error messages.
+
+    Returns
+    -------
+    Scenario
 
     Raises
     ------
@@ -318,11 +351,18 @@ def load_scenario(path) -> Scenario:
     Parameters
     ----------
     path : str or pathlib.Path
-        TOML file.
+        TOML file in the layout of the module docstring (``duration`` [s],
+        ``sample_rate`` [Hz], command amplitude [rad], load amplitude [N]); see
+        :func:`scenario_from_dict`.
 
     Returns
     -------
     Scenario
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file, invalid TOML, unknown keys or invalid values.
     """
     p = Path(path)
     try:
