@@ -130,13 +130,37 @@ def test_hand_tuned_coupled_loop_physics():
 
 
 
-def test_identical_with_and_without_slycot(monkeypatch):
-    import sys
-    with_s = loop_analysis(quick=True).to_dict()
-    pc_with = {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")}
-    monkeypatch.setattr(control.exception, "slycot_installed", False, raising=False)
-    monkeypatch.setitem(sys.modules, "slycot", None)
+@pytest.fixture(scope="module")
+def with_slycot():
+    """Reference results computed before slycot is hidden (module fixtures run first)."""
+    pytest.importorskip("slycot")
+    return (loop_analysis(quick=True).to_dict(),
+            {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")})
+
+
+def test_identical_with_and_without_slycot(with_slycot, no_slycot):
+    import control.exception as ce
+    assert not ce.slycot_installed
     without = loop_analysis(quick=True).to_dict()
     pc_without = {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")}
-    assert with_s == without  # no slycot code path at all: bitwise identical
-    assert pc_with == pc_without
+    assert with_slycot[0] == without  # no slycot code path at all: bitwise identical
+    assert with_slycot[1] == pc_without
+
+
+def test_unstable_ema_gains_reported_with_reasons():
+    """EMA gains x8 (its loop-at-a-time GM is 14.6 dB = x5.4): the EMA loop must fail with
+    negative margins, and the SHA loop must fail because the EMA loop inside its L is
+    unstable (L has unstable poles)."""
+    import dataclasses
+
+    from hasctl.analysis.report import _loops_section
+    ema = dataclasses.replace(HAND_TUNED.ema, kp=8 * 7000.0, ki=8 * 28000.0, kd=8 * 2.0)
+    la = loop_analysis(gains=dataclasses.replace(HAND_TUNED, ema=ema), quick=True)
+    assert not la.stable
+    assert la.margins["ema"].gain_margin_db < 0
+    assert not la.checks["ema"].passed
+    assert any("other loop" in r for r in la.checks["sha"].reasons)
+    lines = []
+    _loops_section(la, lines)
+    text = "\n".join(lines)
+    assert "**ema FAILS**" in text and "**sha FAILS**" in text and "UNSTABLE" in text

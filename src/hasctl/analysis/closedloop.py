@@ -16,7 +16,7 @@ import numpy as np
 from ..controllers.gains import HAND_TUNED, GainSet
 from ..plant import Plant
 from .frequency import bandwidth, freqresp, log_grid, phase_bandwidth
-from .loops import broken_loop, closed_loop, pid_freqresp
+from .loops import broken_loop, closed_loop, closed_loop_poles, is_stable, pid_freqresp
 from .margins import json_float
 
 __all__ = ["GangOfFour", "gang_of_four", "CommandResponse", "command_response",
@@ -178,6 +178,10 @@ class CommandResponse:
         time 2 % [s], overshoot [%], ...), with ``yfinal`` = DC gain.
     fight_step_peak : float
         ``max |F_fight|`` in the unit step [N/rad].
+    stable : bool
+        Closed loop stable (eigenvalues of its A matrix); if not, the step
+        metrics are NaN (None in ``to_dict``) and the Bode data are not a
+        steady-state response.
     """
 
     def __init__(self, **kw):
@@ -185,15 +189,16 @@ class CommandResponse:
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units)."""
-        return {"bandwidth_3db_rad_s": json_float(self.bandwidth_3db_rad_s),
+        return {"closed_loop_stable": self.stable,
+                "bandwidth_3db_rad_s": json_float(self.bandwidth_3db_rad_s),
                 "bandwidth_90deg_rad_s": json_float(self.bandwidth_90deg_rad_s),
-                "dc_gain_theta": self.dc_theta,
+                "dc_gain_theta": json_float(self.dc_theta),
                 "resonance_peak_db": float(20 * np.log10(np.max(np.abs(self.theta)))),
                 "fight_peak_n_per_rad": self.fight_peak[0],
                 "fight_peak_rad_s": self.fight_peak[1],
                 "step_info_theta": {k: json_float(v) for k, v in self.step_info.items()},
-                "fight_step_peak_n_per_rad": self.fight_step_peak,
-                "fight_step_final_n_per_rad": float(self.step_fight[-1]),
+                "fight_step_peak_n_per_rad": json_float(self.fight_step_peak),
+                "fight_step_final_n_per_rad": json_float(self.step_fight[-1]),
                 "step_horizon_s": float(self.t[-1])}
 
     def plot(self, fig=None):
@@ -257,11 +262,18 @@ def command_response(plant: Plant | None = None, gains: GainSet = HAND_TUNED, w=
     r = control.step_response(sys, T=t)
     y_th = np.asarray(r.outputs)[0, 0] if np.ndim(r.outputs) == 3 else r.outputs[0]
     y_ff = np.asarray(r.outputs)[1, 0] if np.ndim(r.outputs) == 3 else r.outputs[1]
-    dc = dc_gain(sys, "theta_c")
-    info = control.step_info(y_th, t, yfinal=dc)
-    return CommandResponse(
+    stable = is_stable(closed_loop_poles(sys))
+    if stable:
+        dc = dc_gain(sys, "theta_c")
+        info = dict(control.step_info(y_th, t, yfinal=dc))
+    else:  # no steady state: step metrics are meaningless
+        dc = float("nan")
+        info = dict.fromkeys(("RiseTime", "SettlingTime", "SettlingMin", "SettlingMax",
+                              "Overshoot", "Undershoot", "Peak", "PeakTime",
+                              "SteadyStateValue"), float("nan"))
+    return CommandResponse(stable=stable,
         w=w, theta=th, fight=ff, bandwidth_3db_rad_s=bandwidth(w, th),
         bandwidth_90deg_rad_s=phase_bandwidth(w, th), fight_peak=(float(abs(ff[k])),
                                                                   float(w[k])),
-        t=t, step_theta=y_th, step_fight=y_ff, step_info=dict(info), dc_theta=dc,
+        t=t, step_theta=y_th, step_fight=y_ff, step_info=info, dc_theta=dc,
         fight_step_peak=float(np.max(np.abs(y_ff))))

@@ -128,6 +128,9 @@ class LoopMargins:
         Grid [rad/s] and loop response on it (for plots).
     gains : dict
         ``kp, ki, kd, omega_d`` of the broken loop's PID (units in docs/frequency_response.md).
+    open_loop_unstable : int
+        Number of poles of ``L`` with ``Re > 0`` (the broken loop's own A matrix; with
+        the other loop closed, non-zero means that loop is unstable by itself).
     """
 
     name: str
@@ -148,6 +151,7 @@ class LoopMargins:
     w: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     L: np.ndarray = field(default_factory=lambda: np.zeros(0, complex), repr=False)
     gains: dict = field(default_factory=dict)
+    open_loop_unstable: int = 0
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units; inf -> None with ``*_infinite`` flags)."""
@@ -166,7 +170,8 @@ class LoopMargins:
              "disk_phase_margin_deg": json_float(self.disk_phase_margin_deg),
              "gain_crossovers_rad_s": [float(v) for v in self.gain_crossovers],
              "phase_crossovers_rad_s": [float(v) for v in self.phase_crossovers],
-             "closed_loop_stable": self.stable}
+             "closed_loop_stable": self.stable,
+             "open_loop_unstable_poles": int(self.open_loop_unstable)}
         if self.poles.size:
             slow = self.poles[np.argmax(self.poles.real)]
             d["slowest_pole_rad_s"] = [float(slow.real), float(slow.imag)]
@@ -356,8 +361,11 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: 
     sys = broken_loop(plant, gains, loop, other, load_pressure=load_pressure)
     poles = np.linalg.eigvals(closed_loop_from_broken(sys))
     label = name or (loop if other == "closed" else f"{loop}_alone")
-    return margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
-                                 poles=poles, gains=getattr(gains, loop).to_dict())
+    m = margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
+                              poles=poles, gains=getattr(gains, loop).to_dict())
+    ol = np.linalg.eigvals(np.asarray(sys.A))
+    m.open_loop_unstable = int(np.sum(ol.real > 1e-9 * np.maximum(1.0, np.abs(ol))))
+    return m
 
 
 def python_control_margins(sys: control.StateSpace, output="L") -> dict:

@@ -44,6 +44,8 @@ def _fmt(v, spec=".4g"):
 
 def _save(fig, out: Path, name: str) -> str:
     import matplotlib.pyplot as plt
+    for ax in fig.axes:  # minor log ticks cost half the rendering time; not needed here
+        ax.minorticks_off()
     fig.savefig(out / name, dpi=90)
     plt.close(fig)
     return name
@@ -82,7 +84,7 @@ def _loops_section(la, lines):
     else:
         lines.append("All loops meet the requirement.")
     lines += ["", f"Coupled closed loop (both loops closed): "
-              f"{'stable' if la.stable else 'UNSTABLE'}; slowest pole "
+              f"{'stable' if la.stable else 'UNSTABLE'}; rightmost pole "
               f"{slow[0]:.4g} {'+' if slow[1] >= 0 else '-'} {abs(slow[1]):.3g}j rad/s.", "",
               "Why the SHA loop crosses over so low with the EMA loop closed: the EMA loop "
               "holds the surface stiffly through the 1e8 N/m attachments, so the SHA sees an "
@@ -124,7 +126,13 @@ def _response_section(plant, gains, quick, results, figs, tmp, lines):
     figs["command"] = _save(cr.plot(), tmp, "command_response.png")
     lines += ["## Closed-loop command response", "",
               "Both loops closed, `x_ref = r_c theta_ref` to both PIDs, no trajectory filter "
-              "and no feed-forward, F_air = 0.", "",
+              "and no feed-forward, F_air = 0.", ""]
+    if not d["closed_loop_stable"]:
+        lines += ["**The closed loop is UNSTABLE: bandwidths and step metrics are "
+                  "meaningless and not reported.**", "", f"![command response]({figs['command']})",
+                  ""]
+        return
+    lines += [
               "| quantity | value |", "|---|---|",
               f"| -3 dB bandwidth of theta_c/theta_ref | {_fmt(d['bandwidth_3db_rad_s'])} rad/s |",
               f"| -90 deg bandwidth | {_fmt(d['bandwidth_90deg_rad_s'])} rad/s |",
@@ -137,7 +145,8 @@ def _response_section(plant, gains, quick, results, figs, tmp, lines):
               f"| step peak abs F_fight | {d['fight_step_peak_n_per_rad']:.4g} N/rad "
               f"({d['fight_step_peak_n_per_rad'] * 0.03 / 1e3:.3g} kN for a 30 mrad step) |",
               f"| F_fight at end of step ({d['step_horizon_s']:g} s) | "
-              f"{d['fight_step_final_n_per_rad']:.4g} N/rad (slow integrator-fight mode) |",
+              f"{d['fight_step_final_n_per_rad']:.4g} N/rad (decays with the slowest "
+              "closed-loop pole) |",
               "", f"![command response]({figs['command']})", ""]
 
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..errors import check_real
 from .margins import LoopMargins
 
@@ -88,8 +90,13 @@ def check_requirements(margins: LoopMargins,
     """
     reasons = []
     if margins.stable is False:
-        reasons.append("closed loop unstable (closed-loop A matrix has eigenvalues with "
-                       "Re >= 0); margins are meaningless")
+        n = int(np.sum(margins.poles.real >= 0)) if margins.poles.size else 0
+        txt = (f"closed loop unstable ({n} eigenvalue(s) of the closed-loop A matrix with "
+               f"Re >= 0); margins are meaningless")
+        if margins.open_loop_unstable:
+            txt += (f"; the broken loop L itself has {margins.open_loop_unstable} unstable "
+                    f"pole(s), i.e. the rest of the system (the other loop) is unstable")
+        reasons.append(txt)
     gm, pm = margins.gain_margin_db, margins.phase_margin_deg
     if not gm >= req.gain_margin_db:
         reasons.append(f"gain margin {gm:.2f} dB < {req.gain_margin_db:g} dB "
