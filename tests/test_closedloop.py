@@ -54,3 +54,16 @@ def test_bandwidth_against_root_refinement():
     # the report interpolates linearly in log w between 0.6 %-spaced grid points
     assert res.bandwidth_3db_rad_s == pytest.approx(wb, rel=1e-3)
     assert res.dc_theta == pytest.approx(1.0, abs=1e-9)  # integrators: zero DC error
+
+
+def test_sha_sees_blocked_load_with_ema_loop_closed():
+    """Hand model of the report's explanation: at DC the EMA integrator pins x_m = 0, so the
+    SHA pushes on the series attachments k_eff = k_s k_ms/(k_s + k_ms); the valve flow then
+    only feeds leakage: x_s/u_sv(0) = k_sq k_sv A / (k_ce k_eff)."""
+    from hasctl.parameters import TABLE5 as p
+    g = gang_of_four(loop="sha", w=np.array([1e-7]))
+    k_eff = 1 / (1 / p.sha.connection_stiffness + 1 / p.ema.connection_stiffness)
+    k_ce = p.sha.flow_pressure_gain + p.sha.leakage
+    ref = p.sha.flow_gain * p.sha.valve_gain * p.sha.piston_area / (k_ce * k_eff)
+    # residual dynamics at 1e-7 rad/s are ~1e-6 relative (slowest pole 0.21 rad/s)
+    assert abs(g.P[0]) == pytest.approx(ref, rel=1e-5)

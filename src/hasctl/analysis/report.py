@@ -86,17 +86,25 @@ def _loops_section(la, lines):
     lines += ["", f"Coupled closed loop (both loops closed): "
               f"{'stable' if la.stable else 'UNSTABLE'}; rightmost pole "
               f"{slow[0]:.4g} {'+' if slow[1] >= 0 else '-'} {abs(slow[1]):.3g}j rad/s.", "",
-              "Why the SHA loop crosses over so low with the EMA loop closed: the EMA loop "
-              "holds the surface stiffly through the 1e8 N/m attachments, so the SHA sees an "
-              "almost blocked load. A blocked hydraulic cylinder does not integrate the valve "
-              "flow into position; its flow goes into compressing oil and leakage "
-              "(x_s/u_sv is a lag with a small DC gain), so the SHA's PID has little loop gain "
-              "left and its loop crosses over near 0.36 rad/s. With the SHA alone on the free "
-              "surface it crosses over near 44 rad/s. The slow closed-loop pole (about "
-              f"{slow[0]:.2g} rad/s) is the two integrators working against each other through "
-              "the stiff coupling: each one slowly winds up to remove its own small position "
-              "error, which shows as a slowly decaying force fight, not in the surface "
-              "position.", ""]
+              ]
+    wc, wa = la.margins["sha"].gain_crossover_rad_s, la.margins["sha_alone"].gain_crossover_rad_s
+    if math.isfinite(wc) and math.isfinite(wa) and wc < 0.2 * wa:
+        lines += [
+            "Why the SHA loop crosses over so low with the EMA loop closed "
+            f"({wc:.3g} rad/s, against {wa:.3g} rad/s for the SHA alone on the free "
+            "surface): the EMA loop holds the surface stiffly through the stiff attachments, "
+            "so the SHA sees an almost blocked load. A blocked hydraulic cylinder does not "
+            "integrate the valve flow into position; the flow goes into compressing oil and "
+            "leakage (x_s/u_sv becomes a lag with a small DC gain, k_q k_sv A/(k_ce k_eff)), "
+            "so the SHA's PID has little loop gain left.", ""]
+    if la.stable and slow[0] > -1.0:
+        lines += [
+            f"The slow closed-loop pole ({slow[0]:.3g} rad/s) belongs to the SHA loop closing "
+            "at its low crossover: the SHA's integrator slowly winds up against the EMA's "
+            "integrator, which holds the surface; each removes its own small position error "
+            "through the stiff coupling (the pole moves roughly in proportion to the SHA's "
+            "k_i). It shows as a slowly decaying force fight, hardly in the surface "
+            "position.", ""]
 
 
 def _response_section(plant, gains, quick, results, figs, tmp, lines):
