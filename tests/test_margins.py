@@ -15,7 +15,7 @@ from hasctl.analysis import (
     python_control_margins,
 )
 from hasctl.analysis.frequency import freqresp
-from hasctl.analysis.margins import disk_margin_from_sensitivity
+from hasctl.analysis.margins import disk_margin_from_sensitivity, scaled_loop_tf
 from hasctl.analysis.requirements import Requirements
 from hasctl.controllers import HAND_TUNED
 
@@ -109,12 +109,20 @@ def test_has_loops_against_python_control(loop, other):
     assert m.sensitivity_peak == pytest.approx(1 / pc["stability_margin"], rel=1e-4)
     # (2) python-control's frd method on a dense grid: it interpolates the data
     # linearly between grid points, so agreement is limited by the grid spacing
-    w = np.logspace(-3, 5, 20000)
+    w = np.logspace(-3, 5, 8000)  # 0.23 % spacing
     frd = control.frd(freqresp(sys, w, 0, "L"), w)
     gm, pm, sm, wpc, wgc, _ = control.stability_margins(frd)
     assert m.phase_margin_deg == pytest.approx(pm, rel=1e-3)
     assert m.gain_margin_db == pytest.approx(20 * math.log10(gm), rel=1e-3)
     assert m.stable
+    # (3) disk margin: python-control's disk_margins on the scaled TF vs ours from S, on
+    # the same grid (w/w0 for the scaled TF); the TF's ~1e-6 conversion error dominates
+    tf, w0 = scaled_loop_tf(sys)
+    wd = w[::4]
+    dm, _, dpm = control.disk_margins(tf, wd / w0, skew=0.0)
+    alpha, _, _, ph = disk_margin_from_sensitivity(1 / (1 + freqresp(sys, wd, 0, "L")))
+    assert alpha == pytest.approx(dm, rel=1e-4)
+    assert ph == pytest.approx(dpm, rel=1e-4)
 
 
 def test_hand_tuned_coupled_loop_physics():

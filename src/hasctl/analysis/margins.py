@@ -36,7 +36,8 @@ from .frequency import log_grid, response_function
 from .loops import broken_loop
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
-           "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float"]
+           "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float",
+           "scaled_loop_tf"]
 
 W_MIN, W_MAX = 1e-4, 1e6
 """Frequency range [rad/s] searched for crossings (covers the 0.2 rad/s slow mode
@@ -368,21 +369,13 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: 
     return m
 
 
-def python_control_margins(sys: control.StateSpace, output="L") -> dict:
-    """Margins by python-control's ``stability_margins`` on a time-scaled transfer function.
+def scaled_loop_tf(sys: control.StateSpace, output="L") -> tuple[control.TransferFunction, float]:
+    """Slycot-free, time-scaled transfer function of a broken loop.
 
-    The loop is converted with :func:`hasctl.plant.ss_to_tf` (slycot-free) and
-    the Laplace variable scaled, ``s = w0 s'`` with ``w0`` the geometric mean
-    of the pole magnitudes, so that the polynomial coefficients are O(1);
-    python-control's polynomial method then gives the margins in ``s'``,
-    and the crossover frequencies are scaled back by ``w0``. Used as the
-    independent cross-check of :func:`margins_from_response`.
-
-    Returns
-    -------
-    dict
-        ``gain_margin_db, phase_margin_deg, phase_crossover_rad_s, gain_crossover_rad_s,
-        stability_margin`` (inf where python-control returns inf).
+    Returns ``(tf, w0)`` with ``tf(s') = L(w0 s')``: the loop converted with
+    :func:`hasctl.plant.ss_to_tf` and the Laplace variable scaled by ``w0``,
+    the geometric mean of the pole magnitudes [rad/s], so that the polynomial
+    coefficients are O(1). Frequencies of ``tf`` are in units of ``w0``.
     """
     tf = ss_to_tf(sys, 0, output)
     num, den = np.asarray(tf.num[0][0], float), np.asarray(tf.den[0][0], float)
@@ -391,8 +384,26 @@ def python_control_margins(sys: control.StateSpace, output="L") -> dict:
     w0 = float(np.exp(np.mean(np.log(ev))))
     ns = num * w0 ** np.arange(num.size - 1, -1, -1)
     ds = den * w0 ** np.arange(den.size - 1, -1, -1)
-    ns, ds = ns / ds[0], ds / ds[0]
-    gm, pm, sm, wpc, wgc, _ = control.stability_margins(control.tf(ns, ds))
+    return control.tf(ns / ds[0], ds / ds[0]), w0
+
+
+def python_control_margins(sys: control.StateSpace, output="L") -> dict:
+    """Margins by python-control's ``stability_margins`` on a time-scaled transfer function.
+
+    The loop is converted by :func:`scaled_loop_tf` (slycot-free, ``s = w0 s'``
+    so that the polynomial coefficients are O(1)); python-control's polynomial
+    method then gives the margins in ``s'``, and the crossover frequencies are
+    scaled back by ``w0``. Used as the independent cross-check of
+    :func:`margins_from_response`.
+
+    Returns
+    -------
+    dict
+        ``gain_margin_db, phase_margin_deg, phase_crossover_rad_s, gain_crossover_rad_s,
+        stability_margin`` (inf where python-control returns inf).
+    """
+    tf, w0 = scaled_loop_tf(sys, output)
+    gm, pm, sm, wpc, wgc, _ = control.stability_margins(tf)
     gm_db = 20 * math.log10(gm) if gm not in (None, math.inf) and gm > 0 else math.inf
     return {"gain_margin_db": gm_db, "phase_margin_deg": float(pm),
             "phase_crossover_rad_s": float(wpc) * w0, "gain_crossover_rad_s": float(wgc) * w0,
