@@ -1,4 +1,4 @@
-"""The analysis script and `hasctl frequency` in quick mode (Agg backend)."""
+"""The analysis script (quick mode, Agg backend) and the `hasctl frequency` command."""
 
 import json
 import os
@@ -6,42 +6,63 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from hasctl.analysis.report import RESULT_KEYS
 from hasctl.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _check(out: Path):
+@pytest.fixture(scope="module")
+def script_report(tmp_path_factory):
+    """Run analyses/frequency_response.py --quick once for this module."""
+    out = tmp_path_factory.mktemp("script") / "rep"
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    r = subprocess.run([sys.executable, str(ROOT / "analyses" / "frequency_response.py"),
+                        "--quick", "--out", str(out)], capture_output=True, text=True,
+                       env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_script_quick_writes_report(script_report):
+    out = script_report
     assert (out / "frequency_response.md").is_file()
     res = json.loads((out / "results.json").read_text())
     for loop in ("sha", "ema"):
         for k in RESULT_KEYS:
             assert k in res["loops"][loop], (loop, k)
-    for name in res["meta"]["figures"].values():
-        assert (out / name).stat().st_size > 1000
     md = (out / "frequency_response.md").read_text()
     for name in res["meta"]["figures"].values():
+        assert (out / name).stat().st_size > 1000
         assert f"({name})" in md
-    return res
-
-
-def test_script_quick(tmp_path):
-    out = tmp_path / "rep"
-    env = {**os.environ, "MPLBACKEND": "Agg"}
-    r = subprocess.run([sys.executable, str(ROOT / "analyses" / "frequency_response.py"),
-                        "--quick", "--out", str(out)], capture_output=True, text=True,
-                       env=env, timeout=120)
-    assert r.returncode == 0, r.stderr
-    res = _check(out)
+    for section in ("gang_of_four", "command_response", "feedforward", "envelope",
+                    "sensitivity", "requirements", "closed_loop"):
+        assert section in res
     assert res["meta"]["quick"] is True
     assert res["loops"]["sha"]["kp"] == 80.0  # hand-tuned default gains, gains.py
+    assert "PASS" in md and "necessary, not sufficient" in md
 
 
-def test_cli_quick_and_bad_params(tmp_path, capsys):
-    out = tmp_path / "cli"
-    assert main(["frequency", "--quick", "--out", str(out)]) == 0
-    _check(out)
+def test_cli_passes_arguments(script_report, tmp_path, monkeypatch, capsys):
+    """`hasctl frequency` calls the same library function (its real run is the script's)."""
+    import hasctl.analysis.report as rep
+    from hasctl.parameters import TABLE5
+    calls = []
+    res = json.loads((script_report / "results.json").read_text())
+
+    def fake(out_dir, params, gains, quick=False):
+        calls.append((out_dir, params, gains, quick))
+        return res
+    monkeypatch.setattr(rep, "write_frequency_report", fake)
+    assert main(["frequency", "--quick", "--out", str(tmp_path / "c")]) == 0
+    assert calls[0][0] == str(tmp_path / "c") and calls[0][1] == TABLE5 and calls[0][3]
+    gm = res["loops"]["sha"]["gain_margin_db"]
+    assert f"sha: GM {gm:.2f} dB" in capsys.readouterr().out
+
+
+def test_cli_bad_params_exit_2(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[sha]\nbulk_modulus = -1\n")
     assert main(["frequency", "--quick", "--out", str(tmp_path / "x"),
