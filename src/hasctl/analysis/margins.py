@@ -306,7 +306,15 @@ def margins_from_response(Lfun: Callable, w=None, *, name: str = "loop", quick: 
                               method="bounded", options={"xatol": 1e-10})
         if -res.fun > ms:
             ms, wms = float(-res.fun), float(10 ** res.x)
-    alpha, dlo, dhi, dpm = disk_margin_from_sensitivity(S)
+    # disk margin: refine max|S - 1/2| around its grid maximum as for Ms
+    k = int(np.argmax(np.abs(S - 0.5)))
+    lo, hi = math.log10(w[max(k - 1, 0)]), math.log10(w[min(k + 1, w.size - 1)])
+    peak = float(abs(S[k] - 0.5))
+    if hi > lo:
+        res = minimize_scalar(lambda lw: -abs(1.0 / (1.0 + one(10 ** lw)) - 0.5),
+                              bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
+        peak = max(peak, float(-res.fun))
+    alpha, dlo, dhi, dpm = disk_margin_from_sensitivity(np.array([0.5 + peak]))
     poles = np.zeros(0, complex) if poles is None else np.asarray(poles)
     stable = None
     if poles.size:
