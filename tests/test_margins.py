@@ -63,6 +63,11 @@ def test_textbook_against_python_control_and_disk_margins():
     assert alpha == pytest.approx(dm, rel=1e-9)  # same formula, same grid
     assert hi == pytest.approx(dgm, rel=1e-9)  # python-control returns DGM in dB
     assert ph == pytest.approx(dpm, rel=1e-9)
+    # the refined disk margin of margins_from_response vs a 20000-point grid (python-control):
+    # spacing 2.3e-4 in log w puts the grid peak within ~1e-7 of the true (quadratic) peak
+    wf = np.logspace(-1, 1, 20_000)
+    dm_dense, _, _ = control.disk_margins(L, wf, skew=0.0)
+    assert m.disk_margin == pytest.approx(dm_dense, rel=1e-7)
 
 
 def test_infinite_margins_are_null_with_flag():
