@@ -15,7 +15,7 @@ from hasctl.analysis import (
     python_control_margins,
 )
 from hasctl.analysis.frequency import freqresp
-from hasctl.analysis.margins import disk_margin_from_sensitivity
+from hasctl.analysis.margins import disk_margin_from_sensitivity, scaled_loop_tf
 from hasctl.analysis.requirements import Requirements
 from hasctl.controllers import HAND_TUNED
 
@@ -63,6 +63,11 @@ def test_textbook_against_python_control_and_disk_margins():
     assert alpha == pytest.approx(dm, rel=1e-9)  # same formula, same grid
     assert hi == pytest.approx(dgm, rel=1e-9)  # python-control returns DGM in dB
     assert ph == pytest.approx(dpm, rel=1e-9)
+    # the refined disk margin of margins_from_response vs a 20000-point grid (python-control):
+    # spacing 2.3e-4 in log w puts the grid peak within ~1e-7 of the true (quadratic) peak
+    wf = np.logspace(-1, 1, 20_000)
+    dm_dense, _, _ = control.disk_margins(L, wf, skew=0.0)
+    assert m.disk_margin == pytest.approx(dm_dense, rel=1e-7)
 
 
 def test_infinite_margins_are_null_with_flag():
@@ -109,12 +114,20 @@ def test_has_loops_against_python_control(loop, other):
     assert m.sensitivity_peak == pytest.approx(1 / pc["stability_margin"], rel=1e-4)
     # (2) python-control's frd method on a dense grid: it interpolates the data
     # linearly between grid points, so agreement is limited by the grid spacing
-    w = np.logspace(-3, 5, 20000)
+    w = np.logspace(-3, 5, 8000)  # 0.23 % spacing
     frd = control.frd(freqresp(sys, w, 0, "L"), w)
     gm, pm, sm, wpc, wgc, _ = control.stability_margins(frd)
     assert m.phase_margin_deg == pytest.approx(pm, rel=1e-3)
     assert m.gain_margin_db == pytest.approx(20 * math.log10(gm), rel=1e-3)
     assert m.stable
+    # (3) disk margin: python-control's disk_margins on the scaled TF vs ours from S, on
+    # the same grid (w/w0 for the scaled TF); the TF's ~1e-6 conversion error dominates
+    tf, w0 = scaled_loop_tf(sys)
+    wd = w[::4]
+    dm, _, dpm = control.disk_margins(tf, wd / w0, skew=0.0)
+    alpha, _, _, ph = disk_margin_from_sensitivity(1 / (1 + freqresp(sys, wd, 0, "L")))
+    assert alpha == pytest.approx(dm, rel=1e-4)
+    assert ph == pytest.approx(dpm, rel=1e-4)
 
 
 def test_hand_tuned_coupled_loop_physics():
@@ -130,13 +143,37 @@ def test_hand_tuned_coupled_loop_physics():
 
 
 
-def test_identical_with_and_without_slycot(monkeypatch):
-    import sys
-    with_s = loop_analysis(quick=True).to_dict()
-    pc_with = {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")}
-    monkeypatch.setattr(control.exception, "slycot_installed", False, raising=False)
-    monkeypatch.setitem(sys.modules, "slycot", None)
+@pytest.fixture(scope="module")
+def with_slycot():
+    """Reference results computed before slycot is hidden (module fixtures run first)."""
+    pytest.importorskip("slycot")
+    return (loop_analysis(quick=True).to_dict(),
+            {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")})
+
+
+def test_identical_with_and_without_slycot(with_slycot, no_slycot):
+    import control.exception as ce
+    assert not ce.slycot_installed
     without = loop_analysis(quick=True).to_dict()
     pc_without = {k: python_control_margins(broken_loop(loop=k)) for k in ("sha", "ema")}
-    assert with_s == without  # no slycot code path at all: bitwise identical
-    assert pc_with == pc_without
+    assert with_slycot[0] == without  # no slycot code path at all: bitwise identical
+    assert with_slycot[1] == pc_without
+
+
+def test_unstable_ema_gains_reported_with_reasons():
+    """EMA gains x8 (its loop-at-a-time GM is 14.6 dB = x5.4): the EMA loop must fail with
+    negative margins, and the SHA loop must fail because the EMA loop inside its L is
+    unstable (L has unstable poles)."""
+    import dataclasses
+
+    from hasctl.analysis.report import _loops_section
+    ema = dataclasses.replace(HAND_TUNED.ema, kp=8 * 7000.0, ki=8 * 28000.0, kd=8 * 2.0)
+    la = loop_analysis(gains=dataclasses.replace(HAND_TUNED, ema=ema), quick=True)
+    assert not la.stable
+    assert la.margins["ema"].gain_margin_db < 0
+    assert not la.checks["ema"].passed
+    assert any("other loop" in r for r in la.checks["sha"].reasons)
+    lines = []
+    _loops_section(la, lines)
+    text = "\n".join(lines)
+    assert "**ema FAILS**" in text and "**sha FAILS**" in text and "UNSTABLE" in text

@@ -36,7 +36,8 @@ from .frequency import log_grid, response_function
 from .loops import broken_loop
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
-           "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float"]
+           "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float",
+           "scaled_loop_tf"]
 
 W_MIN, W_MAX = 1e-4, 1e6
 """Frequency range [rad/s] searched for crossings (covers the 0.2 rad/s slow mode
@@ -52,13 +53,12 @@ def json_float(v):
 
     Parameters
     ----------
-    v : float, int or None
-        Value in any unit (e.g. a margin [dB] or a frequency [rad/s]).
+    v : float or None
+        Value in any unit (e.g. a margin in [dB]).
 
     Returns
     -------
     float or None
-        ``float(v)`` in the same unit, or None if ``v`` is None, infinite or nan.
     """
     if v is None:
         return None
@@ -139,6 +139,9 @@ class LoopMargins:
         Grid [rad/s] and loop response on it (for plots).
     gains : dict
         ``kp, ki, kd, omega_d`` of the broken loop's PID (units in docs/frequency_response.md).
+    open_loop_unstable : int
+        Number of poles of ``L`` with ``Re > 0`` (the broken loop's own A matrix; with
+        the other loop closed, non-zero means that loop is unstable by itself).
     """
 
     name: str
@@ -159,6 +162,7 @@ class LoopMargins:
     w: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     L: np.ndarray = field(default_factory=lambda: np.zeros(0, complex), repr=False)
     gains: dict = field(default_factory=dict)
+    open_loop_unstable: int = 0
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units; inf -> None with ``*_infinite`` flags)."""
@@ -177,7 +181,8 @@ class LoopMargins:
              "disk_phase_margin_deg": json_float(self.disk_phase_margin_deg),
              "gain_crossovers_rad_s": [float(v) for v in self.gain_crossovers],
              "phase_crossovers_rad_s": [float(v) for v in self.phase_crossovers],
-             "closed_loop_stable": self.stable}
+             "closed_loop_stable": self.stable,
+             "open_loop_unstable_poles": int(self.open_loop_unstable)}
         if self.poles.size:
             slow = self.poles[np.argmax(self.poles.real)]
             d["slowest_pole_rad_s"] = [float(slow.real), float(slow.imag)]
@@ -311,7 +316,15 @@ def margins_from_response(Lfun: Callable, w=None, *, name: str = "loop", quick: 
                               method="bounded", options={"xatol": 1e-10})
         if -res.fun > ms:
             ms, wms = float(-res.fun), float(10 ** res.x)
-    alpha, dlo, dhi, dpm = disk_margin_from_sensitivity(S)
+    # disk margin: refine max|S - 1/2| around its grid maximum as for Ms
+    k = int(np.argmax(np.abs(S - 0.5)))
+    lo, hi = math.log10(w[max(k - 1, 0)]), math.log10(w[min(k + 1, w.size - 1)])
+    peak = float(abs(S[k] - 0.5))
+    if hi > lo:
+        res = minimize_scalar(lambda lw: -abs(1.0 / (1.0 + one(10 ** lw)) - 0.5),
+                              bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
+        peak = max(peak, float(-res.fun))
+    alpha, dlo, dhi, dpm = disk_margin_from_sensitivity(np.array([0.5 + peak]))
     poles = np.zeros(0, complex) if poles is None else np.asarray(poles)
     stable = None
     if poles.size:
@@ -334,13 +347,13 @@ def closed_loop_from_broken(sys: control.StateSpace) -> np.ndarray:
     Parameters
     ----------
     sys : control.StateSpace
-        Broken-loop model with one input (the broken plant input) and an
-        output labelled ``"L"``.
+        Continuous-time broken-loop model, e.g. :func:`~hasctl.analysis.loops.broken_loop`
+        (first input: loop-breaking point [A or V]).
 
     Returns
     -------
     ndarray
-        Closed-loop A matrix; its eigenvalues are the closed-loop poles [rad/s].
+        Closed-loop state matrix [1/s].
     """
     A, B = np.asarray(sys.A), np.asarray(sys.B)
     k = list(sys.output_labels).index("L")
@@ -378,33 +391,35 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: 
     sys = broken_loop(plant, gains, loop, other, load_pressure=load_pressure)
     poles = np.linalg.eigvals(closed_loop_from_broken(sys))
     label = name or (loop if other == "closed" else f"{loop}_alone")
-    return margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
-                                 poles=poles, gains=getattr(gains, loop).to_dict())
+    m = margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
+                              poles=poles, gains=getattr(gains, loop).to_dict())
+    ol = np.linalg.eigvals(np.asarray(sys.A))
+    m.open_loop_unstable = int(np.sum(ol.real > 1e-9 * np.maximum(1.0, np.abs(ol))))
+    return m
 
 
-def python_control_margins(sys: control.StateSpace, output="L") -> dict:
-    """Margins by python-control's ``stability_margins`` on a time-scaled transfer function.
+def scaled_loop_tf(sys: control.StateSpace, output="L") -> tuple[control.TransferFunction, float]:
+    """Slycot-free, time-scaled transfer function of a broken loop.
 
-    The loop is converted with :func:`hasctl.plant.ss_to_tf` (slycot-free) and
-    the Laplace variable scaled, ``s = w0 s'`` with ``w0`` the geometric mean
-    of the pole magnitudes, so that the polynomial coefficients are O(1);
-    python-control's polynomial method then gives the margins in ``s'``,
-    and the crossover frequencies are scaled back by ``w0``. Used as the
-    independent cross-check of :func:`margins_from_response`.
+    Returns ``(tf, w0)`` with ``tf(s') = L(w0 s')``: the loop converted with
+    :func:`hasctl.plant.ss_to_tf` and the Laplace variable scaled by ``w0``,
+    the geometric mean of the pole magnitudes [rad/s], so that the polynomial
+    coefficients are O(1). Frequencies of ``tf`` are in units of ``w0``.
 
     Parameters
     ----------
     sys : control.StateSpace
-        Continuous-time loop model, e.g. :func:`~hasctl.analysis.loops.broken_loop`;
-        its first input is used.
+        Continuous-time broken-loop model, e.g. :func:`~hasctl.analysis.loops.broken_loop`
+        (first input: loop-breaking point [A or V]).
     output : str or int
-        Output carrying the loop transfer ``L`` [-] (signal name or index).
+        Output carrying the loop transfer ``L`` [-].
 
     Returns
     -------
-    dict
-        ``gain_margin_db, phase_margin_deg, phase_crossover_rad_s, gain_crossover_rad_s,
-        stability_margin`` (inf where python-control returns inf).
+    tf : control.TransferFunction
+        ``L(w0 s')`` [-].
+    w0 : float
+        Time scale [rad/s].
     """
     tf = ss_to_tf(sys, 0, output)
     num, den = np.asarray(tf.num[0][0], float), np.asarray(tf.den[0][0], float)
@@ -413,8 +428,34 @@ def python_control_margins(sys: control.StateSpace, output="L") -> dict:
     w0 = float(np.exp(np.mean(np.log(ev))))
     ns = num * w0 ** np.arange(num.size - 1, -1, -1)
     ds = den * w0 ** np.arange(den.size - 1, -1, -1)
-    ns, ds = ns / ds[0], ds / ds[0]
-    gm, pm, sm, wpc, wgc, _ = control.stability_margins(control.tf(ns, ds))
+    return control.tf(ns / ds[0], ds / ds[0]), w0
+
+
+def python_control_margins(sys: control.StateSpace, output="L") -> dict:
+    """Margins by python-control's ``stability_margins`` on a time-scaled transfer function.
+
+    The loop is converted by :func:`scaled_loop_tf` (slycot-free, ``s = w0 s'``
+    so that the polynomial coefficients are O(1)); python-control's polynomial
+    method then gives the margins in ``s'``, and the crossover frequencies are
+    scaled back by ``w0``. Used as the independent cross-check of
+    :func:`margins_from_response`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time broken-loop model, e.g. :func:`~hasctl.analysis.loops.broken_loop`
+        (first input: loop-breaking point [A or V]).
+    output : str or int
+        Output carrying the loop transfer ``L`` [-].
+
+    Returns
+    -------
+    dict
+        ``gain_margin_db, phase_margin_deg, phase_crossover_rad_s, gain_crossover_rad_s,
+        stability_margin`` (inf where python-control returns inf).
+    """
+    tf, w0 = scaled_loop_tf(sys, output)
+    gm, pm, sm, wpc, wgc, _ = control.stability_margins(tf)
     gm_db = 20 * math.log10(gm) if gm not in (None, math.inf) and gm > 0 else math.inf
     return {"gain_margin_db": gm_db, "phase_margin_deg": float(pm),
             "phase_crossover_rad_s": float(wpc) * w0, "gain_crossover_rad_s": float(wgc) * w0,
