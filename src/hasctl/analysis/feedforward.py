@@ -32,6 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers.gains import HAND_TUNED, GainSet
+from ..controllers.trajectory import OMEGA_TR, ZETA_TR
 from ..parameters import TABLE5, HASParameters
 from ..plant import Plant, PlantOptions
 from .frequency import freqresp, log_grid
@@ -42,15 +43,14 @@ __all__ = ["TRAJECTORY_OMEGA_RAD_S", "TRAJECTORY_ZETA", "trajectory_filter",
            "feedforward_filters", "FeedforwardAnalysis", "feedforward_analysis",
            "EVAL_FREQUENCIES_RAD_S"]
 
-TRAJECTORY_OMEGA_RAD_S = 40.0
-"""Natural frequency omega_tr [rad/s] of the trajectory generator (Eq. 17; the paper leaves
-it open). Well below the closed-loop bandwidth of the position loops (~79 rad/s, EMA loop
-crossover 33 rad/s with the SHA closed), so the loops can follow the trajectory and the
-feed-forward does the rest. The time-domain trajectory generator uses the same default."""
+TRAJECTORY_OMEGA_RAD_S = OMEGA_TR
+"""Natural frequency omega_tr [rad/s] of the trajectory generator (Eq. 17), the same
+constant as the time-domain generator's :data:`hasctl.controllers.trajectory.OMEGA_TR`
+(reasons in docs/assumptions.md)."""
 
-TRAJECTORY_ZETA = 1.0
-"""Damping ratio zeta_tr [-] of the trajectory generator: critically damped, so the
-trajectory never overshoots the pilot command."""
+TRAJECTORY_ZETA = ZETA_TR
+"""Damping ratio zeta_tr [-] of the trajectory generator (critically damped), the same
+constant as :data:`hasctl.controllers.trajectory.ZETA_TR`."""
 
 EVAL_FREQUENCIES_RAD_S = (1.0, 10.0, 40.0)
 """Frequencies [rad/s] at which the report tabulates the feed-forward benefit."""
