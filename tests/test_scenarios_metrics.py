@@ -93,3 +93,11 @@ def test_divergence_raises():
 def test_scenario_type_check():
     with pytest.raises(ParameterError):
         Scenario(substeps=0)
+
+
+def test_wall_time_cap():
+    # a zero wall-time budget stops the run after its first chunk, naming the cap
+    with pytest.raises(SimulationError, match="wall-time cap"):
+        simulate(SCENARIOS["step"], STRATEGIES["pid"], max_wall_time=0.0)
+    with pytest.raises(ParameterError, match="max_samples"):
+        simulate(SCENARIOS["step"], STRATEGIES["pid"], max_samples=10)
