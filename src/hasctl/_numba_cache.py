@@ -1,0 +1,63 @@
+"""Guard against stale numba caches across modules.
+
+numba's ``cache=True`` keys a function's cached machine code on the source
+file *of that function* only. When a compiled function calls a compiled
+function from another module (the engine loop calls the controllers, the
+fuzzy engine and ``plant_rhs``), editing the callee leaves the caller's cache
+valid in numba's eyes, and the old callee code keeps running, silently.
+
+:func:`refresh` hashes every ``.py`` file of the package and, when the digest
+differs from the one recorded at the last refresh, deletes the package's
+numba cache files (``__pycache__/*.nbi``, ``*.nbc``) before anything is
+compiled or loaded. It runs once when :mod:`hasctl._jit` is imported.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+__all__ = ["refresh", "STAMP_NAME"]
+
+STAMP_NAME = "numba_sources.sha256"
+
+
+def refresh(root: Path | str | None = None) -> bool:
+    """Delete the numba cache of a package tree if any of its sources changed.
+
+    Parameters
+    ----------
+    root : path, optional
+        Package directory (default: the installed ``hasctl`` package).
+
+    Returns
+    -------
+    bool
+        True if cache files were deleted (sources changed since the last refresh).
+    """
+    root = Path(root) if root is not None else Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        h.update(str(f.relative_to(root)).encode())
+        h.update(f.read_bytes())
+    digest = h.hexdigest()
+    stamp = root / "__pycache__" / STAMP_NAME
+    try:
+        if stamp.read_text(encoding="ascii").strip() == digest:
+            return False
+    except OSError:
+        pass
+    deleted = False
+    for pattern in ("*.nbi", "*.nbc"):
+        for f in root.rglob(f"__pycache__/{pattern}"):
+            try:
+                f.unlink()
+                deleted = True
+            except OSError:  # pragma: no cover - read-only install: numba uses its own dir
+                pass
+    try:
+        stamp.parent.mkdir(exist_ok=True)
+        stamp.write_text(digest + "\n", encoding="ascii")
+    except OSError:  # pragma: no cover - read-only install
+        pass
+    return deleted
