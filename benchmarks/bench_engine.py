@@ -126,6 +126,7 @@ def main(argv=None):
           f"inside the workers {statistics.median(cpu) * 1e3:.1f} ms; load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (other processes compete)")
 
+    _sub(_MEMORY, env)   # first process fills the numba cache if needed (compiling costs RAM)
     rss, base, peak, logmb = map(float, _sub(_MEMORY, env))
     print(f"4. 5-s intelligent run with full logging: peak RSS {rss:.0f} MB (process incl. "
           f"numba/LLVM {base:.0f} MB before the run), traced Python allocations peak "
