@@ -26,6 +26,7 @@ def test_cli_writes_outputs(tmp_path, capsys):
     assert "initial_force_fight_peak_kN" in text
     met = json.loads((out / "metrics.json").read_text())
     assert (out / "figure.png").stat().st_size > 1000
+    assert load_scenario(out / "scenario.toml") == load_scenario(sc)
     with open(out / "timeseries.csv") as fh:
         header = next(csv.reader(fh))
     assert "F_fight [kN]" in header and "theta_c [mrad]" in header

@@ -101,3 +101,11 @@ def test_wall_time_cap():
         simulate(SCENARIOS["step"], STRATEGIES["pid"], max_wall_time=0.0)
     with pytest.raises(ParameterError, match="max_samples"):
         simulate(SCENARIOS["step"], STRATEGIES["pid"], max_samples=10)
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_scenario_toml_round_trip(tmp_path, name):
+    sc = SCENARIOS[name].replace(duration=4.0, substeps=3)
+    f = tmp_path / "s.toml"
+    f.write_text(sc.to_toml())
+    assert load_scenario(f) == sc

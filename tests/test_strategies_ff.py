@@ -111,3 +111,11 @@ def test_every_strategy_runs_on_both_scenarios(name):
         # every run ends finite and near the command: |e| below the 30 mrad amplitude
         assert np.all(np.isfinite(r.final_state))
         assert m["tracking_error_max_after_load_mrad"] < 30.0
+
+
+@pytest.mark.parametrize("name", ["pid", "intelligent", "intelligent-measured-ff"])
+def test_strategy_toml_round_trip(tmp_path, name):
+    st = STRATEGIES[name].replace(gains=_tiny(HAND_TUNED, 0.37))
+    f = tmp_path / "s.toml"
+    f.write_text(st.to_toml())
+    assert load_strategy(f) == st     # every field, floats written in round-trip form

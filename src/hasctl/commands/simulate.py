@@ -37,8 +37,8 @@ def register(sub) -> None:
     p = sub.add_parser(
         "simulate", help="simulate a scenario with a control strategy",
         description="Simulate the nonlinear plant with a sampled-data controller; print the "
-                    "metrics and optionally write metrics.json, timeseries.csv and "
-                    "figure.png into --out.")
+                    "metrics and optionally write metrics.json, timeseries.csv, "
+                    "figure.png and the exact scenario.toml/strategy.toml into --out.")
     p.add_argument("--scenario", metavar="NAME|FILE",
                    help=f"scenario name ({', '.join(SCENARIOS)}) or TOML file "
                         "(default: step)")
@@ -130,6 +130,8 @@ def run(args) -> int:
         out.mkdir(parents=True, exist_ok=True)
         (out / "metrics.json").write_text(json.dumps(met, indent=2) + "\n", encoding="utf-8")
         res.to_csv(out / "timeseries.csv")
+        (out / "scenario.toml").write_text(sc.to_toml(), encoding="utf-8")
+        (out / "strategy.toml").write_text(st.to_toml(), encoding="utf-8")
         import matplotlib
         matplotlib.use("Agg")
         fig = res.plot()
@@ -146,5 +148,6 @@ def run(args) -> int:
         ref = f"   (paper: {paper[k]:g})" if k in paper else ""
         print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}{ref}")
     if args.out:
-        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.csv, figure.png")
+        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.csv, figure.png, "
+              "scenario.toml, strategy.toml")
     return 0

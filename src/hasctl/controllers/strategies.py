@@ -123,6 +123,11 @@ class Strategy:
         """Return a copy with fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def to_toml(self) -> str:
+        """TOML text that :func:`load_strategy` reads back to an equal strategy."""
+        from .._toml import dumps
+        return dumps(self.to_dict()) + "\n"
+
     def to_dict(self) -> dict:
         """JSON/TOML-ready dict of every field."""
         return {"name": self.name, "trajectory": self.trajectory,

@@ -251,6 +251,11 @@ class Scenario:
         """Return a copy with fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def to_toml(self) -> str:
+        """TOML text that :func:`load_scenario` reads back to an equal scenario."""
+        from .._toml import dumps
+        return dumps(self.to_dict()) + "\n"
+
     def to_dict(self) -> dict:
         """JSON/TOML-ready dict."""
         return {"name": self.name, "duration": self.duration, "sample_rate": self.sample_rate,
