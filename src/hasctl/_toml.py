@@ -29,7 +29,20 @@ def _value(v, key):
 
 
 def dumps(data: dict, _prefix: str = "") -> str:
-    """Return TOML text for a nested dict (tables after the plain keys)."""
+    """Return TOML text for a nested dict (tables after the plain keys).
+
+    Parameters
+    ----------
+    data : dict
+        Keys to str, bool, int, finite float, lists of those, or nested dicts.
+    _prefix : str
+        Dotted table prefix (internal, for the recursion).
+
+    Returns
+    -------
+    str
+        TOML text.
+    """
     lines = []
     tables = []
     for k, v in data.items():

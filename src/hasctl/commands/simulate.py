@@ -33,7 +33,13 @@ _CONFIG_KEYS = ("scenario", "strategy", "params", "log_every", "options")
 
 
 def register(sub) -> None:
-    """Register the ``simulate`` subcommand."""
+    """Register the ``simulate`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``hasctl`` subparsers.
+    """
     p = sub.add_parser(
         "simulate", help="simulate a scenario with a control strategy",
         description="Simulate the nonlinear plant with a sampled-data controller; print the "
@@ -72,6 +78,17 @@ def _resolve(value, names, getter, loader, from_dict, kind, base_dir):
 
 def run_config(scenario=None, strategy=None, params_file=None, config=None, log_every=None):
     """Resolve a run from command-line values and an optional config file.
+
+    Parameters
+    ----------
+    scenario, strategy : str, optional
+        Names or TOML files (override the config).
+    params_file : str, optional
+        Parameter TOML (SI units; overrides the config's ``params``).
+    config : str, optional
+        Run configuration TOML (module docstring).
+    log_every : int, optional
+        Logging decimation.
 
     Returns
     -------
@@ -116,7 +133,18 @@ def run_config(scenario=None, strategy=None, params_file=None, config=None, log_
 
 
 def run(args) -> int:
-    """Entry point of ``hasctl simulate``."""
+    """Entry point of ``hasctl simulate``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line.
+
+    Returns
+    -------
+    int
+        Exit status (0).
+    """
     if args.list:
         print("scenarios: " + ", ".join(SCENARIOS))
         print("strategies: " + ", ".join(STRATEGIES))

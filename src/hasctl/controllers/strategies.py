@@ -70,7 +70,7 @@ class Strategy:
     ranges : GainRanges
         Scheduled position-gain ranges (Eq. 21, used when ``fuzzy`` is on).
     trajectory_params : TrajectoryParams
-        omega_tr, zeta_tr and the limits.
+        omega_tr [rad/s], zeta_tr [-] and the limits [m/s, m/s^2].
     scaling : PositionScaling
         Input gains of the position schedulers.
     force : ForceLoopParams
@@ -172,6 +172,11 @@ def get_strategy(name: str) -> Strategy:
     ----------
     name : str
         A key of :data:`STRATEGIES`.
+
+    Returns
+    -------
+    Strategy
+        With its gains in [A/m, V/m, ...] (:mod:`hasctl.controllers.gains`).
     """
     if name not in STRATEGIES:
         raise ParameterError(f"strategy '{name}' is unknown{suggest(name, STRATEGIES)}; "
@@ -204,6 +209,11 @@ def strategy_from_dict(data: dict, source: str = "strategy") -> Strategy:
         Keys as in the module docstring; ``base`` names the starting strategy.
     source : str
         Origin used in error messages.
+
+    Returns
+    -------
+    Strategy
+        Values in the units of the TOML layout (SI; gains in [A/m], [V/m], ...).
 
     Raises
     ------
@@ -238,6 +248,7 @@ def load_strategy(path) -> Strategy:
     Returns
     -------
     Strategy
+        Values in SI units (gains in [A/m], [V/m], ...).
     """
     p = Path(path)
     try:

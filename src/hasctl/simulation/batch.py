@@ -26,10 +26,24 @@ _RETURNS = ("result", "metrics")
 
 
 class SerialExecutor:
-    """An executor that runs jobs one after another in this process (``map`` = builtin map)."""
+    """An executor that runs jobs one after another in this process (``map`` = builtin map).
+
+    Results are the same SimulationResult objects (SI units, display units such as [mrad]
+    in their CSV) as from any other executor.
+    """
 
     def map(self, fn, *iterables, **_kwargs):
-        """Apply ``fn`` to the jobs in order."""
+        """Apply ``fn`` to the jobs in order.
+
+        Parameters
+        ----------
+        fn : callable
+            Function of one job.
+        *iterables : iterable
+            The jobs.
+        **_kwargs
+            Ignored (e.g. ``chunksize``).
+        """
         return map(fn, *iterables)
 
 
@@ -44,7 +58,8 @@ def run_job(job):
     Returns
     -------
     SimulationResult or dict
-        The result, or its metrics when ``returns == "metrics"``.
+        The result, or its metrics (e.g. ``initial_force_fight_peak_kN`` [kN]) when
+        ``returns == "metrics"``.
     """
     scenario, strategy, params, options, log_every, returns = job
     res = simulate(scenario, strategy, params, options, log_every=log_every)
@@ -74,7 +89,7 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     Returns
     -------
     list
-        One entry per job, in job order.
+        One entry per job, in job order (metrics in the paper's units, e.g. [kN], [mrad]).
 
     Notes
     -----

@@ -274,7 +274,18 @@ SCENARIOS: dict[str, Scenario] = {
 
 
 def get_scenario(name: str) -> Scenario:
-    """Return the named scenario or raise ParameterError with the close match."""
+    """Return the named scenario or raise ParameterError with the close match.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`SCENARIOS`.
+
+    Returns
+    -------
+    Scenario
+        Command amplitude in [rad], times in [s], rate in [Hz].
+    """
     if name not in SCENARIOS:
         raise ParameterError(f"scenario '{name}' is unknown{suggest(name, SCENARIOS)}; "
                              f"allowed: {', '.join(SCENARIOS)}")
@@ -298,6 +309,17 @@ def _sub(cls, data, base, section, source):
 
 def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
     """Build a scenario from a dict (TOML layout of the module docstring).
+
+    Parameters
+    ----------
+    data : dict
+        Keys as in the module docstring (amplitude [rad], times [s], rates [Hz], load [N]).
+    source : str
+        Origin used in error messages.
+
+    Returns
+    -------
+    Scenario
 
     Raises
     ------
@@ -328,6 +350,7 @@ def load_scenario(path) -> Scenario:
     Returns
     -------
     Scenario
+        Amplitude [rad], times [s], sample rate [Hz], load [N].
     """
     p = Path(path)
     try:
