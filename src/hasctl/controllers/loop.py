@@ -44,7 +44,8 @@ C_GE, C_GDE = 31, 32
 C_DF1, C_DF2, C_FWD = 33, 34, 35
 C_F0 = 36                     # 12 force ranges from C_F0
 C_LIM0 = 48                   # 8 fuzzy input limits: pos e lo/hi, de lo/hi, force e lo/hi, de lo/hi
-N_CP = 56
+C_TUS = 56                    # Tustin coefficients a_s, b_s, a_m, b_m, a_f, b_f
+N_CP = 62
 
 N_CSTATE = 19
 S_TR, S_PS, S_PM, S_FS, S_FM, S_MS, S_MM, S_XRP = 0, 2, 5, 8, 11, 14, 16, 18
@@ -140,8 +141,8 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
     # position loops (Eq. 20-21)
     e_s = x_ref - x[rhs.IX_XS]
     e_m = x_ref - x[rhs.IX_XM]
-    a_s, b_s = tustin_coefficients(cp[C_SWD], dt)
-    a_m, b_m = tustin_coefficients(cp[C_MWD], dt)
+    a_s, b_s = cp[C_TUS], cp[C_TUS + 1]
+    a_m, b_m = cp[C_TUS + 2], cp[C_TUS + 3]
     d_s = filtered_rate(cs[S_PS:S_PS + 3], e_s, a_s, b_s)
     d_m = filtered_rate(cs[S_PM:S_PM + 3], e_m, a_m, b_m)
     g = ws[0:6]
@@ -172,7 +173,7 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
     uff_m = 0.0
     if cp[C_FF] != 0.0:
         if cp[C_FF_MEAS] != 0.0:
-            af, bf = tustin_coefficients(cp[C_FWD], dt)
+            af, bf = cp[C_TUS + 4], cp[C_TUS + 5]
             dfs = af * cs[S_MS + 1] + bf * (f_s - cs[S_MS])
             dfm = af * cs[S_MM + 1] + bf * (f_m - cs[S_MM])
             cs[S_MS], cs[S_MS + 1] = f_s, dfs
@@ -198,7 +199,7 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
         f_ref = 0.5 * (f_s + f_m)
         e_fs = f_ref - f_s
         e_fm = f_ref - f_m
-        af, bf = tustin_coefficients(cp[C_FWD], dt)
+        af, bf = cp[C_TUS + 4], cp[C_TUS + 5]
         dfs_e = filtered_rate(cs[S_FS:S_FS + 3], e_fs, af, bf)
         dfm_e = filtered_rate(cs[S_FM:S_FM + 3], e_fm, af, bf)
         kq = ws[6:12]
@@ -319,5 +320,8 @@ def pack_controller(strategy, dt: float):
     cp[C_F0:C_F0 + 12] = strategy.force.as_list()
     fz_in, fz_rules, fz_out, fz_same, lims = _fuzzy_tables()
     cp[C_LIM0:C_LIM0 + 8] = lims
+    cp[C_TUS:C_TUS + 2] = tustin_coefficients(gs.omega_d, dt)
+    cp[C_TUS + 2:C_TUS + 4] = tustin_coefficients(gm.omega_d, dt)
+    cp[C_TUS + 4:C_TUS + 6] = tustin_coefficients(strategy.force.omega_d, dt)
     cs = np.zeros(N_CSTATE)
     return cp, cs, (fz_in, fz_rules, fz_out, fz_same)
