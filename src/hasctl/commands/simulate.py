@@ -38,16 +38,13 @@ def register(sub) -> None:
     Parameters
     ----------
     sub : argparse._SubParsersAction
-        Subparsers of the ``hasctl`` parser (from ``add_subparsers``); the new parser
-        gets ``--scenario``, ``--strategy``, ``--params``, ``--config``, ``--out``,
-        ``--log-every``, ``--json`` and ``--list`` and :func:`run` as its ``func``
-        default.
+        The ``hasctl`` subparsers.
     """
     p = sub.add_parser(
         "simulate", help="simulate a scenario with a control strategy",
         description="Simulate the nonlinear plant with a sampled-data controller; print the "
-                    "metrics and optionally write metrics.json, timeseries.csv and "
-                    "figure.png into --out.")
+                    "metrics and optionally write metrics.json, timeseries.csv, "
+                    "figure.png and the exact scenario.toml/strategy.toml into --out.")
     p.add_argument("--scenario", metavar="NAME|FILE",
                    help=f"scenario name ({', '.join(SCENARIOS)}) or TOML file "
                         "(default: step)")
@@ -82,36 +79,21 @@ def _resolve(value, names, getter, loader, from_dict, kind, base_dir):
 def run_config(scenario=None, strategy=None, params_file=None, config=None, log_every=None):
     """Resolve a run from command-line values and an optional config file.
 
-    Command-line values take precedence over the config file. Relative file names
-    given in the config file are resolved against the config file's directory,
-    those given on the command line against the working directory.
-
     Parameters
     ----------
-    scenario : str, optional
-        Scenario name (:data:`hasctl.simulation.SCENARIOS`) or TOML file; default the
-        config's ``scenario``, else ``"step"``.
-    strategy : str, optional
-        Strategy name (:data:`hasctl.controllers.strategies.STRATEGIES`) or TOML file;
-        default the config's ``strategy``, else ``"intelligent"``.
-    params_file : str or pathlib.Path, optional
-        Parameter TOML file; default the config's ``params``, else Table 5.
-    config : str or pathlib.Path, optional
-        Run configuration TOML (layout in the module docstring).
+    scenario, strategy : str, optional
+        Names or TOML files (override the config).
+    params_file : str, optional
+        Parameter TOML (SI units; overrides the config's ``params``).
+    config : str, optional
+        Run configuration TOML (module docstring).
     log_every : int, optional
-        Keep every N-th sample; default the config's ``log_every``, else 1.
+        Logging decimation.
 
     Returns
     -------
     tuple
-        ``(scenario, strategy, params, options, log_every)``: a ``Scenario``, a
-        ``Strategy``, a ``HASParameters``, a ``PlantOptions`` and an int.
-
-    Raises
-    ------
-    ParameterError
-        Unreadable or invalid config file, unknown config key or option, or a
-        scenario/strategy that is neither a known name nor a file.
+        ``(scenario, strategy, params, options, log_every)``.
     """
     cfg, base = {}, None
     if config:
@@ -153,21 +135,15 @@ def run_config(scenario=None, strategy=None, params_file=None, config=None, log_
 def run(args) -> int:
     """Entry point of ``hasctl simulate``.
 
-    With ``--list`` prints the scenario and strategy names. Otherwise resolves the
-    run (:func:`run_config`), simulates it, optionally writes ``metrics.json``,
-    ``timeseries.csv`` and ``figure.png`` into ``--out``, and prints the metrics
-    (as JSON with ``--json``; next to the paper's values for the step scenario).
-
     Parameters
     ----------
     args : argparse.Namespace
-        Parsed arguments: ``scenario``, ``strategy``, ``params``, ``config``,
-        ``out``, ``log_every``, ``json`` and ``list``.
+        Parsed command line.
 
     Returns
     -------
     int
-        Exit status, 0.
+        Exit status (0).
     """
     if args.list:
         print("scenarios: " + ", ".join(SCENARIOS))
@@ -182,6 +158,8 @@ def run(args) -> int:
         out.mkdir(parents=True, exist_ok=True)
         (out / "metrics.json").write_text(json.dumps(met, indent=2) + "\n", encoding="utf-8")
         res.to_csv(out / "timeseries.csv")
+        (out / "scenario.toml").write_text(sc.to_toml(), encoding="utf-8")
+        (out / "strategy.toml").write_text(st.to_toml(), encoding="utf-8")
         import matplotlib
         matplotlib.use("Agg")
         fig = res.plot()
@@ -198,5 +176,6 @@ def run(args) -> int:
         ref = f"   (paper: {paper[k]:g})" if k in paper else ""
         print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}{ref}")
     if args.out:
-        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.csv, figure.png")
+        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.csv, figure.png, "
+              "scenario.toml, strategy.toml")
     return 0

@@ -66,17 +66,15 @@ class Strategy:
     force_loop : bool
         Add the force controllers' outputs u_11, u_21 (Figure 5).
     gains : GainSet
-        Fixed position-loop gains (used when ``fuzzy`` is off): SHA kp, ki, kd
-        [A/m, A/(m s), A s/m], EMA [V/m, V/(m s), V s/m], omega_d [rad/s].
+        Fixed position-loop gains (used when ``fuzzy`` is off).
     ranges : GainRanges
-        Scheduled position-gain ranges (Eq. 21, used when ``fuzzy`` is on), in the
-        units of ``gains``.
+        Scheduled position-gain ranges (Eq. 21, used when ``fuzzy`` is on).
     trajectory_params : TrajectoryParams
-        omega_tr [rad/s], zeta_tr [-] and the limits v_max [m/s], a_max [m/s^2].
+        omega_tr [rad/s], zeta_tr [-] and the limits [m/s, m/s^2].
     scaling : PositionScaling
-        Input gains of the position schedulers, g_e [1/m] and g_de [s/m].
+        Input gains of the position schedulers.
     force : ForceLoopParams
-        D_f1 [1/N], D_f2 [s/N] and the force-gain ranges.
+        D_f1, D_f2 and the force-gain ranges.
     ff_load : {"predicted", "measured"}
         Load force fed to the feed-forward: the predicted equal share of the
         surface's inertia (and air spring) load, or the measured actuator force
@@ -124,6 +122,11 @@ class Strategy:
     def replace(self, **changes) -> Strategy:
         """Return a copy with fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
+
+    def to_toml(self) -> str:
+        """TOML text that :func:`load_strategy` reads back to an equal strategy."""
+        from .._toml import dumps
+        return dumps(self.to_dict()) + "\n"
 
     def to_dict(self) -> dict:
         """JSON/TOML-ready dict of every field."""
@@ -173,13 +176,7 @@ def get_strategy(name: str) -> Strategy:
     Returns
     -------
     Strategy
-        The shared frozen instance, with the default gains and parameters (SI
-        units, e.g. trajectory omega_tr [rad/s]; see :class:`Strategy`).
-
-    Raises
-    ------
-    ParameterError
-        Unknown name (with the close match and the allowed names).
+        With its gains in [A/m, V/m, ...] (:mod:`hasctl.controllers.gains`).
     """
     if name not in STRATEGIES:
         raise ParameterError(f"strategy '{name}' is unknown{suggest(name, STRATEGIES)}; "
@@ -209,18 +206,14 @@ def strategy_from_dict(data: dict, source: str = "strategy") -> Strategy:
     Parameters
     ----------
     data : dict
-        Keys as in the module docstring, values in SI units (``gains`` as
-        :func:`hasctl.controllers.gains.gains_from_dict`, e.g. SHA kp [A/m];
-        ``trajectory_params.omega`` [rad/s]; ``scaling.g_e`` [1/m];
-        ``force.d_f1`` [1/N]); ``base`` names the starting strategy (default
-        ``"pid"``), whose values are kept where ``data`` is silent.
+        Keys as in the module docstring; ``base`` names the starting strategy.
     source : str
         Origin used in error messages.
 
     Returns
     -------
     Strategy
-        Named ``data["name"]``, else the ``base`` name, else ``"custom"``.
+        Values in the units of the TOML layout (SI; gains in [A/m], [V/m], ...).
 
     Raises
     ------
@@ -250,17 +243,12 @@ def load_strategy(path) -> Strategy:
     Parameters
     ----------
     path : str or pathlib.Path
-        TOML file; values in SI units as for :func:`strategy_from_dict` (e.g.
-        ``trajectory_params.omega`` [rad/s], SHA gain kp [A/m]).
+        TOML file.
 
     Returns
     -------
     Strategy
-
-    Raises
-    ------
-    ParameterError
-        Unreadable file, invalid TOML, unknown keys or invalid values.
+        Values in SI units (gains in [A/m], [V/m], ...).
     """
     p = Path(path)
     try:

@@ -28,10 +28,8 @@ _RETURNS = ("result", "metrics")
 class SerialExecutor:
     """An executor that runs jobs one after another in this process (``map`` = builtin map).
 
-    Pass it as ``simulate_many(jobs, executor=SerialExecutor())`` to avoid worker
-    processes (debugging, profiling, or jobs that cannot be pickled). The results
-    are the same as with a process pool, e.g. the metric ``load_force_fight_peak_kN``
-    [kN] of each run, since the engine is deterministic.
+    Results are the same SimulationResult objects (SI units, display units such as [mrad]
+    in their CSV) as from any other executor.
     """
 
     def map(self, fn, *iterables, **_kwargs):
@@ -40,16 +38,11 @@ class SerialExecutor:
         Parameters
         ----------
         fn : callable
-            Function of one job (:func:`run_job` when called by :func:`simulate_many`).
+            Function of one job.
         *iterables : iterable
-            Jobs, as for the builtin ``map``.
+            The jobs.
         **_kwargs
-            Ignored (accepts executor options such as ``chunksize``).
-
-        Returns
-        -------
-        iterator
-            Lazy ``map`` of ``fn`` over the jobs, in job order.
+            Ignored (e.g. ``chunksize``).
         """
         return map(fn, *iterables)
 
@@ -60,15 +53,12 @@ def run_job(job):
     Parameters
     ----------
     job : tuple
-        ``(scenario, strategy, params, options, log_every, returns)``: the arguments
-        of :func:`hasctl.simulation.simulate` (``log_every`` [samples]) and
-        ``returns`` in ``{"result", "metrics"}``.
+        ``(scenario, strategy, params, options, log_every, returns)``.
 
     Returns
     -------
     SimulationResult or dict
-        The result, or its metrics (:mod:`hasctl.simulation.metrics`, paper units
-        in the names, e.g. ``load_max_deviation_mrad`` [mrad]) when
+        The result, or its metrics (e.g. ``initial_force_fight_peak_kN`` [kN]) when
         ``returns == "metrics"``.
     """
     scenario, strategy, params, options, log_every, returns = job
@@ -91,7 +81,7 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     workers : int, optional
         Worker processes of the default executor (default 2, the machine's cores).
     log_every : int
-        Logging decimation of every run: keep every ``log_every``-th sample [-].
+        Logging decimation of every run.
     returns : {"result", "metrics"}
         Return full :class:`SimulationResult` objects, or only their metrics dicts
         (much less data to send back from worker processes: a 5-s run logs ~20 MB).
@@ -99,14 +89,7 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     Returns
     -------
     list
-        One entry per job, in job order: ``SimulationResult`` objects, or metric
-        dicts (units in the names, e.g. ``initial_force_fight_peak_kN`` [kN]).
-
-    Raises
-    ------
-    ParameterError
-        Invalid ``returns``, malformed job, executor without ``map``, or
-        ``workers`` not an integer >= 1.
+        One entry per job, in job order (metrics in the paper's units, e.g. [kN], [mrad]).
 
     Notes
     -----

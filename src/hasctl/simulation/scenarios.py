@@ -251,6 +251,11 @@ class Scenario:
         """Return a copy with fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def to_toml(self) -> str:
+        """TOML text that :func:`load_scenario` reads back to an equal scenario."""
+        from .._toml import dumps
+        return dumps(self.to_dict()) + "\n"
+
     def to_dict(self) -> dict:
         """JSON/TOML-ready dict."""
         return {"name": self.name, "duration": self.duration, "sample_rate": self.sample_rate,
@@ -274,19 +279,12 @@ def get_scenario(name: str) -> Scenario:
     Parameters
     ----------
     name : str
-        A key of :data:`SCENARIOS` (``"step"``, ``"dynamic"``, ``"sine"``,
-        ``"chirp"``, ``"multisine"``).
+        A key of :data:`SCENARIOS`.
 
     Returns
     -------
     Scenario
-        The shared frozen instance; all named scenarios have a command amplitude
-        of 0.03 [rad], the jerk load at 2.5 [s] and run 5 [s] at 10 [kHz].
-
-    Raises
-    ------
-    ParameterError
-        Unknown name (with the close match and the allowed names).
+        Command amplitude in [rad], times in [s], rate in [Hz].
     """
     if name not in SCENARIOS:
         raise ParameterError(f"scenario '{name}' is unknown{suggest(name, SCENARIOS)}; "
@@ -315,11 +313,7 @@ def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
     Parameters
     ----------
     data : dict
-        Top-level keys ``base``, ``name``, ``duration`` [s], ``sample_rate`` [Hz],
-        ``substeps`` and the tables ``command`` (amplitude [rad], times [s],
-        frequencies [Hz]) and ``load`` (amplitude [N], times [s]); ``base`` names
-        the starting scenario (default ``"step"``), whose values (and name) are
-        kept where ``data`` is silent.
+        Keys as in the module docstring (amplitude [rad], times [s], rates [Hz], load [N]).
     source : str
         Origin used in error messages.
 
@@ -351,18 +345,12 @@ def load_scenario(path) -> Scenario:
     Parameters
     ----------
     path : str or pathlib.Path
-        TOML file in the layout of the module docstring (``duration`` [s],
-        ``sample_rate`` [Hz], command amplitude [rad], load amplitude [N]); see
-        :func:`scenario_from_dict`.
+        TOML file.
 
     Returns
     -------
     Scenario
-
-    Raises
-    ------
-    ParameterError
-        Unreadable file, invalid TOML, unknown keys or invalid values.
+        Amplitude [rad], times [s], sample rate [Hz], load [N].
     """
     p = Path(path)
     try:
