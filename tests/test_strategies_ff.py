@@ -70,6 +70,40 @@ def test_loop_schedules_gains_with_eq21():
             assert out[O_GAIN0 + k0 + q] == pytest.approx((hi - lo) * kprime + lo, rel=1e-12)
 
 
+def test_schedulers_update_at_schedule_rate_and_hold_in_between():
+    """K' re-inferred every fs/schedule_rate-th sample, held in between (docs/assumptions.md)."""
+    st = STRATEGIES["intelligent"]            # schedule_rate 1000 Hz
+    dt = 1e-4                                 # fs = 10 kHz -> every 10th sample
+    cp, cs, tables = pack_controller(st, dt)
+    p = pack_parameters(TABLE5, PlantOptions())
+    out = np.zeros(N_OUT)
+    ws = np.zeros(N_WORK)
+    gains = []
+    for k in range(25):
+        x = np.zeros(8)
+        x[0] = -2.0e-4 * (1 + 0.1 * k)        # error changes every sample
+        controller_step(0.0, x, p, cp, cs, *tables, out, ws)
+        gains.append(out[O_GAIN0])
+    gains = np.array(gains)
+    # updates at samples 0, 10, 20 only: constant within each block (exactly: held value)
+    for blk in (gains[0:10], gains[10:20], gains[20:25]):
+        assert np.all(blk == blk[0])
+    assert gains[10] != gains[0] and gains[20] != gains[10]
+    # scheduling at every sample: the gain changes at every sample
+    cp2, cs2, tables2 = pack_controller(st.replace(schedule_rate=1e4), dt)
+    g2 = []
+    for k in range(5):
+        x = np.zeros(8)
+        x[0] = -2.0e-4 * (1 + 0.1 * k)
+        controller_step(0.0, x, p, cp2, cs2, *tables2, out, ws)
+        g2.append(out[O_GAIN0])
+    assert len(set(g2)) == 5
+    with pytest.raises(ParameterError, match="schedule_rate = 3000 Hz must divide"):
+        pack_controller(st.replace(schedule_rate=3000.0), dt)
+    with pytest.raises(ParameterError, match="strategy.schedule_rate = 0 Hz"):
+        st.replace(schedule_rate=0.0)
+
+
 def _tiny(gs: GainSet, f: float) -> GainSet:
     return GainSet(PIDGains(gs.sha.kp * f, gs.sha.ki * f, gs.sha.kd * f, gs.sha.omega_d, "sha"),
                    PIDGains(gs.ema.kp * f, gs.ema.ki * f, gs.ema.kd * f, gs.ema.omega_d, "ema"))
@@ -119,3 +153,15 @@ def test_strategy_toml_round_trip(tmp_path, name):
     f = tmp_path / "s.toml"
     f.write_text(st.to_toml())
     assert load_strategy(f) == st     # every field, floats written in round-trip form
+
+
+def test_scheduler_rate_1khz_matches_full_rate_scheduling():
+    """1 kHz gain scheduling changes the paper's metrics by far less than 1 % (step)."""
+    st = STRATEGIES["intelligent"]
+    a = simulate(SCENARIOS["step"], st).metrics()
+    b = simulate(SCENARIOS["step"], st.replace(schedule_rate=1e4)).metrics()
+    for k in ("initial_force_fight_peak_kN", "load_force_fight_peak_kN",
+              "load_max_deviation_mrad", "tracking_error_rms_before_load_mrad"):
+        # the gains move on the loops' time scale (crossovers 6-20 Hz); holding them for
+        # 1 ms changes each metric by ~1e-3 relative (measured 0.07 % at most): 1 % bound
+        assert a[k] == pytest.approx(b[k], rel=1e-2), k

@@ -45,10 +45,13 @@ C_DF1, C_DF2, C_FWD = 33, 34, 35
 C_F0 = 36                     # 12 force ranges from C_F0
 C_LIM0 = 48                   # 8 fuzzy input limits: pos e lo/hi, de lo/hi, force e lo/hi, de lo/hi
 C_TUS = 56                    # Tustin coefficients a_s, b_s, a_m, b_m, a_f, b_f
-N_CP = 62
+C_SCHED = 62                  # fuzzy schedulers update every C_SCHED-th sample
+N_CP = 63
 
-N_CSTATE = 19
+N_CSTATE = 32
 S_TR, S_PS, S_PM, S_FS, S_FM, S_MS, S_MM, S_XRP = 0, 2, 5, 8, 11, 14, 16, 18
+S_CNT = 19                    # samples since the last scheduler update
+S_KQ = 20                     # held K': position SHA (3), EMA (3), force SHA (3), EMA (3)
 
 OUTPUT_NAMES = (
     "u_sv", "u_m", "x_ref", "x_tr", "v_tr", "a_tr", "j_tr", "u_1", "u_2", "u_ff_sv", "u_ff_m",
@@ -146,15 +149,21 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
     d_s = filtered_rate(cs[S_PS:S_PS + 3], e_s, a_s, b_s)
     d_m = filtered_rate(cs[S_PM:S_PM + 3], e_m, a_m, b_m)
     g = ws[0:6]
+    # the schedulers run every C_SCHED-th sample (counter 0), K' held in between
+    sched = cs[S_CNT] == 0.0
+    cs[S_CNT] = 0.0 if cs[S_CNT] + 1.0 >= cp[C_SCHED] else cs[S_CNT] + 1.0
     if cp[C_FUZZY] != 0.0:
-        kq = ws[6:9]
-        _schedule(cp[C_GE] * e_s, cp[C_GDE] * d_s, cp, C_LIM0, fz_in, 0, fz_rules, 0,
-                  fz_out, fz_same, 0, 3, kq, out, O_FZ0)
+        kq = cs[S_KQ:S_KQ + 3]
+        if sched:
+            _schedule(cp[C_GE] * e_s, cp[C_GDE] * d_s, cp, C_LIM0, fz_in, 0, fz_rules, 0,
+                      fz_out, fz_same, 0, 3, kq, out, O_FZ0)
         for z in range(3):
             lo = cp[C_R0 + 2 * z]
             g[z] = (cp[C_R0 + 2 * z + 1] - lo) * kq[z] + lo
-        _schedule(cp[C_GE] * e_m, cp[C_GDE] * d_m, cp, C_LIM0, fz_in, 0, fz_rules, 0,
-                  fz_out, fz_same, 0, 3, kq, out, O_FZ0 + 2)
+        kq = cs[S_KQ + 3:S_KQ + 6]
+        if sched:
+            _schedule(cp[C_GE] * e_m, cp[C_GDE] * d_m, cp, C_LIM0, fz_in, 0, fz_rules, 0,
+                      fz_out, fz_same, 0, 3, kq, out, O_FZ0 + 2)
         for z in range(3):
             lo = cp[C_R0 + 6 + 2 * z]
             g[3 + z] = (cp[C_R0 + 7 + 2 * z] - lo) * kq[z] + lo
@@ -206,12 +215,13 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
         for z in range(6):
             kq[z] = 0.5
         if cp[C_FUZZY] != 0.0:
-            ks = ws[22:25]
-            _schedule(cp[C_DF1] * e_fs, cp[C_DF2] * dfs_e, cp, C_LIM0 + 4, fz_in, 2, fz_rules,
-                      1, fz_out, fz_same, 3, 3, ks, out, O_FZ0 + 4)
-            km = ws[25:28]
-            _schedule(cp[C_DF1] * e_fm, cp[C_DF2] * dfm_e, cp, C_LIM0 + 4, fz_in, 2, fz_rules,
-                      1, fz_out, fz_same, 6, 3, km, out, O_FZ0 + 6)
+            ks = cs[S_KQ + 6:S_KQ + 9]
+            km = cs[S_KQ + 9:S_KQ + 12]
+            if sched:
+                _schedule(cp[C_DF1] * e_fs, cp[C_DF2] * dfs_e, cp, C_LIM0 + 4, fz_in, 2,
+                          fz_rules, 1, fz_out, fz_same, 3, 3, ks, out, O_FZ0 + 4)
+                _schedule(cp[C_DF1] * e_fm, cp[C_DF2] * dfm_e, cp, C_LIM0 + 4, fz_in, 2,
+                          fz_rules, 1, fz_out, fz_same, 6, 3, km, out, O_FZ0 + 6)
             for z in range(3):
                 kq[z] = ks[z]
                 kq[3 + z] = km[z]
@@ -323,5 +333,13 @@ def pack_controller(strategy, dt: float):
     cp[C_TUS:C_TUS + 2] = tustin_coefficients(gs.omega_d, dt)
     cp[C_TUS + 2:C_TUS + 4] = tustin_coefficients(gm.omega_d, dt)
     cp[C_TUS + 4:C_TUS + 6] = tustin_coefficients(strategy.force.omega_d, dt)
+    fs = 1.0 / dt
+    every = fs / strategy.schedule_rate
+    n_every = max(1, int(round(every)))
+    if strategy.schedule_rate < fs and abs(every - n_every) > 1e-9 * every:
+        raise ParameterError(
+            f"strategy.schedule_rate = {strategy.schedule_rate:g} Hz must divide the "
+            f"controller sample rate {fs:g} Hz (the schedulers update every n-th sample)")
+    cp[C_SCHED] = float(n_every)
     cs = np.zeros(N_CSTATE)
     return cp, cs, (fz_in, fz_rules, fz_out, fz_same)

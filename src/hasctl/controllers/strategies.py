@@ -36,7 +36,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ParameterError, suggest
+from ..errors import ParameterError, check_real, suggest
 from .force import DEFAULT_FORCE, DEFAULT_SCALING, ForceLoopParams, PositionScaling
 from .gains import HAND_TUNED, GainSet, gains_from_dict
 from .ranges import DEFAULT_RANGES, GainRanges
@@ -79,6 +79,13 @@ class Strategy:
         Load force fed to the feed-forward: the predicted equal share of the
         surface's inertia (and air spring) load, or the measured actuator force
         with its numerically differentiated rate (the paper's literal form).
+    schedule_rate : float
+        Update rate of the fuzzy schedulers [Hz] (default 1000 Hz): the
+        scheduled gains K' are re-inferred every ``fs / schedule_rate``-th
+        controller sample and held in between, while the PIDs, the
+        feed-forward and the force loops run at the full sample rate ``fs``.
+        Must divide ``fs`` (checked when the run is prepared); a value equal
+        to ``fs`` schedules at every sample (docs/assumptions.md).
     """
 
     name: str = "custom"
@@ -92,6 +99,7 @@ class Strategy:
     scaling: PositionScaling = DEFAULT_SCALING
     force: ForceLoopParams = DEFAULT_FORCE
     ff_load: str = "predicted"
+    schedule_rate: float = 1000.0
 
     def __post_init__(self):
         for key in ("trajectory", "feedforward", "fuzzy", "force_loop"):
@@ -106,6 +114,8 @@ class Strategy:
             raise ParameterError(
                 f"strategy.ff_load = {self.ff_load!r}{suggest(str(self.ff_load), _FF_LOADS)} "
                 f"is not allowed; allowed: {', '.join(_FF_LOADS)}")
+        object.__setattr__(self, "schedule_rate", check_real(
+            "strategy.schedule_rate", self.schedule_rate, "Hz", low=0.0))
         checks = (("gains", GainSet), ("ranges", GainRanges),
                   ("trajectory_params", TrajectoryParams), ("scaling", PositionScaling),
                   ("force", ForceLoopParams))
@@ -133,6 +143,7 @@ class Strategy:
         return {"name": self.name, "trajectory": self.trajectory,
                 "feedforward": self.feedforward, "fuzzy": self.fuzzy,
                 "force_loop": self.force_loop, "ff_load": self.ff_load,
+                "schedule_rate": self.schedule_rate,
                 "gains": self.gains.to_dict(), "ranges": self.ranges.to_dict(),
                 "trajectory_params": self.trajectory_params.to_dict(),
                 "scaling": self.scaling.to_dict(), "force": self.force.to_dict()}
@@ -185,7 +196,7 @@ def get_strategy(name: str) -> Strategy:
 
 
 _KEYS = ("base", "name", "trajectory", "feedforward", "fuzzy", "force_loop", "ff_load",
-         "gains", "ranges", "trajectory_params", "scaling", "force")
+         "schedule_rate", "gains", "ranges", "trajectory_params", "scaling", "force")
 
 
 def _sub(cls, data, base, section, source):
@@ -226,7 +237,7 @@ def strategy_from_dict(data: dict, source: str = "strategy") -> Strategy:
                                  f"allowed: {', '.join(_KEYS)}")
     base = get_strategy(data.get("base", "pid"))
     kw = {k: data[k] for k in ("name", "trajectory", "feedforward", "fuzzy", "force_loop",
-                               "ff_load") if k in data}
+                               "ff_load", "schedule_rate") if k in data}
     if "gains" in data:
         kw["gains"] = gains_from_dict(data["gains"], base=base.gains, source=source)
     for key, cls in (("ranges", GainRanges), ("trajectory_params", TrajectoryParams),
