@@ -90,7 +90,7 @@ def pack_parameters(params: HASParameters, options: PlantOptions = PlantOptions(
 
     Returns
     -------
-    ndarray, shape (30,)
+    ndarray, shape (36,)
         Layout given by the ``P_*`` indices of :mod:`hasctl.plant.rhs`; every
         entry in SI units (e.g. bulk modulus [Pa]), flags as 0.0/1.0 [-].
     """
@@ -127,6 +127,12 @@ def pack_parameters(params: HASParameters, options: PlantOptions = PlantOptions(
     p[rhs.P_KAERO] = c.aero_stiffness
     p[rhs.P_VALVE_LAW] = rhs.VALVE_ORIFICE if options.valve_law == "orifice" else rhs.VALVE_LINEAR
     p[rhs.P_LIMITS] = 1.0 if options.limits else 0.0
+    p[rhs.P_INV_MJ] = 1.0 / s.piston_mass
+    p[rhs.P_G4EV] = 4.0 * s.bulk_modulus / s.chamber_volume
+    p[rhs.P_INV_L] = 1.0 / e.inductance
+    p[rhs.P_INV_JN] = 1.0 / (e.rotor_inertia * n_kin)
+    p[rhs.P_INV_NF] = 1.0 / n_force
+    p[rhs.P_INV_MC] = 1.0 / c.equivalent_mass
     return p
 
 

@@ -61,8 +61,11 @@ IX_XS, IX_VS, IX_PF, IX_XM, IX_VM, IX_IM, IX_XC, IX_VC = range(8)
  P_ISV_MAX, P_XSV_MAX,
  P_KE, P_L, P_R, P_KT, P_JM, P_BM, P_NKIN, P_NFORCE, P_KMS, P_UM_MAX, P_IM_MAX,
  P_MC, P_RC, P_KAERO,
- P_VALVE_LAW, P_LIMITS) = range(30)
-N_PARAMS = 30
+ P_VALVE_LAW, P_LIMITS,
+ P_INV_MJ, P_G4EV, P_INV_L, P_INV_JN, P_INV_NF, P_INV_MC) = range(36)
+N_PARAMS = 36
+"""Length of the packed parameter vector; the last six entries are derived reciprocals
+(1/m_j, 4E/V, 1/L_m, 1/(j_m N_kin), 1/N_force, 1/M_c) so the hot loop multiplies."""
 
 VALVE_LINEAR = 0.0
 VALVE_ORIFICE = 1.0
@@ -117,7 +120,7 @@ def plant_rhs(x, u, p, dx):
         State in the layout of the module docstring, SI units.
     u : ndarray, shape (3,)
         ``[u_sv [A], u_m [V], F_air [N]]``.
-    p : ndarray, shape (30,)
+    p : ndarray, shape (36,)
         Packed parameters (:func:`hasctl.plant.coupled.pack_parameters`).
     dx : ndarray, shape (8,)
         Output, derivatives in SI units per second.
@@ -153,24 +156,23 @@ def plant_rhs(x, u, p, dx):
     # SHA, Eq. 8-10
     q = valve_flow(x_sv, p_f, p)
     dx[IX_XS] = v_s
-    dx[IX_VS] = (p[P_AREA] * p_f - p[P_BJ] * v_s - f_s) / p[P_MJ]
-    dx[IX_PF] = 4.0 * p[P_E] / p[P_VOL] * (q - p[P_KAC] * p_f - p[P_AREA] * v_s)
+    dx[IX_VS] = (p[P_AREA] * p_f - p[P_BJ] * v_s - f_s) * p[P_INV_MJ]
+    dx[IX_PF] = p[P_G4EV] * (q - p[P_KAC] * p_f - p[P_AREA] * v_s)
 
     # EMA, Eq. 12-15
-    di = (u_m - p[P_KE] * p[P_NKIN] * v_m - p[P_R] * i_m) / p[P_L]
+    di = (u_m - p[P_KE] * p[P_NKIN] * v_m - p[P_R] * i_m) * p[P_INV_L]
     if limits:
         if i_m >= p[P_IM_MAX] and di > 0.0:
             di = 0.0
         elif i_m <= -p[P_IM_MAX] and di < 0.0:
             di = 0.0
     dx[IX_XM] = v_m
-    dx[IX_VM] = (p[P_KT] * i_m - p[P_BM] * p[P_NKIN] * v_m - f_m / p[P_NFORCE]) / (
-        p[P_JM] * p[P_NKIN])
+    dx[IX_VM] = (p[P_KT] * i_m - p[P_BM] * p[P_NKIN] * v_m - f_m * p[P_INV_NF]) * p[P_INV_JN]
     dx[IX_IM] = di
 
     # surface, Eq. 4-7
     dx[IX_XC] = v_c
-    dx[IX_VC] = (f_s + f_m - p[P_KAERO] * x_c - u[2]) / p[P_MC]
+    dx[IX_VC] = (f_s + f_m - p[P_KAERO] * x_c - u[2]) * p[P_INV_MC]
 
 
 @njit
@@ -183,7 +185,7 @@ def plant_derivative(x, u, p):
         State [SI].
     u : ndarray, shape (3,)
         Inputs ``[u_sv [A], u_m [V], F_air [N]]``.
-    p : ndarray, shape (30,)
+    p : ndarray, shape (36,)
         Packed parameters.
 
     Returns
@@ -204,7 +206,7 @@ def plant_forces(x, p):
     ----------
     x : ndarray, shape (8,)
         State [SI].
-    p : ndarray, shape (30,)
+    p : ndarray, shape (36,)
         Packed parameters.
 
     Returns
@@ -227,7 +229,7 @@ def limit_activity(x, u, p, flags):
         State [SI].
     u : ndarray, shape (3,)
         Inputs as commanded (before saturation) [A, V, N].
-    p : ndarray, shape (30,)
+    p : ndarray, shape (36,)
         Packed parameters.
     flags : ndarray, shape (4,)
         Output: valve current [A], spool stroke [m], motor voltage [V], motor
