@@ -10,14 +10,32 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from . import __version__
-from .errors import ParameterError, SimulationError
+from .errors import ParameterError, SimulationError, suggest
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 COMMANDS = ["model", "frequency", "fuzzy", "simulate"]
+
+
+_CHOICE = re.compile(r"invalid choice: '(?P<v>[^']*)' \(choose from (?P<c>.*)\)")
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose usage errors are ONE line, with the close match of a bad choice."""
+
+    def error(self, message):
+        """Print ``<prog>: error: <message>`` as one line and exit with status 2."""
+        m = _CHOICE.search(message)
+        if m:
+            choices = re.findall(r"'([^']*)'", m.group("c"))
+            message = message.replace(f"'{m.group('v')}'",
+                                      f"'{m.group('v')}'{suggest(m.group('v'), choices)}", 1)
+        message = " ".join(message.split())
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -27,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
     """
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="hasctl",
         description="Analyse and simulate the SHA/EMA hybrid actuation system "
                     "(Ur Rehman et al., Mathematics 2023, 11, 1576).")

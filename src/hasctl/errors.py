@@ -10,7 +10,7 @@ from __future__ import annotations
 import difflib
 import math
 
-__all__ = ["ParameterError", "SimulationError", "suggest"]
+__all__ = ["ParameterError", "SimulationError", "suggest", "with_source"]
 
 
 class ParameterError(ValueError):
@@ -33,6 +33,25 @@ def suggest(name: str, candidates) -> str:
     """
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def with_source(exc: ParameterError, source) -> ParameterError:
+    """Return ``exc`` as a ParameterError whose message names the file it came from.
+
+    Parameters
+    ----------
+    exc : ParameterError
+        An error raised while building an object from a file's contents.
+    source : str or os.PathLike
+        The file (or other origin); prefixed as ``"<source>: "`` unless the
+        message already names it.
+
+    Returns
+    -------
+    ParameterError
+    """
+    msg = str(exc)
+    return exc if str(source) in msg else ParameterError(f"{source}: {msg}")
 
 
 def check_real(name: str, value, unit: str, *, low=None, high=None, low_open=True,

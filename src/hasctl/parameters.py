@@ -21,7 +21,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import ParameterError, check_real, suggest
+from .errors import ParameterError, check_real, suggest, with_source
 
 __all__ = [
     "SHAParameters",
@@ -343,5 +343,8 @@ def load_parameters(path, base: HASParameters = TABLE5) -> HASParameters:
         raise ParameterError(
             f"parameter file {p}: contains no sections; expected at least one of "
             f"[sha], [ema], [surface] (an empty or truncated file is rejected)")
-    params = parameters_from_dict(data, base=base, source=str(p))
+    try:
+        params = parameters_from_dict(data, base=base, source=str(p))
+    except ParameterError as exc:
+        raise with_source(exc, p) from None
     return dataclasses.replace(params, name=f"{base.name} + {p.name}", citation=base.citation)

@@ -10,6 +10,8 @@ from ..errors import ParameterError
 
 __all__ = ["register", "run"]
 
+_MAX_GRID = 1001
+
 
 def register(sub) -> None:
     """Register the ``fuzzy`` subcommand.
@@ -72,8 +74,9 @@ def run(args) -> int:
         firing = sched.firing(e, de)
         print(json.dumps(firing.to_dict(), indent=2) if args.json else firing.format())
         return 0
-    if args.grid < 2:
-        raise ParameterError(f"--grid N = {args.grid} is out of range; allowed an integer >= 2")
+    if not 2 <= args.grid <= _MAX_GRID:
+        raise ParameterError(f"--grid N = {args.grid} is out of range; allowed an integer in "
+                             f"[2, {_MAX_GRID}] (N x N points are evaluated and stored)")
     for flag, rng in (("--e-range", args.e_range), ("--de-range", args.de_range)):
         if rng is not None and not (all(map(math.isfinite, rng)) and rng[0] < rng[1]):
             raise ParameterError(f"{flag} = {rng[0]} {rng[1]} is invalid; allowed finite "

@@ -87,6 +87,10 @@ def run_config(scenario=None, strategy=None, params_file=None, config=None, log_
             raise ParameterError(f"config file {cp}: cannot be read ({exc.strerror})") from None
         except tomllib.TOMLDecodeError as exc:
             raise ParameterError(f"config file {cp}: invalid TOML ({exc})") from None
+        if not cfg:
+            raise ParameterError(f"config file {cp}: is empty; expected at least one of "
+                                 f"{', '.join(_CONFIG_KEYS)} (an empty or truncated file is "
+                                 "rejected)")
         base = cp.parent
         for k in cfg:
             if k not in _CONFIG_KEYS:
@@ -100,6 +104,9 @@ def run_config(scenario=None, strategy=None, params_file=None, config=None, log_
     if params_file:
         params = load_parameters(params_file)
     elif "params" in cfg:
+        if not isinstance(cfg["params"], str):
+            raise ParameterError(f"config: params = {cfg['params']!r} must be a parameter file "
+                                 "name (a string, relative to the config file)")
         params = load_parameters(base / cfg["params"])
     else:
         params = TABLE5

@@ -29,7 +29,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ParameterError, check_real, suggest
+from ..errors import ParameterError, check_real, suggest, with_source
 
 __all__ = ["PIDGains", "GainSet", "HAND_TUNED", "load_gains", "gains_from_dict"]
 
@@ -202,4 +202,10 @@ def load_gains(path, base: GainSet = HAND_TUNED) -> GainSet:
         raise ParameterError(f"gain file {p}: cannot be read ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"gain file {p}: invalid TOML ({exc})") from None
-    return gains_from_dict(data, base=base, source=str(p))
+    if not data:
+        raise ParameterError(f"gain file {p}: is empty; expected [sha] and/or [ema] "
+                             "(an empty or truncated file is rejected)")
+    try:
+        return gains_from_dict(data, base=base, source=str(p))
+    except ParameterError as exc:
+        raise with_source(exc, p) from None

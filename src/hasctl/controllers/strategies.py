@@ -36,7 +36,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ParameterError, suggest
+from ..errors import ParameterError, suggest, with_source
 from .force import DEFAULT_FORCE, DEFAULT_SCALING, ForceLoopParams, PositionScaling
 from .gains import HAND_TUNED, GainSet, gains_from_dict
 from .ranges import DEFAULT_RANGES, GainRanges
@@ -241,4 +241,10 @@ def load_strategy(path) -> Strategy:
         raise ParameterError(f"strategy file {p}: cannot be read ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"strategy file {p}: invalid TOML ({exc})") from None
-    return strategy_from_dict(data, source=str(p))
+    if not data:
+        raise ParameterError(f"strategy file {p}: is empty; expected at least one of "
+                             f"{', '.join(_KEYS)} (an empty or truncated file is rejected)")
+    try:
+        return strategy_from_dict(data, source=str(p))
+    except ParameterError as exc:
+        raise with_source(exc, p) from None

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from .._jit import njit
-from ..errors import ParameterError, check_real, suggest
+from ..errors import ParameterError, check_real, suggest, with_source
 
 __all__ = ["Command", "JerkLoad", "Scenario", "SCENARIOS", "get_scenario", "load_scenario",
            "scenario_from_dict", "load_force"]
@@ -74,12 +74,14 @@ class Command:
         if self.kind not in _KINDS:
             raise ParameterError(f"command.kind = {self.kind!r}{suggest(str(self.kind), _KINDS)}"
                                  f" is not allowed; allowed: {', '.join(_KINDS)}")
-        check_real("command.amplitude", self.amplitude, "rad", low=-0.5, high=0.5)
+        check_real("command.amplitude", self.amplitude, "rad", low=-0.5, high=0.5,
+                   low_open=False)
         check_real("command.start_time", self.start_time, "s", low=0.0, low_open=False)
         check_real("command.frequency", self.frequency, "Hz", low=0.0)
         check_real("command.f_end", self.f_end, "Hz", low=0.0)
         if not isinstance(self.frequencies, (tuple, list)) or not self.frequencies:
-            raise ParameterError("command.frequencies must be a non-empty list of Hz values")
+            raise ParameterError(f"command.frequencies = {self.frequencies!r} is not allowed; "
+                                 "allowed: a non-empty list of frequencies in Hz, each > 0")
         object.__setattr__(self, "frequencies", tuple(
             check_real("command.frequencies[]", f, "Hz", low=0.0) for f in self.frequencies))
 
@@ -331,4 +333,10 @@ def load_scenario(path) -> Scenario:
         raise ParameterError(f"scenario file {p}: cannot be read ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"scenario file {p}: invalid TOML ({exc})") from None
-    return scenario_from_dict(data, source=str(p))
+    if not data:
+        raise ParameterError(f"scenario file {p}: is empty; expected at least one of "
+                             f"{', '.join(_TOP)} (an empty or truncated file is rejected)")
+    try:
+        return scenario_from_dict(data, source=str(p))
+    except ParameterError as exc:
+        raise with_source(exc, p) from None
