@@ -13,6 +13,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from hasctl.controllers.loop import N_OUT, N_WORK, controller_step
+from hasctl.errors import SimulationError
 from hasctl.plant.rhs import plant_derivative
 from hasctl.simulation.engine import prepare
 from hasctl.simulation.scenarios import load_force
@@ -48,6 +49,10 @@ def reference_run(scenario, strategy, params, options, method="Radau", rtol=1e-1
 
         sol = solve_ivp(f, (t, t + dt), x, method=method, rtol=rtol, atol=atol)
         if not sol.success:
-            raise RuntimeError(sol.message)
+            raise SimulationError(f"reference solver {method} failed at t = {t:.6g} s "
+                                  f"(sample of {dt:g} s): {sol.message}")
+        if not np.all(np.isfinite(sol.y[:, -1])):
+            raise SimulationError(f"reference solver {method}: non-finite state at "
+                                  f"t = {t + dt:.6g} s")
         x = sol.y[:, -1].copy()
     return t_log, xc, fight

@@ -152,6 +152,9 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
         Wrong types, or a sample rate below ``MIN_SAMPLES_PER_MODE`` times the plant's
         fastest mode (the zero-order hold would then excite it; the RK4 substeps
         must also resolve it).
+    SimulationError
+        A packed array (parameters, controller data, command samples, load) holds
+        a non-finite value (names the array and the index or time).
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError(f"scenario must be a Scenario, got {type(scenario).__name__}")
@@ -176,8 +179,18 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     cp, cs, tables = pack_controller(strategy, dt)
     t = np.arange(scenario.n_samples) * dt
     cmd = params.surface.radius * scenario.command.evaluate(t, scenario.duration)
+    lp = scenario.load.as_array()
+    for label, arr in (("plant parameter vector p", p), ("controller parameters", cp),
+                       ("controller state", cs), ("command x_r", cmd), ("load", lp)):
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            k = int(bad[0])
+            where = f"t = {k * dt:.6g} s" if label == "command x_r" else f"index {k}"
+            raise SimulationError(
+                f"{label} has a non-finite entry at {where} ({arr.flat[k]}; {bad.size} such "
+                "entries); the compiled loop would turn it into garbage, so the run is refused")
     return {"p": p, "cp": cp, "cs": cs, "tables": tables, "cmd": np.ascontiguousarray(cmd),
-            "lp": scenario.load.as_array(), "dt": dt, "x0": np.zeros(8)}
+            "lp": lp, "dt": dt, "x0": np.zeros(8)}
 
 
 def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TABLE5,
