@@ -22,6 +22,7 @@ flag in :meth:`LoopMargins.to_dict`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,6 +35,7 @@ from ..controllers.gains import HAND_TUNED, GainSet
 from ..plant import Plant, ss_to_tf
 from .frequency import log_grid, response_function
 from .loops import broken_loop
+from .realisation import realisation_check
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
            "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float"]
@@ -128,6 +130,10 @@ class LoopMargins:
         Grid [rad/s] and loop response on it (for plots).
     gains : dict
         ``kp, ki, kd, omega_d`` of the broken loop's PID (units in docs/frequency_response.md).
+    realisation : RealisationCheck or None
+        Fixed/hidden modes and conditioning of the loop's realisation
+        (:func:`hasctl.analysis.realisation.realisation_check`; set by :func:`loop_margins`).
+        If ``realisation.margins_valid`` is False the margins must not be used.
     """
 
     name: str
@@ -148,6 +154,7 @@ class LoopMargins:
     w: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     L: np.ndarray = field(default_factory=lambda: np.zeros(0, complex), repr=False)
     gains: dict = field(default_factory=dict)
+    realisation: object = None
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units; inf -> None with ``*_infinite`` flags)."""
@@ -173,6 +180,10 @@ class LoopMargins:
         if self.stable is False:
             d["note"] = ("closed loop UNSTABLE (eigenvalues of the closed-loop A matrix): "
                          "the margins above are meaningless")
+        if self.realisation is not None:
+            d["realisation"] = self.realisation.to_dict()
+            if not self.realisation.margins_valid:
+                d["note"] = "; ".join(self.realisation.warnings)
         d.update(self.gains)
         return d
 
@@ -351,13 +362,18 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: 
     Returns
     -------
     LoopMargins
-        With closed-loop poles and ``stable`` from the closed-loop A matrix.
+        With closed-loop poles and ``stable`` from the closed-loop A matrix, and
+        ``realisation`` (hidden modes, conditioning) of the broken loop.
     """
     sys = broken_loop(plant, gains, loop, other, load_pressure=load_pressure)
     poles = np.linalg.eigvals(closed_loop_from_broken(sys))
     label = name or (loop if other == "closed" else f"{loop}_alone")
-    return margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
-                                 poles=poles, gains=getattr(gains, loop).to_dict())
+    res = margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
+                                poles=poles, gains=getattr(gains, loop).to_dict())
+    k = list(sys.output_labels).index("L")
+    check = realisation_check(sys.A, np.asarray(sys.B)[:, 0], np.asarray(sys.C)[k, :],
+                              float(np.asarray(sys.D)[k, 0]))
+    return dataclasses.replace(res, realisation=check)
 
 
 def python_control_margins(sys: control.StateSpace, output="L") -> dict:

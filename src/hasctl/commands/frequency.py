@@ -39,6 +39,8 @@ def run(args) -> int:
         ok = res["requirements"]["checks"][key]["passed"]
         print(f"{key}: GM {gm}, PM {pm}, Ms {m['sensitivity_peak']:.3f} "
               f"-> {'PASS' if ok else 'FAIL'}")
+        for w in m.get("realisation", {}).get("warnings", []):
+            print(f"{key}: WARNING: {w}")
     print(f"report written to {args.out}/frequency_response.md "
           f"({res['meta']['runtime_s']:.1f} s)")
     return 0
