@@ -344,3 +344,18 @@ def test_every_row_is_a_distinct_class():
     ids = [r[0] for r in API] + [r[0] for r in TOML] + [r[0] for r in CLI]
     assert len(ids) == len(set(ids))
     assert len(SCENARIOS) >= 2 and len(STRATEGIES) >= 2  # names the rows rely on exist
+
+
+def test_real_entry_point_one_line_no_traceback(tmp_path):
+    """The installed entry point (``python -m hasctl``) behaves like ``main``: exit 2, one line."""
+    import subprocess
+    import sys
+    bad = tmp_path / "p.toml"
+    bad.write_text("[sha]\nbulk_modulus = -inf\n")
+    proc = subprocess.run([sys.executable, "-m", "hasctl", "model", "--params", str(bad)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    _check(lines[0], ["sha.bulk_modulus", "-inf", "Pa", "p.toml"])
+    TRIED["bad-input classes (CLI)"] += 1
