@@ -22,6 +22,7 @@ flag in :meth:`LoopMargins.to_dict`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,6 +35,7 @@ from ..controllers.gains import HAND_TUNED, GainSet
 from ..plant import Plant, ss_to_tf
 from .frequency import log_grid, response_function
 from .loops import broken_loop
+from .realisation import realisation_check
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
            "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float",
@@ -142,6 +144,10 @@ class LoopMargins:
     open_loop_unstable : int
         Number of poles of ``L`` with ``Re > 0`` (the broken loop's own A matrix; with
         the other loop closed, non-zero means that loop is unstable by itself).
+    realisation : RealisationCheck or None
+        Fixed/hidden modes and conditioning of the loop's realisation
+        (:func:`hasctl.analysis.realisation.realisation_check`; set by :func:`loop_margins`).
+        If ``realisation.margins_valid`` is False the margins must not be used.
     """
 
     name: str
@@ -163,6 +169,7 @@ class LoopMargins:
     L: np.ndarray = field(default_factory=lambda: np.zeros(0, complex), repr=False)
     gains: dict = field(default_factory=dict)
     open_loop_unstable: int = 0
+    realisation: object = None
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units; inf -> None with ``*_infinite`` flags)."""
@@ -189,6 +196,10 @@ class LoopMargins:
         if self.stable is False:
             d["note"] = ("closed loop UNSTABLE (eigenvalues of the closed-loop A matrix): "
                          "the margins above are meaningless")
+        if self.realisation is not None:
+            d["realisation"] = self.realisation.to_dict()
+            if not self.realisation.margins_valid:
+                d["note"] = "; ".join(self.realisation.warnings)
         d.update(self.gains)
         return d
 
@@ -386,16 +397,21 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = HAND_TUNED, loop: 
     Returns
     -------
     LoopMargins
-        With closed-loop poles and ``stable`` from the closed-loop A matrix.
+        With closed-loop poles and ``stable`` from the closed-loop A matrix, and
+        ``realisation`` (hidden modes, conditioning) of the broken loop.
     """
     sys = broken_loop(plant, gains, loop, other, load_pressure=load_pressure)
     poles = np.linalg.eigvals(closed_loop_from_broken(sys))
     label = name or (loop if other == "closed" else f"{loop}_alone")
-    m = margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
-                              poles=poles, gains=getattr(gains, loop).to_dict())
+    res = margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
+                                poles=poles, gains=getattr(gains, loop).to_dict())
     ol = np.linalg.eigvals(np.asarray(sys.A))
-    m.open_loop_unstable = int(np.sum(ol.real > 1e-9 * np.maximum(1.0, np.abs(ol))))
-    return m
+    k = list(sys.output_labels).index("L")
+    check = realisation_check(sys.A, np.asarray(sys.B)[:, 0], np.asarray(sys.C)[k, :],
+                              float(np.asarray(sys.D)[k, 0]))
+    return dataclasses.replace(
+        res, realisation=check,
+        open_loop_unstable=int(np.sum(ol.real > 1e-9 * np.maximum(1.0, np.abs(ol)))))
 
 
 def scaled_loop_tf(sys: control.StateSpace, output="L") -> tuple[control.TransferFunction, float]:
