@@ -17,7 +17,7 @@ from .errors import ParameterError, SimulationError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS = ["model", "frequency", "fuzzy", "simulate"]
+COMMANDS = ["model", "frequency", "fuzzy", "simulate", "tune", "report"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,60 @@
+"""``hasctl report``: the main job - model summary, linear analyses and the paper's comparison.
+
+Writes ``README.md``, ``frequency_response.md``, ``time_domain.md``, PNG figures,
+``results.json`` and ``manifest.json`` into ``--out`` (default ``reports``),
+atomically: an interrupted or failed run leaves the previous report untouched.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from . import add_params_option, params_from_args
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    """Register the ``report`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``hasctl`` subparsers.
+    """
+    p = sub.add_parser(
+        "report", help="write the full report (model, linear analyses, PID vs intelligent)",
+        description="Run the model summary, the linear analyses and the time-domain "
+                    "comparison of the paper's Section 5 and write them into --out.")
+    p.add_argument("--out", default="reports", metavar="DIR", help="report folder "
+                                                                   "(default: reports)")
+    p.add_argument("--quick", action="store_true",
+                   help="short horizons and coarse grids (all files and keys; for tests)")
+    p.add_argument("--retune", action="store_true",
+                   help="re-run the PSO (default weight) instead of using the stored gains")
+    p.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="worker processes of simulate_many (1 = serial)")
+    add_params_option(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Run ``hasctl report``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    int
+        Exit status (0 on success).
+    """
+    from ..report import write_report
+    res = write_report(args.out, params_from_args(args), quick=args.quick, retune=args.retune,
+                       workers=args.workers, argv=["hasctl"] + sys.argv[1:])
+    n = sum(c["holds"] for c in res["claims"])
+    print(f"report written to {args.out}: {n} of {len(res['claims'])} paper claims hold here "
+          f"(see {args.out}/README.md)")
+    return 0

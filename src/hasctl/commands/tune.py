@@ -1,0 +1,94 @@
+"""``hasctl tune``: PSO-tune the PID baseline or the intelligent strategy's ranges.
+
+Without options it regenerates ``src/hasctl/data/pid_gains.toml`` exactly (same
+seed, swarm and cost); ``--strategy intelligent`` the intelligent file; ``--all``
+both sides for every weight of :data:`hasctl.tuning.tuner.WEIGHTS` (PID first,
+since the intelligent ranges are centred on the tuned PID gains).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from ..tuning.progress import TerminalProgress
+from ..tuning.tuner import DEFAULT_SETTINGS, WEIGHTS, TuneSettings, tune
+from . import add_params_option, params_from_args
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    """Register the ``tune`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``hasctl`` subparsers.
+    """
+    d = DEFAULT_SETTINGS
+    p = sub.add_parser(
+        "tune", help="PSO-tune the PID baseline (or the intelligent strategy's ranges)",
+        description="Particle-swarm tuning on the step scenario with the cost ITAE + "
+                    "weight x integral |F_fight| (docs/assumptions.md). Writes the package "
+                    "data file unless --out is given.")
+    p.add_argument("--strategy", choices=("pid", "intelligent"), default="pid")
+    p.add_argument("--weight", choices=tuple(WEIGHTS), default="default",
+                   help="force-fight weight tag: " +
+                        ", ".join(f"{k} = {v:g} mrad s/kN" for k, v in WEIGHTS.items()))
+    p.add_argument("--all", action="store_true",
+                   help="tune pid and intelligent for every weight tag (package data)")
+    p.add_argument("--particles", type=int, default=d.n_particles, metavar="N")
+    p.add_argument("--iterations", type=int, default=d.max_iter, metavar="N")
+    p.add_argument("--seed", type=int, default=d.seed)
+    p.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="worker processes of simulate_many (1 = serial)")
+    p.add_argument("--out", metavar="FILE", help="output TOML (default: the package data file)")
+    p.add_argument("--checkpoint", metavar="FILE", help="PSO checkpoint, rewritten every "
+                                                       "iteration")
+    p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
+    add_params_option(p)
+    p.set_defaults(func=run)
+
+
+def _one(args, strategy, weight, settings, params, out):
+    t0 = time.perf_counter()
+    with TerminalProgress(f"tune {strategy} ({weight})", every=5) as bar:
+        r = tune(strategy, weight, settings, out=out, params=params, workers=args.workers,
+                 progress=bar, checkpoint=args.checkpoint, resume=args.resume)
+    res = r["result"]
+    print(f"{strategy} (weight {weight} = {r['weight']:g} mrad s/kN): cost "
+          f"{r['cost_before']['cost']:.4g} -> {res.cost_best:.4g} mrad s^2 in "
+          f"{res.n_evaluations} evaluations ({res.n_rejected} rejected as unstable, "
+          f"{res.n_nonfinite} non-finite, {r['n_failed']} diverged); {res.stop_message}; "
+          f"{time.perf_counter() - t0:.1f} s; wrote {r['path']}")
+    return 0
+
+
+def run(args) -> int:
+    """Run ``hasctl tune``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    int
+        Exit status (0 on success).
+    """
+    settings = TuneSettings(n_particles=args.particles, max_iter=args.iterations,
+                            seed=args.seed, patience=DEFAULT_SETTINGS.patience,
+                            tol=DEFAULT_SETTINGS.tol)
+    params = params_from_args(args)
+    if args.all:
+        if args.out or args.checkpoint:
+            print("hasctl tune: --all writes the package data files; drop --out/--checkpoint",
+                  file=sys.stderr)
+            return 2
+        for weight in WEIGHTS:
+            for strategy in ("pid", "intelligent"):
+                _one(args, strategy, weight, settings, params, None)
+        return 0
+    return _one(args, args.strategy, args.weight, settings, params, args.out)

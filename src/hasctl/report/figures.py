@@ -1,0 +1,110 @@
+"""Figures equivalent to the paper's Figures 6-11 (PID against intelligent, regions marked).
+
+matplotlib is imported inside the functions (physics never imports plotting).
+"""
+
+from __future__ import annotations
+
+__all__ = ["PAPER_FIGURES", "comparison_figure", "write_paper_figures"]
+
+PAPER_FIGURES = (
+    # (file stem, paper figure, scenario, quantity, title)
+    ("fig06_step_tracking", 6, "step", "tracking", "Tracking response, step command"),
+    ("fig07_step_tracking_error", 7, "step", "error", "Tracking error, step command"),
+    ("fig08_step_force_fight", 8, "step", "fight", "Force fighting, step command"),
+    ("fig09_dynamic_tracking", 9, "dynamic", "tracking", "Tracking response, dynamic command"),
+    ("fig10_dynamic_tracking_error", 10, "dynamic", "error",
+     "Tracking error, dynamic command"),
+    ("fig11_dynamic_force_fight", 11, "dynamic", "fight", "Force fighting, dynamic command"),
+)
+"""(stem, paper figure number, scenario, quantity, title) of each comparison figure."""
+
+_STYLE = {"pid": {"color": "tab:red", "ls": "-", "label": "PID (PSO-tuned)"},
+          "intelligent": {"color": "k", "ls": "--", "label": "intelligent (PSO-tuned ranges)"}}
+
+
+def _regions(ax, scenario):
+    t_on, t_off = scenario.load.start_time, scenario.load.end_time
+    ax.axvspan(0.0, t_on, color="tab:blue", alpha=0.06, lw=0)
+    ax.axvspan(t_on, t_off, color="tab:orange", alpha=0.12, lw=0)
+    ax.axvspan(t_off, scenario.duration, color="tab:green", alpha=0.06, lw=0)
+    y = ax.get_ylim()[1]
+    for x, txt in ((0.5 * t_on, "initial"), (0.5 * (t_on + t_off), "jerk load"),
+                   (0.5 * (t_off + scenario.duration), "after")):
+        ax.text(x, y, txt, ha="center", va="top", fontsize="small", color="0.3")
+
+
+def comparison_figure(runs: dict, quantity: str, title: str = ""):
+    """One paper-style comparison plot of a scenario.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{"pid": SimulationResult, "intelligent": SimulationResult}`` of one scenario.
+    quantity : {"tracking", "error", "fight"}
+        Surface angle theta_c with the command [mrad], tracking error
+        theta_ref - theta_c [mrad], or force fight F_s - F_m [kN].
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Regions: initial (before the load), jerk load (load window), after.
+    """
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7.5, 3.6))
+    first = runs["pid"]
+    if quantity == "tracking":
+        ax.plot(first.t, first.signal("theta_ref"), color="0.5", lw=1.0, label="command")
+    for key in ("pid", "intelligent"):
+        r = runs[key]
+        if quantity == "tracking":
+            y = r.signal("theta_c")
+        elif quantity == "error":
+            y = r.signal("theta_ref") - r.signal("theta_c")
+        elif quantity == "fight":
+            y = r.signal("F_fight")
+        else:
+            raise ValueError(f"quantity = {quantity!r}; allowed tracking, error, fight")
+        ax.plot(r.t, y, lw=1.0, **_STYLE[key])
+    unit = {"tracking": "surface angle [mrad]", "error": "tracking error [mrad]",
+            "fight": "force fight F_s - F_m [kN]"}[quantity]
+    ax.set_ylabel(unit)
+    ax.set_xlabel("t [s]")
+    ax.set_xlim(0.0, first.scenario.duration)
+    if quantity == "error":
+        ax.set_ylim(-8.0, 8.0)
+    _regions(ax, first.scenario)
+    ax.legend(loc="lower right", fontsize="small")
+    ax.set_title(title, fontsize="medium")
+    fig.tight_layout()
+    return fig
+
+
+def write_paper_figures(runs: dict, out_dir, dpi: int = 100) -> dict:
+    """Write the six comparison PNGs of :data:`PAPER_FIGURES`.
+
+    Parameters
+    ----------
+    runs : dict
+        scenario -> ``{"pid", "intelligent"}`` -> SimulationResult.
+    out_dir : pathlib.Path
+        Folder.
+    dpi : int
+        Resolution [dots per inch].
+
+    Returns
+    -------
+    dict
+        stem -> file name.
+    """
+    import matplotlib.pyplot as plt
+    files = {}
+    for stem, num, sc, qty, title in PAPER_FIGURES:
+        fig = comparison_figure(runs[sc], qty, f"{title} (cf. paper Fig. {num})")
+        name = f"{stem}.png"
+        fig.savefig(out_dir / name, dpi=dpi)
+        plt.close(fig)
+        files[stem] = name
+    return files

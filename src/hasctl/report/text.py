@@ -1,0 +1,275 @@
+"""Markdown of the report: ``time_domain.md`` and the index ``README.md``."""
+
+from __future__ import annotations
+
+from ..tuning.tuner import INTELLIGENT_SPACE, PID_FACTOR, WEIGHTS
+from .comparison import ABLATION, LOAD_FACTORS, SIX_METRICS
+
+__all__ = ["claims_table", "time_domain_lines", "readme_lines", "EXPLANATIONS"]
+
+EXPLANATIONS = {
+    "step_initial_ff": (
+        "The PID loops see the raw 30 mrad step, so both actuators are driven hard at once "
+        "and their different dynamics (SHA ~ first order in current, EMA through the motor "
+        "inertia and inductance) open a position gap; the trajectory generator and the "
+        "model-inversion feed-forward make both follow the same smooth reference."),
+    "step_load_ff": (
+        "Under the load both actuators stiffen against the same surface; the fight is set by "
+        "how the two loops share the disturbance. The force loop shares it, so intelligent is "
+        "expected lower; if not, the force loop's ranges are too weak against the tuned PID "
+        "gains (both tuned on the same cost)."),
+    "step_load_dev": (
+        "The deviation under the load is a disturbance-rejection property of the position "
+        "loops. Both strategies use PID position loops of similar strength (the intelligent "
+        "ranges are centred on the tuned PID gains); the fuzzy scheduling raises the gains "
+        "only while the error is large, the trajectory and feed-forward do not act on the "
+        "load at all. The load size is ours (3.5 kN, sized for ~3 mrad with the hand-tuned "
+        "PID), so the absolute numbers are not the paper's."),
+    "step_err_before": (
+        "Measured against the raw command (as the paper's Fig. 7): the intelligent strategy "
+        "follows the trajectory generator, which deliberately rounds the step (omega_tr, "
+        "zeta_tr are ours); that lag counts as tracking error before the load. The PID on "
+        "the raw step reaches 30 mrad faster. The paper's figure shows the opposite; with "
+        "the trajectory as reference the intelligent error would be smaller."),
+    "step_err_after": (
+        "After the load onset the error is the load deviation and its recovery, "
+        "a position-loop property as for the maximum deviation."),
+    "dyn_err_before": (
+        "For the 1 Hz sine (our choice of the paper's unnamed dynamic signal) the trajectory "
+        "generator's second-order filter adds phase lag against the raw command; the "
+        "feed-forward compensates the plant but not the generator's own lag."),
+    "dyn_err_after": ("As before the load, plus the load deviation."),
+    "dyn_ff": (
+        "On a smooth command the feed-forward moves both actuators in step and the force loop "
+        "equalises the remaining force difference."),
+}
+"""Mechanism behind each claim (printed beside the verdict)."""
+
+
+def _f(v, spec=".3g"):
+    return "n/a" if v is None else format(v, spec)
+
+
+def claims_table(claims) -> list[str]:
+    """Markdown table of the paper's claims against ours.
+
+    Parameters
+    ----------
+    claims : list of dict
+        From :func:`hasctl.report.comparison.evaluate_claims`.
+
+    Returns
+    -------
+    list of str
+        Lines.
+    """
+    lines = ["| claim (paper: intelligent lower) | scenario | paper PID | paper intelligent "
+             "| paper ratio | ours PID | ours intelligent | our ratio | holds here |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for c in claims:
+        unit = c["metric"].rsplit("_", 1)[1]
+        lines.append(
+            f"| {c['statement']} (`{c['metric']}`) | {c['scenario']} | "
+            f"{_f(c['paper_pid'])} | {_f(c['paper_intelligent'])} | {_f(c['paper_ratio'], '.2f')}"
+            f" | {_f(c['ours_pid'])} {unit} | {_f(c['ours_intelligent'])} {unit} | "
+            f"{_f(c['ours_ratio'], '.2f')} | {'**yes**' if c['holds'] else '**no**'} |")
+    return lines
+
+
+def _metric_table(rows, header) -> list[str]:
+    lines = ["| " + " | ".join(header) + " | " + " | ".join(SIX_METRICS) + " |",
+             "|" + "---|" * (len(header) + len(SIX_METRICS))]
+    for labels, m in rows:
+        lines.append("| " + " | ".join(labels) + " | " +
+                     " | ".join(_f(m.get(k)) for k in SIX_METRICS) + " |")
+    return lines
+
+
+def _tuning_lines(tuning) -> list[str]:
+    f = tuning["files"]
+    lines = ["## How much tuning each side got", "",
+             "Both sides were tuned by the same seeded constriction PSO (Clerc & Kennedy 2002) "
+             "on the same cost (ITAE of surface tracking + weight x integral |F_fight|, "
+             f"weight {tuning['weight_default']:g} mrad s/kN) on the same 4-s step scenario "
+             "with the jerk load, with the same swarm budget. Costs below are recomputed in "
+             "this run on the tuning scenario [mrad s^2].", "",
+             "| side | what is searched | start point | cost at start | cost tuned | "
+             "evaluations | rejected (unstable) | non-finite | iterations | stop | file |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    what = {"pid": f"kp, ki, kd of both loops in [g/{PID_FACTOR:g}, {PID_FACTOR:g} g] "
+                   "(log10), omega_d fixed",
+            "intelligent": ", ".join(n for n, *_r in INTELLIGENT_SPACE)}
+    for side in ("pid", "intelligent"):
+        m = f[f"{side}_default"]
+        lines.append(
+            f"| {side} | {what[side]} | {tuning['start_points'][side]} | "
+            f"{_f(tuning['cost_before'][side]['cost'], '.4g')} | "
+            f"{_f(tuning['cost_after'][side]['cost'], '.4g')} | {m['n_evaluations']} | "
+            f"{m['n_rejected']} | {m['n_nonfinite']} | {m['n_iter']} | {m['stop_reason']} | "
+            f"`{m['file']}` |")
+    lines += ["", "Regenerate: " + ", ".join(f"`{f[k]['command']}`" for k in
+                                             ("pid_default", "intelligent_default")) +
+              "; every weight: `hasctl tune --all`.", ""]
+    if tuning["retuned"]:
+        lines += ["This report was made with `--retune`: the default-weight sets were "
+                  "re-optimised in this run (the weight-sensitivity rows use the stored sets).",
+                  ""]
+    return lines
+
+
+def time_domain_lines(comp, claims, tuning, figs, quick) -> list[str]:
+    """Markdown lines of ``time_domain.md``.
+
+    Parameters
+    ----------
+    comp : dict
+        From :func:`hasctl.report.comparison.run_comparison`.
+    claims : list of dict
+        Claim verdicts.
+    tuning : dict
+        Tuning summary.
+    figs : dict
+        Figure stem -> file.
+    quick : bool
+        Quick mode.
+
+    Returns
+    -------
+    list of str
+    """
+    sc = comp["scenarios"]
+    lines = ["# Time-domain comparison: PID (PSO-tuned) against the intelligent strategy", "",
+             "Paper: Ur Rehman et al., Mathematics 2023, 11, 1576, Section 5 (Figures 6-11). "
+             "Nonlinear plant (corrected Eq. 4-15, limits on), sampled-data controllers at "
+             f"{sc['step'].sample_rate:g} Hz. Step: 30 mrad at t = 0; dynamic: 30 mrad 1 Hz "
+             f"sine; jerk load {sc['step'].load.amplitude / 1e3:g} kN at "
+             f"{sc['step'].load.start_time:g} s for {sc['step'].load.hold_time:g} s "
+             "(docs/assumptions.md).", ""]
+    if quick:
+        lines += ["**Quick mode**: 3-s runs with a 0.3-s load hold; numbers are not the "
+                  "default report's.", ""]
+    lines += ["## The paper's claims against ours", ""] + claims_table(claims) + [""]
+    lines += ["Ratios are intelligent / PID. The paper prints numbers only for the first "
+              "three claims; the others are statements read from its figures.", ""]
+    lines += ["### Why a claim holds or does not hold here", ""]
+    for c in claims:
+        verdict = "holds" if c["holds"] else "does NOT hold"
+        lines.append(f"- **{c['statement']}** - {verdict} "
+                     f"(ratio {_f(c['ours_ratio'], '.2f')}). {EXPLANATIONS[c['id']]}")
+    lines += ["", "No scenario was adjusted to make a claim hold: the scenarios, load and "
+              "cost were fixed before these runs (docs/assumptions.md).", ""]
+    lines += ["## Figures (cf. paper Figures 6-11)", "",
+              "Shaded: initial region (blue), jerk load (orange), after the load (green).", ""]
+    for stem, name in figs.items():
+        if stem.startswith("fig"):
+            lines += [f"![{stem}]({name})", ""]
+    lines += ["## Ablation", "",
+              "Each row adds one component to the row above (same tuned gains, ranges and "
+              "input gains throughout; without fuzzy scheduling the fixed tuned PID gains are "
+              "used).", ""]
+    for s in ("step", "dynamic"):
+        rows = [((lab,), comp["ablation"][s][k]) for k, lab in ABLATION]
+        lines += [f"### {s}", ""] + _metric_table(rows, ["strategy"]) + [""]
+    lines += [f"![ablation]({figs['ablation']})", ""]
+    lines += ["## Sensitivity of the conclusions", "",
+              "### PSO force-fight weight", "",
+              "Each weight has its own stored tuned sets for both sides "
+              "(`hasctl tune --all`).", ""]
+    for s in ("step", "dynamic"):
+        rows = []
+        for tag in WEIGHTS:
+            for k in ("pid", "intelligent"):
+                rows.append(((f"{tag} ({WEIGHTS[tag]:g})", k), comp["weights"][tag][s][k]))
+        lines += [f"#### {s}", ""] + _metric_table(rows, ["weight [mrad s/kN]", "strategy"])
+        lines.append("")
+    lines += _verdict_lines(comp, "weights", list(WEIGHTS))
+    lines += ["### Jerk-load size", "", "Same tuned sets, load amplitude scaled.", ""]
+    for s in ("step", "dynamic"):
+        rows = []
+        for f in LOAD_FACTORS:
+            for k in ("pid", "intelligent"):
+                rows.append(((f"x{f:g}", k), comp["loads"][f][s][k]))
+        lines += [f"#### {s}", ""] + _metric_table(rows, ["load factor", "strategy"]) + [""]
+    lines += _verdict_lines(comp, "loads", list(LOAD_FACTORS))
+    lines += _tuning_lines(tuning)
+    return lines
+
+
+def _verdict_lines(comp, key, tags) -> list[str]:
+    from .comparison import evaluate_claims
+    lines = ["Claims holding (intelligent lower) per setting:", "",
+             "| setting | " + " | ".join(c["id"] for c in evaluate_claims(
+                 comp[key][tags[0]])) + " |", "|---|" + "---|" * 8]
+    for t in tags:
+        cl = evaluate_claims(comp[key][t])
+        lab = f"x{t:g}" if key == "loads" else f"{t} ({WEIGHTS[t]:g})"
+        lines.append(f"| {lab} | " + " | ".join("yes" if c["holds"] else "no" for c in cl)
+                     + " |")
+    return lines + [""]
+
+
+def readme_lines(model, results, comp, claims, tuning, figs, quick) -> list[str]:
+    """Markdown lines of the report index ``README.md``.
+
+    Parameters
+    ----------
+    model : dict
+        :func:`hasctl.commands.model.model_summary`.
+    results : dict
+        results.json content so far (linear analyses).
+    comp : dict
+        Comparison runs.
+    claims : list of dict
+        Claim verdicts.
+    tuning : dict
+        Tuning summary.
+    figs : dict
+        Figure files.
+    quick : bool
+        Quick mode.
+
+    Returns
+    -------
+    list of str
+    """
+    n_hold = sum(c["holds"] for c in claims)
+    lines = ["# hasctl report", "",
+             "Generated by `hasctl report` (regenerate: `hasctl report --out reports`; "
+             "`--retune` re-runs the PSO). Quick mode." if quick else
+             "Generated by `hasctl report` (regenerate: `hasctl report --out reports`; "
+             "`--retune` re-runs the PSO).", "",
+             f"Parameter set: {model['parameters']['name']}. Open-loop modes: "
+             + ", ".join(f"{m['natural_frequency_rad_s']:.4g} rad/s" for m in model["modes"]
+                         if m["natural_frequency_rad_s"] > 1e-6) + ".", "",
+             "## Headline: the paper's claims against ours", "",
+             f"{n_hold} of {len(claims)} claims hold here.", ""] + claims_table(claims)
+    lines += ["", "Details, explanations, ablation and sensitivity: "
+              "[time_domain.md](time_domain.md).", ""]
+    loops = results.get("loops", {})
+    lines += ["## Linear analyses of the PID baseline (tuned gains)", "",
+              "| loop | GM [dB] | PM [deg] | crossover [rad/s] | Ms |", "|---|---|---|---|---|"]
+    for key in ("sha", "ema"):
+        m = loops.get(key, {})
+        lines.append(f"| {key} | {_f(m.get('gain_margin_db'))} | "
+                     f"{_f(m.get('phase_margin_deg'))} | {_f(m.get('gain_crossover_rad_s'))} |"
+                     f" {_f(m.get('sensitivity_peak'))} |")
+    lines += ["", "Full linear report: [frequency_response.md](frequency_response.md).", "",
+              "## Key figures", "",
+              f"![step force fight]({figs['fig08_step_force_fight']})", "",
+              f"![step tracking error]({figs['fig07_step_tracking_error']})", "",
+              f"![dynamic force fight]({figs['fig11_dynamic_force_fight']})", "",
+              "## Files", "",
+              "- [time_domain.md](time_domain.md): comparison, figures 6-11, ablation, "
+              "sensitivity, tuning budget",
+              "- [frequency_response.md](frequency_response.md): margins, responses, "
+              "envelope, parameter sensitivity",
+              "- `results.json`: every number (keys `loops`, `time_domain`, `claims`, "
+              "`ablation`, `sensitivity`, `tuning`, `gains`)",
+              "- `manifest.json`: versions, parameters, scenarios, strategies, gains, seeds, "
+              "git revision", ""]
+    g = results["gains"]
+    lines += ["PID baseline gains (PSO-tuned, `hasctl/data/pid_gains.toml`): "
+              f"SHA kp {g['sha']['kp']:.4g} A/m, ki {g['sha']['ki']:.4g} A/(m s), "
+              f"kd {g['sha']['kd']:.4g} A s/m; EMA kp {g['ema']['kp']:.4g} V/m, "
+              f"ki {g['ema']['ki']:.4g} V/(m s), kd {g['ema']['kd']:.4g} V s/m.", ""]
+    return lines

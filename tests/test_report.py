@@ -1,0 +1,120 @@
+"""`hasctl report --quick`: every file and key, numbers traceable to plain runs, atomicity."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hasctl.cli import main
+from hasctl.report import SIX_METRICS, comparison_scenarios, writer
+from hasctl.simulation import simulate
+from hasctl.tuning import tuned_intelligent, tuned_pid_gains
+
+ROOT = Path(__file__).resolve().parents[1]
+FILES = ("README.md", "frequency_response.md", "time_domain.md", "results.json",
+         "manifest.json")
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep") / "reports"
+    assert main(["report", "--quick", "--out", str(out)]) == 0
+    return out
+
+
+def test_quick_report_files_and_keys(quick_report):
+    out = quick_report
+    for f in FILES:
+        assert (out / f).is_file(), f
+    res = json.loads((out / "results.json").read_text())
+    for sc in ("step", "dynamic"):
+        for st in ("pid", "intelligent"):
+            for k in SIX_METRICS:
+                assert isinstance(res["time_domain"][sc][st][k], float), (sc, st, k)
+    for loop in ("sha", "ema"):
+        assert "gain_margin_db" in res["loops"][loop]
+    # the PID baseline is the stored PSO-tuned set, in the linear and the time-domain parts
+    assert res["gains"]["sha"] == tuned_pid_gains().to_dict()["sha"]
+    assert res["loops"]["sha"]["kp"] == tuned_pid_gains().sha.kp
+    md = (out / "time_domain.md").read_text() + (out / "README.md").read_text()
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    for n in range(6, 12):
+        assert any(p.startswith(f"fig{n:02d}_") for p in pngs), n
+    for name in res["figures_time_domain"].values():
+        assert f"({name})" in md and (out / name).stat().st_size > 1000
+    man = json.loads((out / "manifest.json").read_text())
+    for k in ("hasctl_version", "dependencies", "git_revision", "parameters", "scenarios",
+              "strategies", "gains", "seeds"):
+        assert k in man
+    assert man["dependencies"]["numpy"] == np.__version__
+    assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no temp left
+
+
+def test_numbers_trace_to_plain_runs(quick_report):
+    res = json.loads((quick_report / "results.json").read_text())
+    sc = comparison_scenarios(quick=True)["step"]
+    strat = tuned_intelligent()
+    r = simulate(sc, strat)
+    t_on = sc.load.start_time
+    before = r.t < t_on
+    fight = (r.raw("F_s") - r.raw("F_m"))[before] / 1e3
+    # the same deterministic run; max |F_fight| before the load computed here with numpy
+    assert res["time_domain"]["step"]["intelligent"]["initial_force_fight_peak_kN"] == \
+        pytest.approx(np.max(np.abs(fight)), rel=1e-12)
+    for c in res["claims"]:
+        a = res["time_domain"][c["scenario"]]["pid"][c["metric"]]
+        b = res["time_domain"][c["scenario"]]["intelligent"][c["metric"]]
+        assert c["holds"] == (b < a)
+        assert f"| {'**yes**' if c['holds'] else '**no**'} |" in \
+            (quick_report / "README.md").read_text()
+    # the paper's printed numbers (Section 5.1) appear beside ours
+    first = res["claims"][0]
+    assert (first["paper_pid"], first["paper_intelligent"]) == (16.3, 3.7)
+
+
+def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):
+    out = tmp_path / "reports"
+    out.mkdir()
+    (out / "README.md").write_text("old report\n")
+
+    def fail(stage):
+        if stage == "comparison":
+            raise RuntimeError("injected failure midway")
+    with pytest.raises(RuntimeError, match="injected"):
+        writer.write_report(out, quick=True, progress=lambda m: None, _hook=fail)
+    assert (out / "README.md").read_text() == "old report\n"
+    assert sorted(os.listdir(tmp_path)) == ["reports"]  # temporary folder removed
+
+
+def test_interrupt_leaves_previous_report_intact(tmp_path, monkeypatch):
+    out = tmp_path / "reports"
+    out.mkdir()
+    (out / "results.json").write_text("{}")
+
+    def interrupted(tmp, *a, **k):
+        (tmp / "frequency_response.md").write_text("half-written\n")  # a file in the temp dir
+        raise KeyboardInterrupt
+    monkeypatch.setattr(writer, "write_frequency_report_into", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        writer.write_report(out, quick=True, progress=lambda m: None)
+    assert (out / "results.json").read_text() == "{}"
+    assert sorted(os.listdir(tmp_path)) == ["reports"]
+
+
+@pytest.mark.slow
+def test_analysis_script_quick(tmp_path):
+    out = tmp_path / "r"
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    r = subprocess.run([sys.executable, str(ROOT / "analyses" / "report.py"), "--quick",
+                        "--out", str(out)], capture_output=True, text=True, env=env,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "[report" in r.stderr  # stage progress on stderr
+    for f in FILES:
+        assert (out / f).is_file()

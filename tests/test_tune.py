@@ -1,0 +1,184 @@
+"""`hasctl tune`: reproducibility from the stored seed, stability constraint, failure counting,
+checkpoint/resume, and the stored package data."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+from hasctl.analysis.loops import closed_loop, closed_loop_poles, is_stable
+from hasctl.cli import main
+from hasctl.controllers import HAND_TUNED, get_strategy
+from hasctl.errors import ParameterError, SimulationError
+from hasctl.plant import Plant
+from hasctl.simulation import batch, simulate
+from hasctl.tuning import read_tuned_gains
+from hasctl.tuning import tuner as tune_mod
+from hasctl.tuning.tuner import (
+    DEFAULT_SETTINGS,
+    TUNE_SCENARIO,
+    WEIGHTS,
+    TuneSettings,
+    _job_cost,
+    _stable,
+    data_path,
+    read_intelligent_tuning,
+    tune,
+    tuned_intelligent,
+    tuned_pid_gains,
+)
+
+# a short tuning scenario (load at 0.3 s for 0.1 s, 0.5 s run) keeps the PSO tests fast
+SHORT = TUNE_SCENARIO.replace(name="short", duration=0.5, load=dataclasses.replace(
+    TUNE_SCENARIO.load, start_time=0.3, hold_time=0.1))
+SMALL = TuneSettings(n_particles=4, max_iter=2, seed=7, patience=8, tol=1e-4)
+
+
+def _independent_cost(strategy, weight, scenario=SHORT):
+    """The documented cost from one plain simulate() run, integrated here with numpy."""
+    r = simulate(scenario, strategy)
+    rc = r.params.surface.radius
+    t = r.t
+    e = 1e3 * np.abs(r.raw("x_r") - r.raw("x_c")) / rc  # [mrad]
+    f = np.abs(r.raw("F_s") - r.raw("F_m")) / 1e3  # [kN]
+    itae = np.sum(0.5 * ((t * e)[1:] + (t * e)[:-1]) * np.diff(t))
+    iaf = np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t))
+    return itae + weight * iaf
+
+
+def test_small_tune_regenerates_from_its_stored_seed(tmp_path):
+    a = tmp_path / "a.toml"
+    ra = tune("pid", settings=SMALL, out=a, workers=1, scenario=SHORT)
+    gains, meta = read_tuned_gains(a)
+    # regenerate from what the file says (seed and swarm settings), as `hasctl tune` does
+    again = TuneSettings(n_particles=meta["pso"]["n_particles"],
+                         max_iter=meta["pso"]["max_iter"], seed=meta["seed"],
+                         patience=meta["pso"]["patience"], tol=meta["pso"]["tol"])
+    b = tmp_path / "b.toml"
+    tune("pid", settings=again, out=b, workers=1, scenario=SHORT)
+    gains_b, meta_b = read_tuned_gains(b)
+    assert gains_b.to_dict() == gains.to_dict()  # bit-identical: same seed, deterministic engine
+    assert meta_b["cost"] == meta["cost"]
+    # the stored cost is the documented cost of the stored gains, integrated independently;
+    # rtol 1e-9: same samples, only the summation order differs
+    indep = _independent_cost(get_strategy("pid").replace(gains=gains), WEIGHTS["default"])
+    assert meta["cost"] == pytest.approx(indep, rel=1e-9)
+    res = ra["result"]
+    # every candidate is accounted for: evaluated + rejected = swarm x (iterations + 1)
+    assert res.n_evaluations + res.n_rejected == SMALL.n_particles * (res.n_iter + 1)
+    assert "hasctl tune --particles 4 --iterations 2 --seed 7" == meta["command"]
+
+
+def test_stability_constraint_matches_interconnected_closed_loop():
+    plant = Plant()
+    lin = plant.linear()
+    cases = [HAND_TUNED,
+             dataclasses.replace(HAND_TUNED, sha=dataclasses.replace(HAND_TUNED.sha, kp=8e4)),
+             dataclasses.replace(HAND_TUNED, ema=dataclasses.replace(HAND_TUNED.ema, kp=0.0,
+                                                                     ki=0.0, kd=0.0))]
+    verdicts = []
+    for g in cases:
+        # independent assembly: python-control interconnect of plant and both PIDs
+        ref = is_stable(closed_loop_poles(closed_loop(plant, g)))
+        assert _stable(lin, g) == ref
+        verdicts.append(ref)
+    assert verdicts[0] is True and False in verdicts  # the check can say both
+
+
+def test_diverged_run_costs_inf_and_is_counted(monkeypatch, tmp_path):
+    def boom(job):
+        raise SimulationError("simulation diverged: state x_s became non-finite at t = 0.1 s")
+    d = _job_cost(boom, 1.0, None)
+    assert math.isinf(d["cost"]) and "diverged" in d["failed"]
+    real = batch.run_job
+    calls = {"n": 0}
+
+    def flaky(job):
+        calls["n"] += 1
+        if calls["n"] % 3 == 0:  # every third run "diverges"
+            raise SimulationError("simulation diverged (injected)")
+        return real(job)
+    monkeypatch.setattr(batch, "run_job", flaky)
+    r = tune("pid", settings=SMALL, out=False, workers=1, scenario=SHORT)
+    res = r["result"]
+    assert r["n_failed"] > 0
+    # every injected failure inside the swarm shows up as a non-finite cost, none dropped
+    # (n_failed counts only the swarm's runs, not the start/best re-evaluations)
+    assert res.n_nonfinite == r["n_failed"]
+    assert res.n_evaluations + res.n_rejected == SMALL.n_particles * (res.n_iter + 1)
+
+
+def test_checkpoint_resume_gives_the_uninterrupted_result(monkeypatch, tmp_path):
+    ref = tune("pid", settings=SMALL, out=False, workers=1, scenario=SHORT)["result"]
+    real = batch.run_job
+    calls = {"n": 0}
+
+    def interrupt(job):
+        calls["n"] += 1
+        if calls["n"] == 7:  # inside iteration 1 (start point + 4 initial + 2)
+            raise KeyboardInterrupt
+        return real(job)
+    ck = tmp_path / "ck.json"
+    monkeypatch.setattr(batch, "run_job", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        tune("pid", settings=SMALL, out=False, workers=1, scenario=SHORT, checkpoint=ck)
+    monkeypatch.setattr(batch, "run_job", real)
+    res = tune("pid", settings=SMALL, out=False, workers=1, scenario=SHORT, checkpoint=ck,
+               resume=True)["result"]
+    assert np.array_equal(res.x_best, ref.x_best) and res.cost_best == ref.cost_best
+
+
+def test_stored_files_are_what_hasctl_tune_regenerates():
+    for tag in WEIGHTS:
+        _g, meta = read_tuned_gains(data_path("pid", tag))
+        strat, imeta = read_intelligent_tuning(data_path("intelligent", tag))
+        for m in (meta, imeta):
+            assert m["seed"] == DEFAULT_SETTINGS.seed
+            assert m["pso"]["n_particles"] == DEFAULT_SETTINGS.n_particles
+            assert m["pso"]["max_iter"] == DEFAULT_SETTINGS.max_iter
+            assert f"weight_ff = {WEIGHTS[tag]:g} mrad s/kN" in m["cost_definition"]
+        expect = "hasctl tune" + ("" if tag == "default" else f" --weight {tag}")
+        assert meta["command"] == expect
+        assert imeta["command"] == expect.replace("tune", "tune --strategy intelligent", 1)
+        # the intelligent ranges are centred on the tuned PID gains of the same weight
+        assert strat.gains.to_dict()["sha"] == tuned_pid_gains(tag).to_dict()["sha"]
+        assert strat.fuzzy and strat.force_loop and strat.trajectory and strat.feedforward
+
+
+def test_stored_default_cost_matches_a_fresh_simulation():
+    _g, meta = read_tuned_gains(data_path("pid"))
+    strat = get_strategy("pid").replace(gains=tuned_pid_gains())
+    # rtol 1e-9: the same deterministic run, integrated with numpy here
+    assert meta["cost"] == pytest.approx(_independent_cost(strat, 1.0, TUNE_SCENARIO),
+                                         rel=1e-9)
+    _s, imeta = read_intelligent_tuning(data_path("intelligent"))
+    assert imeta["cost"] == pytest.approx(_independent_cost(tuned_intelligent(), 1.0,
+                                                            TUNE_SCENARIO), rel=1e-9)
+
+
+def test_package_data_is_declared_for_wheels():
+    with open(data_path("pid").parents[2].parent / "pyproject.toml", "rb") as f:
+        cfg = tomllib.load(f)
+    assert "data/*.toml" in cfg["tool"]["setuptools"]["package-data"]["hasctl"]
+
+
+def test_bad_tags_are_rejected():
+    with pytest.raises(ParameterError, match="weight tag 'hgih'.*high"):
+        data_path("pid", "hgih")
+    with pytest.raises(ParameterError, match="allowed: pid, intelligent"):
+        tune_mod.tune("fuzzy", out=False)
+
+
+def test_cli_tune_small(tmp_path, capsys):
+    out = tmp_path / "g.toml"
+    assert main(["tune", "--particles", "2", "--iterations", "1", "--workers", "1",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "evaluations" in text and str(out) in text
+    g, meta = read_tuned_gains(out)
+    assert meta["command"] == f"hasctl tune --particles 2 --iterations 1 --seed " \
+                              f"{DEFAULT_SETTINGS.seed}"
