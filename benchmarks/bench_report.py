@@ -26,7 +26,8 @@ def _run(out, cache, quick):
     cmd = [sys.executable, "-m", "hasctl", "report", "--out", out] + (["--quick"] if quick
                                                                       else [])
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
+    subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
     return time.perf_counter() - t0
 
 

@@ -74,7 +74,12 @@ def comparison_figure(runs: dict, quantity: str, title: str = ""):
     ax.set_xlabel("t [s]")
     ax.set_xlim(0.0, first.scenario.duration)
     if quantity == "error":
-        ax.set_ylim(-8.0, 8.0)
+        # the step's initial 30 mrad error would hide the rest: scale to t > 0.2 s
+        import numpy as np
+        late = [np.max(np.abs((runs[k].signal("theta_ref") - runs[k].signal("theta_c"))
+                              [runs[k].t > 0.2])) for k in ("pid", "intelligent")]
+        lim = 1.25 * max(max(late), 0.1)
+        ax.set_ylim(-lim, lim)
     _regions(ax, first.scenario)
     ax.legend(loc="lower right", fontsize="small")
     ax.set_title(title, fontsize="medium")

@@ -36,9 +36,12 @@ EXPLANATIONS = {
         "a position-loop property as for the maximum deviation."),
     "dyn_err_before": (
         "For the 1 Hz sine (our choice of the paper's unnamed dynamic signal) the trajectory "
-        "generator's second-order filter adds phase lag against the raw command; the "
-        "feed-forward compensates the plant but not the generator's own lag."),
-    "dyn_err_after": ("As before the load, plus the load deviation."),
+        "generator's second-order filter (omega_tr, zeta_tr: documented choices, not tuned - "
+        "the PSO cost is on the step only) lags the raw command; the feed-forward makes the "
+        "surface follow the *trajectory*, not the command, so the generator's own lag stays in "
+        "the error. The paper's figure shows the intelligent error lower, which implies a "
+        "much faster generator than ours, or an error measured against the trajectory."),
+    "dyn_err_after": ("As before the load: the trajectory generator's lag dominates."),
     "dyn_ff": (
         "On a smooth command the feed-forward moves both actuators in step and the force loop "
         "equalises the remaining force difference."),
@@ -154,8 +157,15 @@ def time_domain_lines(comp, claims, tuning, figs, quick) -> list[str]:
     lines += ["### Why a claim holds or does not hold here", ""]
     for c in claims:
         verdict = "holds" if c["holds"] else "does NOT hold"
+        chain = " -> ".join(_f(comp["ablation"][c["scenario"]][k][c["metric"]])
+                            for k, _l in ABLATION)
+        extra = ""
+        if c["id"].startswith("dyn_err"):
+            extra = " " + _trajectory_lag_text(comp)
         lines.append(f"- **{c['statement']}** - {verdict} "
-                     f"(ratio {_f(c['ours_ratio'], '.2f')}). {EXPLANATIONS[c['id']]}")
+                     f"(ratio {_f(c['ours_ratio'], '.2f')}). {EXPLANATIONS[c['id']]}{extra} "
+                     f"Along the ablation chain ({', '.join(lab for _k, lab in ABLATION)}): "
+                     f"{chain}.")
     lines += ["", "No scenario was adjusted to make a claim hold: the scenarios, load and "
               "cost were fixed before these runs (docs/assumptions.md).", ""]
     lines += ["## Figures (cf. paper Figures 6-11)", "",
@@ -193,6 +203,22 @@ def time_domain_lines(comp, claims, tuning, figs, quick) -> list[str]:
     lines += _verdict_lines(comp, "loads", list(LOAD_FACTORS))
     lines += _tuning_lines(tuning)
     return lines
+
+
+def _trajectory_lag_text(comp) -> str:
+    """Predicted RMS error of a perfect follower of the trajectory on the dynamic sine."""
+    import cmath
+    import math
+    tp = comp["strategies"]["intelligent"].trajectory_params
+    cmd = comp["scenarios"]["dynamic"].command
+    s = 1j * 2 * math.pi * cmd.frequency
+    g = tp.omega ** 2 / (s * s + 2 * tp.zeta * tp.omega * s + tp.omega ** 2)
+    rms = abs(1 - g) * abs(cmd.amplitude) * 1e3 / math.sqrt(2)
+    return (f"Check: with omega_tr = {tp.omega:g} rad/s, zeta_tr = {tp.zeta:g}, a surface "
+            f"that followed the trajectory perfectly would still have an RMS error of "
+            f"|1 - G_tr(j 2 pi {cmd.frequency:g} Hz)| x {abs(cmd.amplitude) * 1e3:g} mrad / "
+            f"sqrt 2 = {rms:.3g} mrad against the command (phase "
+            f"{math.degrees(cmath.phase(g)):.1f} deg).")
 
 
 def _verdict_lines(comp, key, tags) -> list[str]:

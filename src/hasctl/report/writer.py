@@ -113,7 +113,11 @@ def _git_revision():
     except (OSError, subprocess.SubprocessError):
         return None
     rev = out.stdout.strip()
-    return rev if out.returncode == 0 and len(rev) == 40 else None
+    if out.returncode != 0 or len(rev) != 40:
+        return None
+    st = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=here,
+                        capture_output=True, text=True, timeout=10, check=False)
+    return rev + ("-dirty" if st.stdout.strip() else "")
 
 
 def _version(name):
@@ -147,7 +151,8 @@ def manifest(params, scenarios: dict, strategies: dict, tuning: dict, quick: boo
     dict
         ``hasctl_version``, ``python``, ``platform``, ``dependencies``, ``git_revision``
         (None outside a git checkout), ``parameters``, ``scenarios``, ``strategies``,
-        ``gains``, ``seeds``, ``tuning``, ``quick``, ``command``, ``date``.
+        ``gains``, ``seeds``, ``tuning``, ``quick``, ``command``, ``date``. The revision
+        ends in ``-dirty`` when ``src/`` has uncommitted changes.
     """
     from .. import __version__
     return {
