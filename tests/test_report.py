@@ -118,3 +118,15 @@ def test_analysis_script_quick(tmp_path):
     assert "[report" in r.stderr  # stage progress on stderr
     for f in FILES:
         assert (out / f).is_file()
+
+
+@pytest.mark.slow
+def test_quick_retune(tmp_path):
+    out = tmp_path / "rr"
+    res = writer.write_report(out, quick=True, retune=True, progress=lambda m: None)
+    # the retuned gains are used, and the tuning table says where they came from
+    assert res["gains_source"].endswith("(retuned in this run)")
+    assert res["tuning"]["files"]["pid_default"]["file"].startswith("(retuned")
+    assert res["tuning"]["files"]["pid_default"]["n_particles"] == 4
+    assert res["loops"]["sha"]["kp"] == res["gains"]["sha"]["kp"]
+    assert "retuned in this run" in (out / "README.md").read_text()

@@ -294,7 +294,7 @@ def readme_lines(model, results, comp, claims, tuning, figs, quick) -> list[str]
               "- `manifest.json`: versions, parameters, scenarios, strategies, gains, seeds, "
               "git revision", ""]
     g = results["gains"]
-    lines += ["PID baseline gains (PSO-tuned, `hasctl/data/pid_gains.toml`): "
+    lines += [f"PID baseline gains ({results['gains_source']}): "
               f"SHA kp {g['sha']['kp']:.4g} A/m, ki {g['sha']['ki']:.4g} A/(m s), "
               f"kd {g['sha']['kd']:.4g} A s/m; EMA kp {g['ema']['kp']:.4g} V/m, "
               f"ki {g['ema']['ki']:.4g} V/(m s), kd {g['ema']['kd']:.4g} V s/m.", ""]

@@ -172,7 +172,7 @@ def manifest(params, scenarios: dict, strategies: dict, tuning: dict, quick: boo
     }
 
 
-def _tuning_summary(strategies, params, retuned, executor):
+def _tuning_summary(strategies, params, retuned, executor, fresh=None):
     """Evaluations and cost before/after of each side (recomputed on the tuning scenario)."""
     from ..controllers.gains import HAND_TUNED
     from ..controllers.ranges import ranges_around
@@ -194,6 +194,14 @@ def _tuning_summary(strategies, params, retuned, executor):
                                       "command": meta["command"],
                                       "n_particles": meta["pso"]["n_particles"],
                                       "max_iter": meta["pso"]["max_iter"]}
+    for side, res in (fresh or {}).items():
+        s = res.settings
+        files[f"{side}_default"].update({
+            "file": "(retuned in this run, not stored)", "seed": s["seed"],
+            "cost": res.cost_best, "n_evaluations": res.n_evaluations,
+            "n_rejected": res.n_rejected, "n_nonfinite": res.n_nonfinite,
+            "n_iter": res.n_iter, "stop_reason": res.stop_reason,
+            "n_particles": s["n_particles"], "max_iter": s["max_iter"]})
     pid, intel = strategies["pid"], strategies["intelligent"]
     start = [pid_strategy(HAND_TUNED),
              get_strategy("intelligent").replace(gains=intel.gains,
@@ -250,6 +258,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ParameterError(f"workers = {workers!r}; allowed an integer >= 1")
     strategies = comparison_strategies()
+    fresh = None
     if retune:
         st = TuneSettings(n_particles=4, max_iter=2, seed=DEFAULT_SETTINGS.seed) if quick \
             else DEFAULT_SETTINGS
@@ -259,6 +268,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         ri = tune("intelligent", settings=st, out=False, params=params, workers=workers,
                   pid_gains=rp["strategy"].gains)
         strategies = {"pid": rp["strategy"], "intelligent": ri["strategy"]}
+        fresh = {"pid": rp["result"], "intelligent": ri["result"]}
     with atomic_directory(out) as tmp:
         say("model summary")
         model = model_summary(params)
@@ -271,7 +281,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         hook("comparison")
         say("tuning summary")
         ex = SerialExecutor()
-        tuning = _tuning_summary(strategies, params, retune, ex)
+        tuning = _tuning_summary(strategies, params, retune, ex, fresh)
         say("figures")
         figs = write_paper_figures(comp["runs"], tmp)
         figs.update(_extra_figures(comp, tmp))
