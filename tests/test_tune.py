@@ -25,6 +25,7 @@ from hasctl.tuning.tuner import (
     TuneSettings,
     _job_cost,
     _stable,
+    convergence,
     data_path,
     read_intelligent_tuning,
     tune,
@@ -71,6 +72,11 @@ def test_small_tune_regenerates_from_its_stored_seed(tmp_path):
     # every candidate is accounted for: evaluated + rejected = swarm x (iterations + 1)
     assert res.n_evaluations + res.n_rejected == SMALL.n_particles * (res.n_iter + 1)
     assert "hasctl tune --particles 4 --iterations 2 --seed 7" == meta["command"]
+    # the convergence history is stored: one best cost per iteration, never increasing
+    # (global best), ending at the stored cost
+    hist = convergence(meta)
+    assert hist.size == res.n_iter + 1 and np.all(np.diff(hist) <= 0)
+    assert hist[-1] == meta["cost"]
 
 
 def test_stability_constraint_matches_interconnected_closed_loop():

@@ -88,7 +88,7 @@ def _metric_table(rows, header) -> list[str]:
     return lines
 
 
-def _tuning_lines(tuning) -> list[str]:
+def _tuning_lines(tuning, figs) -> list[str]:
     f = tuning["files"]
     lines = ["## How much tuning each side got", "",
              "Both sides were tuned by the same seeded constriction PSO (Clerc & Kennedy 2002) "
@@ -113,6 +113,8 @@ def _tuning_lines(tuning) -> list[str]:
     lines += ["", "Regenerate: " + ", ".join(f"`{f[k]['command']}`" for k in
                                              ("pid_default", "intelligent_default")) +
               "; every weight: `hasctl tune --all`.", ""]
+    if "tuning_convergence" in figs:
+        lines += [f"![tuning convergence]({figs['tuning_convergence']})", ""]
     if tuning["retuned"]:
         lines += ["This report was made with `--retune`: the default-weight sets were "
                   "re-optimised in this run (the weight-sensitivity rows use the stored sets).",
@@ -201,7 +203,7 @@ def time_domain_lines(comp, claims, tuning, figs, quick) -> list[str]:
                 rows.append(((f"x{f:g}", k), comp["loads"][f][s][k]))
         lines += [f"#### {s}", ""] + _metric_table(rows, ["load factor", "strategy"]) + [""]
     lines += _verdict_lines(comp, "loads", list(LOAD_FACTORS))
-    lines += _tuning_lines(tuning)
+    lines += _tuning_lines(tuning, figs)
     return lines
 
 

@@ -25,6 +25,7 @@ from ..tuning.tuner import (
     TUNE_SCENARIO,
     WEIGHTS,
     TuneSettings,
+    convergence,
     data_path,
     evaluate_cost,
     pid_strategy,
@@ -194,7 +195,13 @@ def _tuning_summary(strategies, params, retuned, executor, fresh=None):
                                       "command": meta["command"],
                                       "n_particles": meta["pso"]["n_particles"],
                                       "max_iter": meta["pso"]["max_iter"]}
+    curves = {}
+    for side in ("pid", "intelligent"):
+        p = data_path(side, "default")
+        meta = read_tuned_gains(p)[1] if side == "pid" else read_intelligent_tuning(p)[1]
+        curves[side] = convergence(meta).tolist()
     for side, res in (fresh or {}).items():
+        curves[side] = res.history.best_cost.tolist()
         s = res.settings
         files[f"{side}_default"].update({
             "file": "(retuned in this run, not stored)", "seed": s["seed"],
@@ -208,7 +215,8 @@ def _tuning_summary(strategies, params, retuned, executor, fresh=None):
                                                  ranges=ranges_around(intel.gains, 0.5, 1.5))]
     costs = evaluate_cost(start + [pid, intel], WEIGHTS["default"], TUNE_SCENARIO, params,
                           executor)
-    return {"files": files, "retuned": retuned, "weight_default": WEIGHTS["default"],
+    return {"files": files, "retuned": retuned, "convergence_best_cost": curves,
+            "weight_default": WEIGHTS["default"],
             "scenario": TUNE_SCENARIO.to_dict(),
             "cost_before": {"pid": costs[0], "intelligent": costs[1]},
             "cost_after": {"pid": costs[2], "intelligent": costs[3]},
@@ -285,6 +293,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         say("figures")
         figs = write_paper_figures(comp["runs"], tmp)
         figs.update(_extra_figures(comp, tmp))
+        figs["tuning_convergence"] = _convergence_figure(tuning["convergence_best_cost"], tmp)
         claims = evaluate_claims(comp["time_domain"])
         bad = []
         results["model"] = clean_json(model, "model", bad)
@@ -359,6 +368,25 @@ def write_frequency_report_into(tmp: Path, params, gains, quick: bool) -> dict:
     (sub / "results.json").unlink()
     sub.rmdir()
     return res
+
+
+def _convergence_figure(curves, tmp):
+    import matplotlib.pyplot as plt
+    import numpy as np
+    fig, ax = plt.subplots(figsize=(6.5, 3.4))
+    for side, y in curves.items():
+        y = np.asarray(y, dtype=float)
+        y[~np.isfinite(y)] = np.nan  # iterations with no feasible candidate: not drawn
+        if y.size:
+            ax.plot(np.arange(y.size), y, marker=".", label=side)
+    ax.set_xlabel("PSO iteration (0 = initial swarm)")
+    ax.set_ylabel("best cost [mrad s^2]")
+    ax.set_title("Tuning convergence, default weight", fontsize="medium")
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(tmp / "tuning_convergence.png", dpi=100)
+    plt.close(fig)
+    return "tuning_convergence.png"
 
 
 def _extra_figures(comp, tmp):

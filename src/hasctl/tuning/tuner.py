@@ -53,7 +53,7 @@ from .store import _toml_value, read_tuned_gains, write_tuned_gains
 __all__ = ["TUNE_SCENARIO", "WEIGHTS", "DEFAULT_WEIGHT", "TuneSettings", "DEFAULT_SETTINGS",
            "PID_FACTOR", "INTELLIGENT_SPACE", "tune", "tuned_pid_gains", "tuned_intelligent",
            "data_path", "pid_strategy", "intelligent_strategy", "evaluate_cost",
-           "read_intelligent_tuning"]
+           "read_intelligent_tuning", "convergence"]
 
 TUNE_SCENARIO = get_scenario("step").replace(name="tune-step", duration=4.0)
 """Step scenario of the tuning cost: 30 mrad step, jerk load at 2.5-3.52 s, 4 s long."""
@@ -407,8 +407,44 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
             write_tuned_gains(path, best.gains, res, meta)
         else:
             _write_intelligent(path, best, res, meta, phys(res.x_best))
+        _append_history(path, res)
     return {"result": res, "strategy": best, "cost_before": before, "cost_after": after,
             "n_failed": len(failed), "path": path, "weight": w}
+
+
+def _append_history(path, res):
+    """Append ``[tuning.history]`` (convergence per iteration) to a written tuning file."""
+    h = res.history
+
+    def arr(a):
+        return "[" + ", ".join(_toml_value(float(v)) if math.isfinite(v) else '"inf"'
+                               for v in a) + "]"
+    lines = ["", "[tuning.history]", "# per iteration (0 = initial swarm); \"inf\" = none "
+             "feasible yet", f"best_cost = {arr(h.best_cost)}",
+             f"evaluations = {_toml_value([int(v) for v in h.evaluations])}",
+             f"rejected = {_toml_value([int(v) for v in h.rejected])}",
+             f"nonfinite = {_toml_value([int(v) for v in h.nonfinite])}"]
+    p = Path(path)
+    atomic_write_text(p, p.read_text(encoding="utf-8") + "\n".join(lines) + "\n")
+
+
+def convergence(meta: dict) -> np.ndarray:
+    """Best cost per iteration from a tuning file's ``[tuning]`` table.
+
+    Parameters
+    ----------
+    meta : dict
+        The ``[tuning]`` table (from :func:`read_tuned_gains` or
+        :func:`read_intelligent_tuning`).
+
+    Returns
+    -------
+    ndarray
+        Global best cost after each iteration [mrad s^2] (``inf`` while none feasible);
+        empty if the file has no history.
+    """
+    hist = meta.get("history", {}).get("best_cost", [])
+    return np.array([float(v) for v in hist])
 
 
 def _command(strategy, weight, settings):
