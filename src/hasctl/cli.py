@@ -18,7 +18,7 @@ from .errors import ParameterError, SimulationError, suggest
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS = ["model", "frequency", "fuzzy", "simulate"]
+COMMANDS = ["model", "frequency", "fuzzy", "simulate", "tune", "report"]
 
 
 _CHOICE = re.compile(r"invalid choice: '(?P<v>[^']*)' \(choose from (?P<c>.*)\)")
