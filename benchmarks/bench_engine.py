@@ -111,17 +111,30 @@ def main(argv=None):
           f"{single * 1e3:.1f} ms of {reps} (min {min(times) * 1e3:.1f}); pid "
           f"{statistics.median(pid_times) * 1e3:.1f} ms  [target <= 50 ms]")
 
+    # The batch's reference is the same job (simulation + its metrics, what each worker
+    # does) run serially in this process, measured in this run just before the batch.
+    from hasctl import TABLE5
+    from hasctl.simulation.batch import run_job
+    from hasctl.simulation.engine import DEFAULT_OPTIONS
+    job = (sc, st, TABLE5, DEFAULT_OPTIONS, 1, "metrics")
+    serial = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        run_job(job)
+        serial.append(time.perf_counter() - t0)
+    single_job = statistics.median(serial)
     jobs = [(sc, st)] * n_batch
     with concurrent.futures.ProcessPoolExecutor(2) as ex:
-        list(ex.map(_timed_job, [(sc, st)] * 2))       # start the workers before timing
+        list(ex.map(_timed_job, [(sc, st)] * 8, chunksize=1))   # start/warm both workers
         t0 = time.perf_counter()
         res = simulate_many(jobs, executor=_Chunked(ex, max(1, n_batch // 8)),
                             returns="metrics")
         wall = time.perf_counter() - t0
         cpu = [r for r in ex.map(_timed_job, jobs[:8])]
     per_run = wall * 2 / n_batch
+    single = single_job
     print(f"3. simulate_many of {len(res)} runs on 2 workers: {wall:.2f} s wall, per-run cost "
-          f"{per_run * 1e3:.1f} ms vs single run {single * 1e3:.1f} ms -> "
+          f"{per_run * 1e3:.1f} ms vs the same job run serially {single * 1e3:.1f} ms -> "
           f"{100 * (per_run / single - 1):+.0f} %  [target within 20 %]; CPU time per run "
           f"inside the workers {statistics.median(cpu) * 1e3:.1f} ms; load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (other processes compete)")

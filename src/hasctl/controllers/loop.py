@@ -75,8 +75,8 @@ FUZZY_AVAILABLE = True
 
 @njit
 def _schedule(e, de, cp, lim0, fz_in, i_in, fz_rules, i_rule, fz_out, fz_same, k0, n,
-              kout, out, o_lim):
-    """Limit the scaled inputs, infer ``n`` outputs from ``k0`` into ``kout`` (dedupe)."""
+              kout, ko, out, o_lim):
+    """Limit the scaled inputs, infer ``n`` outputs from ``k0`` into ``kout[ko:]`` (dedupe)."""
     el, fe = _limit(e, cp[lim0], cp[lim0 + 1])
     dl, fd = _limit(de, cp[lim0 + 2], cp[lim0 + 3])
     out[o_lim] = 1.0 if fe else 0.0
@@ -84,9 +84,9 @@ def _schedule(e, de, cp, lim0, fz_in, i_in, fz_rules, i_rule, fz_out, fz_same, k
     for q in range(n):
         s = fz_same[k0 + q]
         if s != k0 + q:
-            kout[q] = kout[s - k0]
+            kout[ko + q] = kout[ko + s - k0]
         else:
-            kout[q] = _infer(el, dl, fz_in[i_in], fz_in[i_in + 1], fz_rules[i_rule],
+            kout[ko + q] = _infer(el, dl, fz_in[i_in], fz_in[i_in + 1], fz_rules[i_rule],
                              fz_out[k0 + q])
 
 
@@ -126,9 +126,7 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
     if cp[C_TRAJ] != 0.0:
         xt = cs[S_TR]
         vt = cs[S_TR + 1]
-        tp = ws[18:22]
-        tp[0], tp[1], tp[2], tp[3] = cp[C_TW], cp[C_TZ], cp[C_TV], cp[C_TA]
-        at, jt = sample_jerk(xt, vt, x_r, cs[S_XRP], dt, tp)
+        at, jt = sample_jerk(xt, vt, x_r, cs[S_XRP], dt, cp, C_TW)
         x_ref = xt
     else:
         xt, vt, at, jt = x_r, 0.0, 0.0, 0.0
@@ -146,34 +144,26 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
     e_m = x_ref - x[rhs.IX_XM]
     a_s, b_s = cp[C_TUS], cp[C_TUS + 1]
     a_m, b_m = cp[C_TUS + 2], cp[C_TUS + 3]
-    d_s = filtered_rate(cs[S_PS:S_PS + 3], e_s, a_s, b_s)
-    d_m = filtered_rate(cs[S_PM:S_PM + 3], e_m, a_m, b_m)
-    g = ws[0:6]
+    d_s = filtered_rate(cs, e_s, a_s, b_s, S_PS)
+    d_m = filtered_rate(cs, e_m, a_m, b_m, S_PM)
+    g = out                   # position gains live in out[O_GAIN0:O_GAIN0 + 6]
     # the schedulers run every C_SCHED-th sample (counter 0), K' held in between
     sched = cs[S_CNT] == 0.0
     cs[S_CNT] = 0.0 if cs[S_CNT] + 1.0 >= cp[C_SCHED] else cs[S_CNT] + 1.0
     if cp[C_FUZZY] != 0.0:
-        kq = cs[S_KQ:S_KQ + 3]
         if sched:
             _schedule(cp[C_GE] * e_s, cp[C_GDE] * d_s, cp, C_LIM0, fz_in, 0, fz_rules, 0,
-                      fz_out, fz_same, 0, 3, kq, out, O_FZ0)
-        for z in range(3):
-            lo = cp[C_R0 + 2 * z]
-            g[z] = (cp[C_R0 + 2 * z + 1] - lo) * kq[z] + lo
-        kq = cs[S_KQ + 3:S_KQ + 6]
-        if sched:
+                      fz_out, fz_same, 0, 3, cs, S_KQ, out, O_FZ0)
             _schedule(cp[C_GE] * e_m, cp[C_GDE] * d_m, cp, C_LIM0, fz_in, 0, fz_rules, 0,
-                      fz_out, fz_same, 0, 3, kq, out, O_FZ0 + 2)
-        for z in range(3):
-            lo = cp[C_R0 + 6 + 2 * z]
-            g[3 + z] = (cp[C_R0 + 7 + 2 * z] - lo) * kq[z] + lo
+                      fz_out, fz_same, 0, 3, cs, S_KQ + 3, out, O_FZ0 + 2)
+        for z in range(6):
+            lo = cp[C_R0 + 2 * z]
+            g[O_GAIN0 + z] = (cp[C_R0 + 2 * z + 1] - lo) * cs[S_KQ + z] + lo
     else:
-        g[0], g[1], g[2] = cp[C_SKP], cp[C_SKI], cp[C_SKD]
-        g[3], g[4], g[5] = cp[C_MKP], cp[C_MKI], cp[C_MKD]
-    for z in range(6):
-        out[O_GAIN0 + z] = g[z]
-    u1 = pid_output(cs[S_PS:S_PS + 3], e_s, g[0], g[2])
-    u2 = pid_output(cs[S_PM:S_PM + 3], e_m, g[3], g[5])
+        g[O_GAIN0], g[O_GAIN0 + 1], g[O_GAIN0 + 2] = cp[C_SKP], cp[C_SKI], cp[C_SKD]
+        g[O_GAIN0 + 3], g[O_GAIN0 + 4], g[O_GAIN0 + 5] = cp[C_MKP], cp[C_MKI], cp[C_MKD]
+    u1 = pid_output(cs, e_s, g[O_GAIN0], g[O_GAIN0 + 2], S_PS)
+    u2 = pid_output(cs, e_m, g[O_GAIN0 + 3], g[O_GAIN0 + 5], S_PM)
     out[7] = u1
     out[8] = u2
 
@@ -201,37 +191,27 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
     u21 = 0.0
     e_fs = 0.0
     e_fm = 0.0
-    gf = ws[12:18]
-    for z in range(6):
-        gf[z] = 0.0
+    gf = out                  # force gains live in out[O_GAIN0 + 6:O_GAIN0 + 12] (zeroed)
+    o_f = O_GAIN0 + 6
     if cp[C_FORCE] != 0.0:
         f_ref = 0.5 * (f_s + f_m)
         e_fs = f_ref - f_s
         e_fm = f_ref - f_m
         af, bf = cp[C_TUS + 4], cp[C_TUS + 5]
-        dfs_e = filtered_rate(cs[S_FS:S_FS + 3], e_fs, af, bf)
-        dfm_e = filtered_rate(cs[S_FM:S_FM + 3], e_fm, af, bf)
-        kq = ws[6:12]
+        dfs_e = filtered_rate(cs, e_fs, af, bf, S_FS)
+        dfm_e = filtered_rate(cs, e_fm, af, bf, S_FM)
+        fuzzy = cp[C_FUZZY] != 0.0
+        if fuzzy and sched:
+            _schedule(cp[C_DF1] * e_fs, cp[C_DF2] * dfs_e, cp, C_LIM0 + 4, fz_in, 2,
+                      fz_rules, 1, fz_out, fz_same, 3, 3, cs, S_KQ + 6, out, O_FZ0 + 4)
+            _schedule(cp[C_DF1] * e_fm, cp[C_DF2] * dfm_e, cp, C_LIM0 + 4, fz_in, 2,
+                      fz_rules, 1, fz_out, fz_same, 6, 3, cs, S_KQ + 9, out, O_FZ0 + 6)
         for z in range(6):
-            kq[z] = 0.5
-        if cp[C_FUZZY] != 0.0:
-            ks = cs[S_KQ + 6:S_KQ + 9]
-            km = cs[S_KQ + 9:S_KQ + 12]
-            if sched:
-                _schedule(cp[C_DF1] * e_fs, cp[C_DF2] * dfs_e, cp, C_LIM0 + 4, fz_in, 2,
-                          fz_rules, 1, fz_out, fz_same, 3, 3, ks, out, O_FZ0 + 4)
-                _schedule(cp[C_DF1] * e_fm, cp[C_DF2] * dfm_e, cp, C_LIM0 + 4, fz_in, 2,
-                          fz_rules, 1, fz_out, fz_same, 6, 3, km, out, O_FZ0 + 6)
-            for z in range(3):
-                kq[z] = ks[z]
-                kq[3 + z] = km[z]
-        for z in range(6):
+            kq = cs[S_KQ + 6 + z] if fuzzy else 0.5   # mid-range without scheduling
             lo = cp[C_F0 + 2 * z]
-            gf[z] = (cp[C_F0 + 2 * z + 1] - lo) * kq[z] + lo
-        u11 = pid_output(cs[S_FS:S_FS + 3], e_fs, gf[0], gf[2])
-        u21 = pid_output(cs[S_FM:S_FM + 3], e_fm, gf[3], gf[5])
-    for z in range(6):
-        out[O_GAIN0 + 6 + z] = gf[z]
+            gf[o_f + z] = (cp[C_F0 + 2 * z + 1] - lo) * kq + lo
+        u11 = pid_output(cs, e_fs, gf[o_f], gf[o_f + 2], S_FS)
+        u21 = pid_output(cs, e_fm, gf[o_f + 3], gf[o_f + 5], S_FM)
     out[11] = u11
     out[12] = u21
 
@@ -242,18 +222,15 @@ def controller_step(x_r, x, p, cp, cs, fz_in, fz_rules, fz_out, fz_same, out, ws
 
     # integrators with conditional integration, then the trajectory state
     lim_on = p[rhs.P_LIMITS] != 0.0
-    hs = pid_integrate(cs[S_PS:S_PS + 3], e_s, g[1], dt, u_sv, p[rhs.P_ISV_MAX], lim_on)
-    hm = pid_integrate(cs[S_PM:S_PM + 3], e_m, g[4], dt, u_m, p[rhs.P_UM_MAX], lim_on)
+    hs = pid_integrate(cs, e_s, g[O_GAIN0 + 1], dt, u_sv, p[rhs.P_ISV_MAX], lim_on, S_PS)
+    hm = pid_integrate(cs, e_m, g[O_GAIN0 + 4], dt, u_m, p[rhs.P_UM_MAX], lim_on, S_PM)
     if cp[C_FORCE] != 0.0:
-        hs = pid_integrate(cs[S_FS:S_FS + 3], e_fs, gf[1], dt, u_sv, p[rhs.P_ISV_MAX],
-                           lim_on) or hs
-        hm = pid_integrate(cs[S_FM:S_FM + 3], e_fm, gf[4], dt, u_m, p[rhs.P_UM_MAX],
-                           lim_on) or hm
+        hs = pid_integrate(cs, e_fs, gf[o_f + 1], dt, u_sv, p[rhs.P_ISV_MAX], lim_on, S_FS) or hs
+        hm = pid_integrate(cs, e_fm, gf[o_f + 4], dt, u_m, p[rhs.P_UM_MAX], lim_on, S_FM) or hm
     out[O_AW0] = 1.0 if hs else 0.0
     out[O_AW0 + 1] = 1.0 if hm else 0.0
     if cp[C_TRAJ] != 0.0:
-        tp = ws[18:22]
-        trajectory_step(cs[S_TR:S_TR + 2], x_r, dt, tp)
+        trajectory_step(cs, x_r, dt, cp, S_TR, C_TW)
     cs[S_XRP] = x_r
 
 

@@ -52,7 +52,7 @@ def tustin_coefficients(omega_d, dt):
 
 
 @njit
-def filtered_rate(st, e, a, b):
+def filtered_rate(st, e, a, b, o=0):
     """Update the filtered error rate with the new error ``e`` and return it.
 
     Parameters
@@ -63,20 +63,23 @@ def filtered_rate(st, e, a, b):
         Error of this sample.
     a, b : float
         Tustin coefficients (:func:`tustin_coefficients`).
+    o : int
+        Offset of the state in ``st`` (``st[o:o+3]``; lets the compiled loop pass
+        its whole state vector instead of a slice, which costs a view per call).
 
     Returns
     -------
     float
         Filtered error rate [error units/s].
     """
-    d = a * st[2] + b * (e - st[1])
-    st[1] = e
-    st[2] = d
+    d = a * st[o + 2] + b * (e - st[o + 1])
+    st[o + 1] = e
+    st[o + 2] = d
     return d
 
 
 @njit
-def pid_output(st, e, kp, kd):
+def pid_output(st, e, kp, kd, o=0):
     """PID output ``K_p e + I + K_d d`` for this sample (paper Eq. 20).
 
     Parameters
@@ -87,17 +90,19 @@ def pid_output(st, e, kp, kd):
         Error.
     kp, kd : float
         Proportional and derivative gains of this sample.
+    o : int
+        Offset of the state in ``st``.
 
     Returns
     -------
     float
         Controller output [A or V].
     """
-    return kp * e + st[0] + kd * st[2]
+    return kp * e + st[o] + kd * st[o + 2]
 
 
 @njit
-def pid_integrate(st, e, ki, dt, u_total, u_max, limits_on):
+def pid_integrate(st, e, ki, dt, u_total, u_max, limits_on, o=0):
     """Advance the integrator unless the command is saturated in the error's direction.
 
     Parameters
@@ -116,6 +121,8 @@ def pid_integrate(st, e, ki, dt, u_total, u_max, limits_on):
         Actuator command limit [A or V].
     limits_on : bool
         Whether the plant limits are enabled (no anti-windup otherwise).
+    o : int
+        Offset of the state in ``st``.
 
     Returns
     -------
@@ -125,5 +132,5 @@ def pid_integrate(st, e, ki, dt, u_total, u_max, limits_on):
     inc = ki * e * dt
     if limits_on and abs(u_total) >= u_max and inc * u_total > 0.0:
         return True
-    st[0] += inc
+    st[o] += inc
     return False

@@ -128,7 +128,7 @@ def trajectory_derivs(x_tr, v_tr, x_r, omega, zeta, v_max, a_max, r_rate=0.0):
 
 
 @njit
-def sample_jerk(x_tr, v_tr, x_r, x_r_prev, dt, tp):
+def sample_jerk(x_tr, v_tr, x_r, x_r_prev, dt, tp, to=0):
     """Acceleration and sample-averaged jerk at a controller sample.
 
     Parameters
@@ -139,8 +139,10 @@ def sample_jerk(x_tr, v_tr, x_r, x_r_prev, dt, tp):
         Command of this and of the previous sample [m].
     dt : float
         Sample period [s].
-    tp : ndarray, shape (4,)
-        ``[omega, zeta, v_max, a_max]``.
+    tp : ndarray
+        ``tp[to:to+4] = [omega, zeta, v_max, a_max]``.
+    to : int
+        Offset of the generator parameters in ``tp``.
 
     Returns
     -------
@@ -149,13 +151,14 @@ def sample_jerk(x_tr, v_tr, x_r, x_r_prev, dt, tp):
     j_tr : float
         Analytic jerk plus the acceleration jump of the update over ``dt`` [m/s^3].
     """
-    a, j = trajectory_derivs(x_tr, v_tr, x_r, tp[0], tp[1], tp[2], tp[3])
-    a_old, _ = trajectory_derivs(x_tr, v_tr, x_r_prev, tp[0], tp[1], tp[2], tp[3])
+    w, z, vm, am = tp[to], tp[to + 1], tp[to + 2], tp[to + 3]
+    a, j = trajectory_derivs(x_tr, v_tr, x_r, w, z, vm, am)
+    a_old, _ = trajectory_derivs(x_tr, v_tr, x_r_prev, w, z, vm, am)
     return a, j + (a - a_old) / dt
 
 
 @njit
-def trajectory_step(state, x_r, dt, tp):
+def trajectory_step(state, x_r, dt, tp, so=0, to=0):
     """Advance the generator by one sample with RK4, in place.
 
     Parameters
@@ -166,11 +169,14 @@ def trajectory_step(state, x_r, dt, tp):
         Command [m] held over the sample.
     dt : float
         Sample period [s].
-    tp : ndarray, shape (4,)
-        ``[omega [rad/s], zeta [-], v_max [m/s], a_max [m/s^2]]``.
+    tp : ndarray
+        ``tp[to:to+4] = [omega [rad/s], zeta [-], v_max [m/s], a_max [m/s^2]]``.
+    so, to : int
+        Offsets of the state in ``state`` and of the parameters in ``tp`` (the
+        compiled loop passes whole vectors instead of slices).
     """
-    w, z, vm, am = tp[0], tp[1], tp[2], tp[3]
-    x0, v0 = state[0], state[1]
+    w, z, vm, am = tp[to], tp[to + 1], tp[to + 2], tp[to + 3]
+    x0, v0 = state[so], state[so + 1]
     a1, _ = trajectory_derivs(x0, v0, x_r, w, z, vm, am)
     a2, _ = trajectory_derivs(x0 + 0.5 * dt * v0, v0 + 0.5 * dt * a1, x_r, w, z, vm, am)
     v2 = v0 + 0.5 * dt * a1
@@ -178,8 +184,8 @@ def trajectory_step(state, x_r, dt, tp):
     v3 = v0 + 0.5 * dt * a2
     a4, _ = trajectory_derivs(x0 + dt * v3, v0 + dt * a3, x_r, w, z, vm, am)
     v4 = v0 + dt * a3
-    state[0] = x0 + dt / 6.0 * (v0 + 2.0 * v2 + 2.0 * v3 + v4)
-    state[1] = v0 + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    state[so] = x0 + dt / 6.0 * (v0 + 2.0 * v2 + 2.0 * v3 + v4)
+    state[so + 1] = v0 + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
 
 def generate_trajectory(x_r, dt: float, params: TrajectoryParams = TrajectoryParams()):
