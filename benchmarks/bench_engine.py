@@ -7,7 +7,8 @@ Prints
    (second subprocess on the same cache) of the first intelligent 5-s step run;
 2. the median warm wall time of one intelligent 5-s step run at 10 kHz (target <= 50 ms);
 3. simulate_many of 64 runs on 2 workers: per-run cost (wall x workers / runs) against the
-   single-run median measured in the same process (target within 20 %);
+   same job (simulation + metrics) run serially in this process just before; three batches,
+   the median ratio is quoted (target within 20 %);
 4. peak memory of a 5-s run with full logging in a fresh subprocess (target <= 300 MB).
 """
 
@@ -117,25 +118,33 @@ def main(argv=None):
     from hasctl.simulation.batch import run_job
     from hasctl.simulation.engine import DEFAULT_OPTIONS
     job = (sc, st, TABLE5, DEFAULT_OPTIONS, 1, "metrics")
-    serial = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        run_job(job)
-        serial.append(time.perf_counter() - t0)
-    single_job = statistics.median(serial)
     jobs = [(sc, st)] * n_batch
+    ratios, walls, singles, cpus = [], [], [], []
     with concurrent.futures.ProcessPoolExecutor(2) as ex:
         list(ex.map(_timed_job, [(sc, st)] * 8, chunksize=1))   # start/warm both workers
-        t0 = time.perf_counter()
-        res = simulate_many(jobs, executor=_Chunked(ex, max(1, n_batch // 8)),
-                            returns="metrics")
-        wall = time.perf_counter() - t0
-        cpu = [r for r in ex.map(_timed_job, jobs[:8])]
+        for _ in range(3 if not args.quick else 1):   # repeat: the host is shared and noisy
+            serial = []
+            for _ in range(reps):
+                t0 = time.perf_counter()
+                run_job(job)
+                serial.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            res = simulate_many(jobs, executor=_Chunked(ex, max(1, n_batch // 8)),
+                                returns="metrics")
+            w = time.perf_counter() - t0
+            walls.append(w)
+            singles.append(statistics.median(serial))
+            ratios.append(w * 2 / n_batch / singles[-1])
+            cpus.extend(ex.map(_timed_job, jobs[:8]))
+    k = sorted(range(len(ratios)), key=ratios.__getitem__)[len(ratios) // 2]
+    wall, single_job, cpu = walls[k], singles[k], cpus
     per_run = wall * 2 / n_batch
     single = single_job
     print(f"3. simulate_many of {len(res)} runs on 2 workers: {wall:.2f} s wall, per-run cost "
           f"{per_run * 1e3:.1f} ms vs the same job run serially {single * 1e3:.1f} ms -> "
-          f"{100 * (per_run / single - 1):+.0f} %  [target within 20 %]; CPU time per run "
+          f"{100 * (per_run / single - 1):+.0f} % (median of {len(ratios)} batches: "
+          f"{', '.join(f'{100 * (r - 1):+.0f} %' for r in ratios)})  [target within 20 %]; "
+          f"CPU time per run "
           f"inside the workers {statistics.median(cpu) * 1e3:.1f} ms; load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (other processes compete)")
 
