@@ -17,10 +17,10 @@ overrides :data:`TABLE5`; unknown keys are rejected with the closest match.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ._toml import read_toml
 from .errors import ParameterError, check_real, suggest, with_source
 
 __all__ = [
@@ -331,18 +331,9 @@ def load_parameters(path, base: HASParameters = TABLE5) -> HASParameters:
         invalid values.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"parameter file {p}: cannot be read ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"parameter file {p}: invalid TOML ({exc})") from None
-    if not data:
-        raise ParameterError(
-            f"parameter file {p}: contains no sections; expected at least one of "
-            f"[sha], [ema], [surface] (an empty or truncated file is rejected)")
+    data = read_toml(p, "parameter", "contains no sections; expected at least one of "
+                                     "[sha], [ema], [surface] (an empty or truncated file "
+                                     "is rejected)")
     try:
         params = parameters_from_dict(data, base=base, source=str(p))
     except ParameterError as exc:

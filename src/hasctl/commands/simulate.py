@@ -15,9 +15,9 @@ Run configuration (``--config run.toml``; command-line options override it)::
 from __future__ import annotations
 
 import json
-import tomllib
 from pathlib import Path
 
+from .._toml import read_toml
 from ..controllers.strategies import STRATEGIES, get_strategy, load_strategy, strategy_from_dict
 from ..errors import ParameterError, suggest
 from ..parameters import TABLE5, load_parameters
@@ -98,16 +98,9 @@ def run_config(scenario=None, strategy=None, params_file=None, config=None, log_
     cfg, base = {}, None
     if config:
         cp = Path(config)
-        try:
-            cfg = tomllib.loads(cp.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ParameterError(f"config file {cp}: cannot be read ({exc.strerror})") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError(f"config file {cp}: invalid TOML ({exc})") from None
-        if not cfg:
-            raise ParameterError(f"config file {cp}: is empty; expected at least one of "
-                                 f"{', '.join(_CONFIG_KEYS)} (an empty or truncated file is "
-                                 "rejected)")
+        cfg = read_toml(cp, "config", f"is empty; expected at least one of "
+                                      f"{', '.join(_CONFIG_KEYS)} (an empty or truncated "
+                                      "file is rejected)")
         base = cp.parent
         for k in cfg:
             if k not in _CONFIG_KEYS:

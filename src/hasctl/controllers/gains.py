@@ -25,10 +25,10 @@ drives the surface alone, integral corners a decade below.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._toml import read_toml
 from ..errors import ParameterError, check_real, suggest, with_source
 
 __all__ = ["PIDGains", "GainSet", "HAND_TUNED", "load_gains", "gains_from_dict"]
@@ -196,15 +196,8 @@ def load_gains(path, base: GainSet = HAND_TUNED) -> GainSet:
     GainSet
     """
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ParameterError(f"gain file {p}: cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"gain file {p}: invalid TOML ({exc})") from None
-    if not data:
-        raise ParameterError(f"gain file {p}: is empty; expected [sha] and/or [ema] "
-                             "(an empty or truncated file is rejected)")
+    data = read_toml(p, "gain", "is empty; expected [sha] and/or [ema] "
+                                "(an empty or truncated file is rejected)")
     try:
         return gains_from_dict(data, base=base, source=str(p))
     except ParameterError as exc:

@@ -32,10 +32,10 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._toml import read_toml, replace_from_table
 from ..errors import ParameterError, check_real, suggest, with_source
 from .force import DEFAULT_FORCE, DEFAULT_SCALING, ForceLoopParams, PositionScaling
 from .gains import HAND_TUNED, GainSet, gains_from_dict
@@ -199,16 +199,6 @@ _KEYS = ("base", "name", "trajectory", "feedforward", "fuzzy", "force_loop", "ff
          "schedule_rate", "gains", "ranges", "trajectory_params", "scaling", "force")
 
 
-def _sub(cls, data, base, section, source):
-    if not isinstance(data, dict):
-        raise ParameterError(f"{source}: [{section}] must be a table")
-    names = [f.name for f in dataclasses.fields(cls)]
-    for k in data:
-        if k not in names:
-            raise ParameterError(f"{source}: unknown key {section}.{k}{suggest(k, names)}; "
-                                 f"allowed: {', '.join(names)}")
-    vals = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
-    return dataclasses.replace(base, **vals)
 
 
 def strategy_from_dict(data: dict, source: str = "strategy") -> Strategy:
@@ -243,7 +233,7 @@ def strategy_from_dict(data: dict, source: str = "strategy") -> Strategy:
     for key, cls in (("ranges", GainRanges), ("trajectory_params", TrajectoryParams),
                      ("scaling", PositionScaling), ("force", ForceLoopParams)):
         if key in data:
-            kw[key] = _sub(cls, data[key], getattr(base, key), key, source)
+            kw[key] = replace_from_table(cls, data[key], getattr(base, key), key, source)
     kw.setdefault("name", data.get("base", base.name) if "base" in data else "custom")
     return base.replace(**kw)
 
@@ -262,15 +252,8 @@ def load_strategy(path) -> Strategy:
         Values in SI units (gains in [A/m], [V/m], ...).
     """
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ParameterError(f"strategy file {p}: cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"strategy file {p}: invalid TOML ({exc})") from None
-    if not data:
-        raise ParameterError(f"strategy file {p}: is empty; expected at least one of "
-                             f"{', '.join(_KEYS)} (an empty or truncated file is rejected)")
+    data = read_toml(p, "strategy", f"is empty; expected at least one of {', '.join(_KEYS)} "
+                                    "(an empty or truncated file is rejected)")
     try:
         return strategy_from_dict(data, source=str(p))
     except ParameterError as exc:

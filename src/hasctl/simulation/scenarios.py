@@ -27,13 +27,13 @@ TOML layout (:func:`load_scenario`; unknown keys are rejected)::
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .._jit import njit
+from .._toml import read_toml, replace_from_table
 from ..errors import ParameterError, check_real, suggest, with_source
 
 __all__ = ["Command", "JerkLoad", "Scenario", "SCENARIOS", "get_scenario", "load_scenario",
@@ -297,16 +297,6 @@ def get_scenario(name: str) -> Scenario:
 _TOP = ("base", "name", "duration", "sample_rate", "substeps", "command", "load")
 
 
-def _sub(cls, data, base, section, source):
-    if not isinstance(data, dict):
-        raise ParameterError(f"{source}: [{section}] must be a table")
-    names = [f.name for f in dataclasses.fields(cls)]
-    for k in data:
-        if k not in names:
-            raise ParameterError(f"{source}: unknown key {section}.{k}{suggest(k, names)}; "
-                                 f"allowed: {', '.join(names)}")
-    vals = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
-    return dataclasses.replace(base, **vals)
 
 
 def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
@@ -335,9 +325,10 @@ def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
     base = get_scenario(data.get("base", "step"))
     kw = {k: data[k] for k in ("name", "duration", "sample_rate", "substeps") if k in data}
     if "command" in data:
-        kw["command"] = _sub(Command, data["command"], base.command, "command", source)
+        kw["command"] = replace_from_table(Command, data["command"], base.command, "command",
+                                           source)
     if "load" in data:
-        kw["load"] = _sub(JerkLoad, data["load"], base.load, "load", source)
+        kw["load"] = replace_from_table(JerkLoad, data["load"], base.load, "load", source)
     return base.replace(**kw)
 
 
@@ -355,15 +346,8 @@ def load_scenario(path) -> Scenario:
         Amplitude [rad], times [s], sample rate [Hz], load [N].
     """
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ParameterError(f"scenario file {p}: cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"scenario file {p}: invalid TOML ({exc})") from None
-    if not data:
-        raise ParameterError(f"scenario file {p}: is empty; expected at least one of "
-                             f"{', '.join(_TOP)} (an empty or truncated file is rejected)")
+    data = read_toml(p, "scenario", f"is empty; expected at least one of {', '.join(_TOP)} "
+                                    "(an empty or truncated file is rejected)")
     try:
         return scenario_from_dict(data, source=str(p))
     except ParameterError as exc:

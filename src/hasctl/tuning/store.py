@@ -38,9 +38,9 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import numbers
-import tomllib
 from pathlib import Path
 
+from .._toml import read_toml
 from ..controllers.gains import GainSet, gains_from_dict
 from ..errors import ParameterError, suggest
 from ._atomic import atomic_write_text
@@ -166,12 +166,7 @@ def read_tuned_gains(path) -> tuple[GainSet, dict]:
         from defaults), or a metadata entry missing or of the wrong type.
     """
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ParameterError(f"tuned gain file {p}: cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"tuned gain file {p}: invalid TOML ({exc})") from None
+    data = read_toml(p, "tuned gain")
     tuning = data.get("tuning")
     if not isinstance(tuning, dict):
         raise ParameterError(f"tuned gain file {p}: no [tuning] table; this is a plain gain "

@@ -28,12 +28,12 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import tomllib
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
+from .._toml import read_toml
 from ..analysis.loops import broken_loop_direct, is_stable
 from ..analysis.margins import closed_loop_from_broken
 from ..controllers.force import ForceLoopParams, PositionScaling
@@ -505,13 +505,7 @@ def read_intelligent_tuning(path) -> tuple[Strategy, dict]:
         The tuned ``intelligent`` strategy and the ``[tuning]`` table.
     """
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ParameterError(f"intelligent tuning file {p}: cannot be read "
-                             f"({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"intelligent tuning file {p}: invalid TOML ({exc})") from None
+    data = read_toml(p, "intelligent tuning")
     tuning = data.pop("tuning", None)
     if not isinstance(tuning, dict):
         raise ParameterError(f"intelligent tuning file {p}: no [tuning] table")
