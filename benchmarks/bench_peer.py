@@ -94,6 +94,12 @@ class PeerController:
         self.ps, self.pm = PID(g.sha.omega_d, dt), PID(g.ema.omega_d, dt)
         self.fs, self.fm = PID(strategy.force.omega_d, dt), PID(strategy.force.omega_d, dt)
         self.xt = self.vt = self.xr_prev = 0.0
+        # the schedulers update every `every`-th sample and hold K' in between, as the
+        # engine does (Strategy.schedule_rate)
+        self.every = max(1, int(round(1.0 / (dt * strategy.schedule_rate))))
+        self.cnt = 0
+        self.kpos = (0.0, 0.0)
+        self.kfrc = ([0.0] * 3, 0.0, 0.0)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)
             self.pos = skfuzzy_system(T.TABLE2_E, T.TABLE2_DE, _rules(T.TABLE1_RULES),
@@ -133,10 +139,15 @@ class PeerController:
         e_s, e_m = xref - x[0], xref - x[3]
         d_s, d_m = self.ps.rate(e_s), self.pm.rate(e_m)
         g = s.gains
+        sched = self.cnt == 0
+        self.cnt = (self.cnt + 1) % self.every
         if s.fuzzy:
             sc, r = s.scaling, s.ranges
-            (ks,) = self._fuzzy(self.pos, sc.g_e * e_s, sc.g_de * d_s, (10, 50), ["k"])
-            (km,) = self._fuzzy(self.pos, sc.g_e * e_m, sc.g_de * d_m, (10, 50), ["k"])
+            if sched:
+                (ks,) = self._fuzzy(self.pos, sc.g_e * e_s, sc.g_de * d_s, (10, 50), ["k"])
+                (km,) = self._fuzzy(self.pos, sc.g_e * e_m, sc.g_de * d_m, (10, 50), ["k"])
+                self.kpos = (ks, km)
+            ks, km = self.kpos
             gs = [(hi - lo) * ks + lo for lo, hi in (r.sha_kp, r.sha_ki, r.sha_kd)]
             gm = [(hi - lo) * km + lo for lo, hi in (r.ema_kp, r.ema_ki, r.ema_kd)]
         else:
@@ -167,9 +178,14 @@ class PeerController:
             kq = [0.5] * 6
             if s.fuzzy:
                 fc = s.force
-                kq[0:3] = self._fuzzy(self.frc, fc.d_f1 * e_fs, fc.d_f2 * dfs, (10, 8), ["k"]) * 3
-                k, kpm = self._fuzzy(self.frc, fc.d_f1 * e_fm, fc.d_f2 * dfm, (10, 8),
-                                     ["k", "kpm"])
+                if sched:
+                    ksh = self._fuzzy(self.frc, fc.d_f1 * e_fs, fc.d_f2 * dfs, (10, 8),
+                                      ["k"]) * 3
+                    k, kpm = self._fuzzy(self.frc, fc.d_f1 * e_fm, fc.d_f2 * dfm, (10, 8),
+                                         ["k", "kpm"])
+                    self.kfrc = (ksh, k, kpm)
+                ksh, k, kpm = self.kfrc
+                kq[0:3] = ksh
                 kq[3:6] = [kpm, k, k]
             rg = s.force.as_list()
             gf = [(rg[2 * z + 1] - rg[2 * z]) * kq[z] + rg[2 * z] for z in range(6)]
