@@ -9,6 +9,8 @@ into python-control objects:
   (checked against ``control.linearize`` in the tests);
 - :meth:`Plant.sha_linear`, :meth:`Plant.ema_linear` - one actuator with the
   surface blocked or free (the other actuator detached);
+- :meth:`Plant.degraded_linear` - the surface driven by one lane with the other
+  passive (SHA in damping mode, EMA free-wheeling; :mod:`hasctl.plant.degraded`);
 - :meth:`Plant.sha_tf`, :meth:`Plant.ema_tf` - transfer functions that do not
   depend on whether slycot is installed (:func:`hasctl.plant.tf.ss_to_tf`).
 """
@@ -20,6 +22,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..parameters import TABLE5, HASParameters
+from .degraded import SHA_BYPASS_DAMPING, degraded_model
 from .layout import INPUT_NAMES, N_INPUTS, N_STATES, STATE_NAMES, pack_parameters
 from .linear import linear_model
 from .modes import Mode, modes
@@ -122,6 +125,35 @@ class Plant:
             ``x_m`` [m] and ``F_m`` [N].
         """
         return self._ss(sha=False, surface=surface, name=f"ema_{surface}")
+
+    def degraded_linear(self, sha: str = "active", ema: str = "active", *,
+                        bypass_damping: float = SHA_BYPASS_DAMPING,
+                        load_pressure: float = 0.0) -> control.StateSpace:
+        """Coupled plant with a passive lane (docs/model.md, 'Degraded modes (linear)').
+
+        Parameters
+        ----------
+        sha : {"active", "damping"}
+            SHA lane: working, or in damping mode (supply lost, chambers bypassed).
+        ema : {"active", "freewheel"}
+            EMA lane: working, or free-wheeling (unpowered, windings open).
+        bypass_damping : float, optional
+            Steady-state damping c_b = A_j^2 R_b of the damping mode [N s/m].
+        load_pressure : float, optional
+            Operating load pressure of an active SHA [Pa] (``orifice`` law only).
+
+        Returns
+        -------
+        control.StateSpace
+            Surface free; inputs of the active lanes (``u_sv`` [A], ``u_m`` [V]) and
+            ``F_air`` [N]; outputs the states, ``theta_c`` [rad], ``F_s``, ``F_m``,
+            ``F_fight`` [N].
+        """
+        A, B, C, D, states, inputs, outputs = degraded_model(
+            self.params, self.options, sha=sha, ema=ema, bypass_damping=bypass_damping,
+            load_pressure=load_pressure)
+        return control.ss(A, B, C, D, states=states, inputs=inputs, outputs=outputs,
+                          name=f"has_sha_{sha}_ema_{ema}")
 
     def sha_tf(self, surface: str = "blocked", output: str = "x_s") -> control.TransferFunction:
         """Transfer function u_sv [A] -> ``output`` of the SHA alone.
