@@ -17,7 +17,7 @@ from ..controllers.gains import GainSet
 from ..controllers.tuned import DEFAULT_GAINS
 from ..plant import Plant
 from .frequency import bandwidth, freqresp, log_grid, phase_bandwidth
-from .interconnect import broken_loop, closed_loop, closed_loop_poles, is_stable
+from .interconnect import broken_loop, closed_loop, closed_loop_poles, is_stable, loop_label
 from .margins import json_float
 
 __all__ = ["GangOfFour", "gang_of_four", "CommandResponse", "command_response",
@@ -96,8 +96,9 @@ def gang_of_four(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
         PID gains.
     loop : {"sha", "ema"}
         Loop broken at its plant input.
-    other : {"closed", "detached"}
-        Other loop closed (loop at a time) or other actuator detached.
+    other : {"closed", "detached", "passive"}
+        Other loop closed (loop at a time), other actuator detached, or attached
+        and passive (EMA free-wheeling / SHA in damping mode).
     w : array_like, optional
         Frequencies [rad/s] (default 1e-3 .. 1e5, 1500 points).
 
@@ -119,7 +120,7 @@ def gang_of_four(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
     x = "x_s" if loop == "sha" else "x_m"
     P = freqresp(sys, w, 0, x)
     C = getattr(gains, loop).freqresp(w)
-    name = loop if other == "closed" else f"{loop}_alone"
+    name = loop_label(loop, other)
     return GangOfFour(name, w, P, C, _UNITS[loop])
 
 

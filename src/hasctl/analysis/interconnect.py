@@ -13,7 +13,10 @@ analytic linear plant (:meth:`hasctl.plant.Plant.linear`, Eq. 4-15 corrected),
   references, additive input injections for feed-forward, the air load);
 - :func:`broken_loop` - one loop broken at its plant input (``u_sv`` or
   ``u_m``), the other loop closed (``other="closed"``) or the other actuator
-  detached from the surface (``other="detached"``). Its outputs give the loop
+  detached from the surface (``other="detached"``) or attached but passive
+  (``other="passive"``: EMA free-wheeling behind the SHA loop, SHA in damping
+  mode behind the EMA loop, :meth:`hasctl.plant.Plant.degraded_linear`). Its
+  outputs give the loop
   transfer ``L = C P`` and the effective plant ``P`` seen by that loop.
 
 All models are SI-scaled; evaluate them with
@@ -31,15 +34,41 @@ from ..controllers.tuned import DEFAULT_GAINS
 from ..errors import ParameterError, shorten
 from ..plant import Plant
 
-__all__ = ["LOOPS", "OTHER", "pid_ss", "closed_loop", "broken_loop",
+__all__ = ["LOOPS", "OTHER", "PASSIVE", "loop_label", "pid_ss", "closed_loop", "broken_loop",
+           "survivor_closed_loop",
            "broken_loop_direct",
            "closed_loop_poles", "is_stable"]
 
 LOOPS = ("sha", "ema")
 """Loop names: ``"sha"`` (error [m] -> valve current [A]), ``"ema"`` (error [m] -> voltage [V])."""
 
-OTHER = ("closed", "detached")
+OTHER = ("closed", "detached", "passive")
 """State of the other actuator when one loop is broken."""
+
+PASSIVE = {"sha": ("active", "freewheel"), "ema": ("damping", "active")}
+"""Loop -> (SHA mode, EMA mode) of :meth:`Plant.degraded_linear` with the other lane passive."""
+
+_PASSIVE_LABELS = {"sha": "sha_ema_freewheel", "ema": "ema_sha_damping"}
+
+
+def loop_label(loop: str, other: str) -> str:
+    """Label of a loop case in the reports and ``results.json`` ``loops.<label>``.
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Broken loop (at ``u_sv`` [A] or ``u_m`` [V]).
+    other : {"closed", "detached", "passive"}
+        State of the other actuator.
+
+    Returns
+    -------
+    str
+        ``loop`` (closed), ``loop + "_alone"`` (detached), ``"sha_ema_freewheel"`` or
+        ``"ema_sha_damping"`` (passive).
+    """
+    _check(loop, other)
+    return {"closed": loop, "detached": f"{loop}_alone"}.get(other) or _PASSIVE_LABELS[loop]
 
 _SIG = {"sha": ("x_s", "u_sv", "e_s", "c_sv", "x_ref_s", "d_sv"),
         "ema": ("x_m", "u_m", "e_m", "c_m", "x_ref_m", "d_m")}
@@ -68,7 +97,7 @@ def _check(loop, other="closed"):
         raise ParameterError(f"loop = {shorten(loop)} is not allowed; allowed: 'sha', 'ema'")
     if other not in OTHER:
         raise ParameterError(f"other = {shorten(other)} is not allowed; allowed: 'closed', "
-                             "'detached'")
+                             "'detached', 'passive'")
 
 
 def _interconnect(systems, inplist, outlist, name):
@@ -113,7 +142,8 @@ def closed_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS,
 
 
 def broken_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop: str = "sha",
-                other: str = "closed", load_pressure: float = 0.0) -> control.StateSpace:
+                other: str = "closed", load_pressure: float = 0.0, *,
+                bypass_damping: float | None = None) -> control.StateSpace:
     """One loop broken at its plant input, the other closed or detached.
 
     Parameters
@@ -124,14 +154,19 @@ def broken_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop
         PID gains.
     loop : {"sha", "ema"}
         The loop to break (at ``u_sv`` [A] or ``u_m`` [V]).
-    other : {"closed", "detached"}
+    other : {"closed", "detached", "passive"}
         ``"closed"``: the other actuator is attached and its loop closed
         (loop-at-a-time analysis of the coupled MIMO plant). ``"detached"``:
         the other actuator is removed, the surface is free
         (:meth:`Plant.sha_linear` / :meth:`Plant.ema_linear` with
-        ``surface="free"``).
+        ``surface="free"``). ``"passive"``: the other actuator stays attached
+        but has failed passive (:data:`PASSIVE`: EMA free-wheeling, SHA in
+        damping mode; :meth:`Plant.degraded_linear`).
     load_pressure : float
         SHA operating load pressure [Pa] (orifice valve law only).
+    bypass_damping : float, optional
+        Damping c_b of the SHA's damping mode [N s/m] (``other="passive"``,
+        loop ``"ema"``); default :data:`hasctl.plant.degraded.SHA_BYPASS_DAMPING`.
 
     Returns
     -------
@@ -152,6 +187,13 @@ def broken_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop
         systems = [P, pid_ss(g), pid_ss(getattr(gains, ok)),
                    control.summing_junction([f"-{xo}"], eo, name=f"sum_{eo}"),
                    control.summing_junction([co], uo, name=f"sum_{uo}")]
+    elif other == "passive":
+        from ..plant.degraded import SHA_BYPASS_DAMPING
+        sm, em = PASSIVE[loop]
+        P = plant.degraded_linear(sm, em, load_pressure=load_pressure,
+                                  bypass_damping=(SHA_BYPASS_DAMPING if bypass_damping is None
+                                                  else bypass_damping))
+        systems = [P, pid_ss(g)]
     elif loop == "sha":
         P = plant.sha_linear("free", load_pressure=load_pressure)
         systems = [P, pid_ss(g)]
@@ -161,6 +203,44 @@ def broken_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop
     systems += [control.summing_junction([f"-{x}"], e, name=f"sum_{e}"),
                 control.summing_junction([f"-{c}"], "L", name="neg_c")]
     return _interconnect(systems, [u], [x, "L"], f"{loop}_broken_{other}")
+
+
+def survivor_closed_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS,
+                         loop: str = "sha", *, bypass_damping: float | None = None
+                         ) -> control.StateSpace:
+    """One survivor's position loop closed, the other lane attached and passive.
+
+    Parameters
+    ----------
+    plant : Plant, optional
+        Default ``Plant()``.
+    gains : GainSet
+        PID gains; only the survivor's (``getattr(gains, loop)``) are used.
+    loop : {"sha", "ema"}
+        The survivor: ``"sha"`` (EMA free-wheeling) or ``"ema"`` (SHA in damping mode).
+    bypass_damping : float, optional
+        Damping c_b of the SHA's damping mode [N s/m] (survivor ``"ema"``); default
+        :data:`hasctl.plant.degraded.SHA_BYPASS_DAMPING`.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``x_ref`` [m] (position reference of the survivor's PID) and ``F_air``
+        [N]; outputs the plant outputs (states, ``theta_c`` [rad], forces [N]), the
+        error ``e_s``/``e_m`` [m] and the command ``u_sv`` [A] / ``u_m`` [V].
+    """
+    _check(loop)
+    from ..plant.degraded import SHA_BYPASS_DAMPING
+    plant = Plant() if plant is None else plant
+    sm, em = PASSIVE[loop]
+    P = plant.degraded_linear(sm, em, bypass_damping=(SHA_BYPASS_DAMPING if bypass_damping
+                                                      is None else bypass_damping))
+    x, u, e, c, _, _ = _SIG[loop]
+    systems = [P, pid_ss(getattr(gains, loop)),
+               control.summing_junction(["x_ref", f"-{x}"], e, name=f"sum_{e}"),
+               control.summing_junction([c], u, name=f"sum_{u}")]
+    return _interconnect(systems, ["x_ref", "F_air"], list(P.output_labels) + [e, u],
+                         f"{loop}_survivor_closed_loop")
 
 
 def closed_loop_poles(sys: control.StateSpace) -> np.ndarray:

@@ -88,7 +88,8 @@ class LinearStudy:
     def to_dict(self) -> dict:
         """The content of ``results.json`` (SI units, frequencies [rad/s]) without ``meta``.
 
-        Keys: ``loops`` (``sha``, ``ema``, ``sha_alone``, ``ema_alone`` -> margins and
+        Keys: ``loops`` (``sha``, ``ema``, ``sha_alone``, ``ema_alone``,
+        ``sha_ema_freewheel``, ``ema_sha_damping`` -> margins and
         gains, :data:`RESULT_KEYS` guaranteed for ``sha`` and ``ema``),
         ``requirements``, ``closed_loop``, ``parameters``, ``gains``,
         ``gang_of_four``, ``command_response``, ``feedforward``, ``envelope``,

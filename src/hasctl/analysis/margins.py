@@ -35,7 +35,7 @@ from ..controllers.gains import GainSet
 from ..controllers.tuned import DEFAULT_GAINS
 from ..plant import Plant, ss_to_tf
 from .frequency import log_grid, response_function
-from .interconnect import broken_loop
+from .interconnect import broken_loop, loop_label
 from .realisation import realisation_check
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
@@ -375,7 +375,7 @@ def closed_loop_from_broken(sys: control.StateSpace) -> np.ndarray:
 
 def loop_margins(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop: str = "sha",
                  other: str = "closed", *, quick: bool = False, load_pressure: float = 0.0,
-                 name: str | None = None) -> LoopMargins:
+                 name: str | None = None, bypass_damping: float | None = None) -> LoopMargins:
     """Loop-at-a-time margins of the SHA or EMA position loop.
 
     Parameters
@@ -386,14 +386,18 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
         PID gains.
     loop : {"sha", "ema"}
         Loop broken at its plant input (``u_sv`` [A] / ``u_m`` [V]).
-    other : {"closed", "detached"}
-        Other loop closed (coupled MIMO plant) or other actuator detached.
+    other : {"closed", "detached", "passive"}
+        Other loop closed (coupled MIMO plant), other actuator detached, or
+        other actuator attached and passive (EMA free-wheeling / SHA in damping mode).
     quick : bool
         Coarser search grid.
     load_pressure : float
         SHA operating load pressure [Pa] (orifice valve law only).
     name : str, optional
-        Label (default ``loop`` or ``loop + "_alone"``).
+        Label (default :func:`~hasctl.analysis.interconnect.loop_label`: ``loop``,
+        ``loop + "_alone"``, ``"sha_ema_freewheel"``, ``"ema_sha_damping"``).
+    bypass_damping : float, optional
+        Damping c_b of the SHA's damping mode [N s/m] (passive SHA only).
 
     Returns
     -------
@@ -401,9 +405,10 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
         With closed-loop poles and ``stable`` from the closed-loop A matrix, and
         ``realisation`` (hidden modes, conditioning) of the broken loop.
     """
-    sys = broken_loop(plant, gains, loop, other, load_pressure=load_pressure)
+    sys = broken_loop(plant, gains, loop, other, load_pressure=load_pressure,
+                      bypass_damping=bypass_damping)
     poles = np.linalg.eigvals(closed_loop_from_broken(sys))
-    label = name or (loop if other == "closed" else f"{loop}_alone")
+    label = name or loop_label(loop, other)
     res = margins_from_response(response_function(sys, 0, "L"), name=label, quick=quick,
                                 poles=poles, gains=getattr(gains, loop).to_dict())
     ol = np.linalg.eigvals(np.asarray(sys.A))

@@ -3,7 +3,9 @@
 :func:`loop_analysis` breaks each loop of the coupled plant in turn
 (:func:`hasctl.analysis.interconnect.broken_loop`): the SHA loop at ``u_sv`` with the
 EMA loop closed, the EMA loop at ``u_m`` with the SHA loop closed, and the
-single-actuator cases (the other actuator detached, surface free). For each it
+single-actuator cases (the other actuator detached, surface free) and the degraded
+cases (the other actuator attached but passive: EMA free-wheeling, SHA in damping
+mode, :mod:`hasctl.plant.degraded`). For each it
 computes the margins (:func:`hasctl.analysis.margins.loop_margins`), the
 closed-loop poles and the requirement check.
 """
@@ -22,7 +24,8 @@ from .requirements import DEFAULT_REQUIREMENTS, Requirements, check_requirements
 __all__ = ["LoopAnalysis", "loop_analysis", "CASES"]
 
 CASES = {"sha": ("sha", "closed"), "ema": ("ema", "closed"),
-         "sha_alone": ("sha", "detached"), "ema_alone": ("ema", "detached")}
+         "sha_alone": ("sha", "detached"), "ema_alone": ("ema", "detached"),
+         "sha_ema_freewheel": ("sha", "passive"), "ema_sha_damping": ("ema", "passive")}
 """Loop label -> (broken loop, state of the other actuator)."""
 
 

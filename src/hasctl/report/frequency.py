@@ -49,9 +49,14 @@ def _loops_section(la, lines):
     req = la.requirements
     lines += ["## Stability margins (loop at a time)", "",
               "Each PID loop is broken at its plant input with the other loop closed "
-              "(`sha`, `ema`) or with the other actuator detached and the surface free "
-              "(`*_alone`). `L = C P`, `S = 1/(1+L)`. Margins come from the loop's frequency "
-              "response on a dense grid with brentq refinement of the crossings "
+              "(`sha`, `ema`), with the other actuator detached and the surface free "
+              "(`*_alone`), or with the other actuator attached but failed passive "
+              "(`sha_ema_freewheel`: EMA unpowered, windings open, its rotor inertia and "
+              "friction still on the surface; `ema_sha_damping`: SHA in damping mode, "
+              "chambers bypassed, c_b = A_j^2 R_b; docs/model.md, 'Degraded modes "
+              "(linear)'); all with the same gains. `L = C P`, `S = 1/(1+L)`. Margins "
+              "come from the loop's frequency response on a dense grid with brentq "
+              "refinement of the crossings "
               "(cross-checked against python-control `stability_margins` in the tests). "
               "Closed-loop stability is from the eigenvalues of the closed-loop A matrix.", "",
               "| loop | stable | GM [dB] | w_pc [rad/s] | PM [deg] | w_gc [rad/s] | "
