@@ -77,21 +77,18 @@ def test_sensor_bias_steady_fight_is_the_spring_balance(name):
 def test_supply_loss_makes_the_sha_a_damper():
     # Supply lost at 0.2 s, then a constant 1 kN pushes the surface. The EMA is detached
     # (k_ms = 1e-3 N/m: its force stays below 1e-5 N), so at steady velocity the surface
-    # balance gives F_s = F_air and the piston's F_s = A_j p_f - B_j v; the chambers with
-    # the bypass restrictor and the cross-piston leakage in parallel give
-    # A_j v = -(1/R_b + k_ac) p_f, so F_s / v = -(A_j^2 / (1/R_b + k_ac) + B_j);
-    # with k_ac = 0 that is -(c_b + B_j) = -8.0e4 N s/m.
+    # balance gives F_s = F_air and the piston's F_s = A_j p_f - B_j v; the chambers,
+    # joined by the whole chamber-to-chamber path R_b (the bypass restrictor in parallel
+    # with the cross-piston leakage), give A_j v = -p_f / R_b, so
+    # F_s / v = -(A_j^2 R_b + B_j) = -(c_b + B_j) = -8.0e4 N s/m whatever k_ac is (the
+    # restrictor is sized around the leakage, docs/model.md 'Faults').
     sc = Scenario("damp", Command("step", amplitude=0.0),
                   JerkLoad(start_time=0.5, amplitude=1e3, rise_time=0.01, hold_time=0.4,
                            fall_time=0.01), duration=1.0, fault=Fault("sha-supply-loss", 0.2))
     for leak in (TABLE5.sha.leakage, 0.0):
         params = TABLE5.replace(ema__connection_stiffness=1e-3, sha__leakage=leak)
         s = params.sha
-        r_b = FAULT_PARAMETERS.bypass_resistance(s)
-        hand = -(s.piston_area**2 / (1.0 / r_b + s.leakage) + s.damping)
-        if leak == 0.0:
-            assert hand == pytest.approx(-(FAULT_PARAMETERS.bypass_damping + s.damping),
-                                         rel=1e-12)
+        hand = -(FAULT_PARAMETERS.bypass_damping + s.damping)
         r = simulate(sc, get_strategy("pid"), params)
         t = r.t
         win = (t > 0.8) & (t < 0.9)        # 0.3 s after the load edge: > 25 time constants
@@ -177,7 +174,7 @@ def _faulted_rhs_numpy(t, x, u_sv, u_m, p, lp, g_b, t_on):
     if t_on:
         s = TABLE5.sha
         dx[IX_PF] = 4 * s.bulk_modulus / s.chamber_volume * (
-            -g_b * x[IX_PF] - s.leakage * x[IX_PF] - s.piston_area * x[IX_VS])
+            -g_b * x[IX_PF] - s.piston_area * x[IX_VS])   # R_b: the whole path
     return dx
 
 

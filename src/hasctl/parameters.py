@@ -350,30 +350,46 @@ class FaultParameters(_Validated):
     Attributes
     ----------
     bypass_damping : float
-        ``c_b = A_j^2 R_b`` [N*s/m] of the mode valve's bypass restrictor (default 7.0e4).
+        ``c_b = A_j^2 R_b`` [N*s/m] of the SHA in damping mode, ``R_b`` the laminar
+        resistance of the whole chamber-to-chamber path (default 7.0e4).
     """
 
     _section = "fault_model"
-    bypass_damping: float = _f("N*s/m", "damping coefficient A_j^2 R_b of the SHA mode "
-                               "valve's laminar bypass restrictor after a supply loss",
+    bypass_damping: float = _f("N*s/m", "damping coefficient A_j^2 R_b of the SHA in "
+                               "damping mode (R_b: the whole chamber-to-chamber path)",
                                symbol="c_b", default=7.0e4)
 
-    def bypass_resistance(self, sha) -> float:
-        """``R_b = c_b / A_j^2`` [Pa*s/m^3]: the laminar bypass restrictor of a supply loss.
+    def bypass_conductance(self, sha) -> float:
+        """``1/R_b = A_j^2 / c_b`` [m^3/(s*Pa)]: the whole chamber-to-chamber path of a
+        supply loss (the bypass restrictor in parallel with the cross-piston leakage).
 
-        At steady velocity ``A_j v = p_f / R_b`` and ``F = A_j p_f``, so ``c_b = A_j^2 R_b``.
+        At steady velocity ``A_j v = -p_f / R_b`` and ``F = A_j p_f``, so the hydraulic
+        path damps ``c_b = A_j^2 R_b`` exactly (docs/model.md, 'Faults'); the restrictor
+        alone has the conductance ``1/R_b - k_ac``.
 
         Parameters
         ----------
         sha : SHAParameters
-            The SHA (its ``piston_area`` [m^2]).
+            The SHA (``piston_area`` [m^2], ``leakage`` k_ac [m^3/(s*Pa)]).
 
         Returns
         -------
         float
-            ``R_b`` [Pa*s/m^3].
+            ``1/R_b`` [m^3/(s*Pa)].
+
+        Raises
+        ------
+        ParameterError
+            If ``c_b >= A_j^2 / k_ac``: the leakage alone already damps less, no
+            restrictor can give that much.
         """
-        return self.bypass_damping / sha.piston_area**2
+        g_b = sha.piston_area ** 2 / self.bypass_damping
+        if g_b - sha.leakage <= 0.0:
+            raise ParameterError(
+                f"fault_model.bypass_damping = {self.bypass_damping:g} N*s/m is out of range; "
+                f"allowed below A_j^2/k_ac = {sha.piston_area ** 2 / sha.leakage:g} N*s/m "
+                "(the cross-piston leakage alone damps that much)")
+        return g_b
 
 
 FAULT_PARAMETERS = FaultParameters()

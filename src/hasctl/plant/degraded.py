@@ -24,18 +24,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten
+from ..parameters import FAULT_PARAMETERS, FaultParameters
 from .linear import linear_model, output_matrix
 
 __all__ = ["SHA_BYPASS_DAMPING", "SHA_MODES", "EMA_MODES", "bypass_conductance",
            "degraded_model"]
 
-SHA_BYPASS_DAMPING = 7.0e4
-"""Steady-state damping coefficient c_b = A_j^2 R_b of the SHA in damping mode [N s/m].
-
-Sized so that the 3.5 kN design load moves the passivated surface at no more than
-0.05 m/s at the attachment (3.5e3 N / 0.05 m/s = 7.0e4 N s/m), i.e. 0.5 rad/s of the
-surface at r_c = 0.1 m. A function argument everywhere (``bypass_damping``) so that it
-can later come from the parameter set."""
+SHA_BYPASS_DAMPING = FAULT_PARAMETERS.bypass_damping
+"""Steady-state damping coefficient c_b = A_j^2 R_b of the SHA in damping mode [N s/m]:
+the default of :data:`hasctl.parameters.FAULT_PARAMETERS` (its one home; 7.0e4, sized so
+that the 3.5 kN design load moves the passivated surface at no more than 0.05 m/s at the
+attachment). A function argument everywhere (``bypass_damping``)."""
 
 SHA_MODES = ("active", "damping")
 """States of the SHA lane: ``"active"`` (Eq. 8-10), ``"damping"`` (bypass, no supply)."""
@@ -69,13 +68,8 @@ def bypass_conductance(sha, bypass_damping: float = SHA_BYPASS_DAMPING) -> tuple
         no restrictor can give it.
     """
     c_b = check_real("bypass_damping", bypass_damping, "N*s/m", low=0.0)
-    g_b = sha.piston_area ** 2 / c_b
+    g_b = FaultParameters(bypass_damping=c_b).bypass_conductance(sha)
     g_r = g_b - sha.leakage
-    if g_r <= 0.0:
-        raise ParameterError(
-            f"bypass_damping = {c_b:g} N*s/m is out of range; allowed below "
-            f"A_j^2/k_ac = {sha.piston_area ** 2 / sha.leakage:g} N*s/m (the cross-piston "
-            "leakage alone gives that much)")
     return g_b, g_r
 
 

@@ -34,7 +34,6 @@ from .layout import (
     P_AREA,
     P_G4EV,
     P_INV_L,
-    P_KAC,
     P_KE,
     P_NKIN,
     P_R,
@@ -98,7 +97,8 @@ def faulted_rhs(x, u, p, fp, dx):
     Notes
     -----
     ``sha-supply-loss``: the valve flow ``Q`` of Eq. 9 is replaced by the bypass flow
-    ``-p_f / R_b`` (``fp[F_GB] = 1/R_b``); leakage and compressibility as in Eq. 10.
+    ``-p_f / R_b`` (``fp[F_GB] = 1/R_b``, the whole chamber-to-chamber path with the
+    cross-piston leakage inside it); compressibility as in Eq. 10.
     ``ema-power-loss`` (open windings): ``i_m' = 0`` (the current is zero from the
     onset, :func:`fault_onset`). ``ema-power-loss-shorted``: ``u_m = 0`` with the
     armature circuit intact and no drive current limiter. ``ema-jam``:
@@ -113,8 +113,7 @@ def faulted_rhs(x, u, p, fp, dx):
     else:
         plant_rhs(x, u, p, dx)
     if kind == SUPPLY_LOSS:
-        dx[IX_PF] = p[P_G4EV] * (-fp[F_GB] * x[IX_PF] - p[P_KAC] * x[IX_PF]
-                                 - p[P_AREA] * x[IX_VS])
+        dx[IX_PF] = p[P_G4EV] * (-fp[F_GB] * x[IX_PF] - p[P_AREA] * x[IX_VS])
     elif kind == POWER_OPEN:
         dx[IX_IM] = 0.0
     elif kind == POWER_SHORT:

@@ -215,7 +215,7 @@ def pack_fault(fault: Fault | None, sample_rate: float, params,
     fp[F_SIZE] = 0.0 if fault.size is None else fault.size
     if fault_params is None:
         from ..parameters import FAULT_PARAMETERS as fault_params
-    fp[F_GB] = 1.0 / fault_params.bypass_resistance(params.sha)
+    fp[F_GB] = fault_params.bypass_conductance(params.sha)
     fp[F_T0] = fault.time
     return fp
 
