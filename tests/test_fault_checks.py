@@ -4,6 +4,9 @@
    the steady force fight from the integrators' steady-state conditions, worked out by
    hand below, against ``steady_force_fight_kN``; and the same offset under pid and
    classical (position loops only) for the comparison the force loop is there for.
+2. ``ema-power-loss``: the sampled nonlinear loop (pid strategy, EMA windings open)
+   against the linear survivor loop ``sha_ema_freewheel`` of the same gains, both
+   continuous (python-control) and sampled exactly as the compiled controller does.
 
 Every tolerance says where it comes from; the mutation that makes each check fail is
 noted beside it (each was tried).
@@ -15,16 +18,19 @@ import dataclasses
 import functools
 from types import SimpleNamespace
 
+import control
 import numpy as np
 import pytest
+from scipy.linalg import expm
 
 from hasctl import TABLE5
 from hasctl.analysis.fault_metrics import STEADY_WINDOW_S, fault_metrics, run_fault_pair
 from hasctl.analysis.frozen import FrozenGains, frozen_loop, plant_visible_poles
-from hasctl.analysis.interconnect import closed_loop, closed_loop_poles
+from hasctl.analysis.interconnect import closed_loop, closed_loop_poles, survivor_closed_loop
 from hasctl.controllers.gains import GainSet
 from hasctl.controllers.strategies import get_strategy
 from hasctl.plant import Plant
+from hasctl.simulation import simulate
 from hasctl.simulation.faults import Fault
 from hasctl.simulation.layout import COUNT_NAMES
 from hasctl.simulation.scenarios import Command, JerkLoad, Scenario
@@ -201,3 +207,122 @@ def test_force_loop_halves_the_steady_sensor_bias_fight(kind):
     assert fights["intelligent"] / fights["classical"] == pytest.approx(
         COMPLIANCE / (COMPLIANCE + alpha), rel=2e-2)
     print(kind, {k: round(v, 4) for k, v in fights.items()}, f"ratio {ratio:.4f}")
+
+
+# ---------------------------------------------------------------------------------------
+# 2. EMA power loss: the SHA alone with the free-wheeling EMA on the surface
+# ---------------------------------------------------------------------------------------
+STEP_RAD = 1e-3       # 1 mrad: x_ref = 0.1 mm, u_sv peaks ~0.03 A << the 0.2 A limit
+T_PL, T_STEP, DUR_PL = 0.2, 0.5, 2.0      # power lost 0.3 s before the step [s]
+
+
+def _power_loss_run(substeps):
+    sc = Scenario("power-loss step", Command("step", amplitude=STEP_RAD, start_time=T_STEP),
+                  NO_LOAD, duration=DUR_PL, substeps=substeps,
+                  fault=Fault("ema-power-loss", T_PL))
+    return simulate(sc, get_strategy("pid"))
+
+
+def _sampled_survivor_step(P, g, x_ref, n, dt):
+    """The survivor loop sampled as the compiled controller does it, from rest.
+
+    Plant: ZOH-exact discretisation of ``P`` (input u_sv). Controller
+    (hasctl/controllers/kernels/pid.py): measure x_s(t_k), u_k = kp e_k + I_k + kd d_k,
+    Tustin derivative d_k = a d_{k-1} + b (e_k - e_{k-1}), integral updated after the
+    output (I_{k+1} = I_k + ki e_k dt), u_k held over [t_k, t_k+1). Returns x_s(t_k) and
+    theta_c(t_k) for k = 0..n-1 with the step at k = 0.
+    """
+    A = np.asarray(P.A, dtype=float)
+    b_u = np.asarray(P.B, dtype=float)[:, list(P.input_labels).index("u_sv")]
+    ns = A.shape[0]
+    M = np.zeros((ns + 1, ns + 1))
+    M[:ns, :ns], M[:ns, ns] = A, b_u
+    E = expm(M * dt)
+    ad, bd = E[:ns, :ns], E[:ns, ns]
+    out = list(P.output_labels)
+    c_x = np.asarray(P.C, dtype=float)[out.index("x_s")]
+    c_th = np.asarray(P.C, dtype=float)[out.index("theta_c")]
+    a_f = (2 - g.omega_d * dt) / (2 + g.omega_d * dt)
+    b_f = 2 * g.omega_d / (2 + g.omega_d * dt)
+    x = np.zeros(ns)
+    integ = e_prev = d_prev = 0.0
+    xs, th = np.empty(n), np.empty(n)
+    for k in range(n):
+        xs[k], th[k] = c_x @ x, c_th @ x
+        e = x_ref - xs[k]
+        d = a_f * d_prev + b_f * (e - e_prev)
+        u = g.kp * e + integ + g.kd * d
+        integ += g.ki * e * dt
+        e_prev, d_prev = e, d
+        x = ad @ x + bd * u
+    return xs, th
+
+
+def test_ema_power_loss_step_is_the_linear_survivor_loop():
+    """pid strategy, windings open at 0.2 s, a 1 mrad step at 0.5 s, no load.
+
+    After the onset the nonlinear plant has i_m = 0 and no current equation; with the
+    linear valve law (default options) and the surface and screw springs linear, it is
+    the linear plant ``Plant().degraded_linear(sha="active", ema="freewheel")`` (the
+    EMA's reflected inertia j_m N, friction B_m and screw spring stay on the surface).
+    The EMA's position loop keeps computing u_m, which the open windings ignore. The
+    system is at rest when the step comes (x_ref = 0 before it), so x_s(t) after the
+    step is the survivor loop's step response from zero.
+    """
+    st = get_strategy("pid")
+    g = st.gains.sha          # the stored pid gains (hasctl/data/pid_gains.toml)
+    runs = {n: _power_loss_run(n) for n in (1, 4)}
+    r = runs[1]
+    assert not np.any(r.counts), dict(zip(COUNT_NAMES, r.counts, strict=True))   # no limit
+    assert np.all(r.signal("i_m")[r.t >= T_PL] == 0.0)
+    x_ref = r.signal("x_ref")
+    k0 = int(np.flatnonzero(x_ref != 0.0)[0])
+    assert r.t[k0] == pytest.approx(T_STEP)
+    assert np.all(r.signal("x_s")[:k0] == 0.0)          # at rest before the step
+    xr = float(x_ref[k0])
+    assert xr == pytest.approx(STEP_RAD * TABLE5.surface.radius, rel=1e-12)
+    n = r.t.size - k0
+    dt = r.scenario.dt
+    P = Plant().degraded_linear(sha="active", ema="freewheel")
+    xs_d, th_d = _sampled_survivor_step(P, g, xr, n, dt)
+
+    # (a) the sampled linear loop: what is left is the error of RK4 (the engine's
+    # integrator of a faulted plant), which falls as h^4: 2.0e-6 of the step with one
+    # 100-us step per sample, 7.5e-9 with four (ratio 262 ~ 4^4 = 256). Tolerances:
+    # 1e-5 (one RK4 step, h |lambda_max| = 0.23) and 5e-8 (four), and the ratio at
+    # least 100 - a modelling difference would not shrink with the step. Mutations that
+    # fail: the EMA's reflected inertia x 1e-3 or its friction B_m x 2 in the linear
+    # plant; the integral updated before the output in the sampled controller (1.5e-3);
+    # the classical strategy's SHA gains in the linear loop; the nonlinear run with
+    # shorted instead of open windings (back-EMF braking, 8.8e-4).
+    err = {}
+    for sub, run in runs.items():
+        xs = run.signal("x_s")[k0:]
+        err[sub] = np.max(np.abs(xs - xs_d)) / xr
+        th = run.signal("theta_c")[k0:] * 1e-3       # [rad]
+        assert np.max(np.abs(th - th_d)) / STEP_RAD < (1e-5 if sub == 1 else 5e-8)
+    assert err[1] < 1e-5 and err[4] < 5e-8 and err[1] / err[4] > 100.0, err
+
+    # (b) the continuous survivor loop (python-control) with the same gains. The sampled
+    # loop differs from it by the ZOH (a delay of dt/2) and the forward-Euler integral
+    # (another dt/2 on the integral term; the Tustin derivative has no first-order
+    # delay): at most a delay tau = dt on the whole loop. To first order a loop delay
+    # changes L to L (1 - s tau), the closed loop by delta T = -tau s T S, so the step
+    # response by delta y = -tau (h_S * y'), |delta y| <= tau (1 + ||h_T||_1) max|y'|
+    # with h_T = y' the impulse response (y the unit step response): 4.5 % of the step
+    # for this lightly damped loop (PM 12.6 deg, ||h_T||_1 = 5.9). Observed 0.47 %.
+    # Fails with the EMA's reflected inertia left out (49 %, tests/test_degraded_loops).
+    sys = survivor_closed_loop(None, st.gains, "sha")
+    tt = r.t[k0:] - r.t[k0]
+    y = control.forced_response(sys, tt, np.vstack([xr * np.ones_like(tt), 0 * tt])).outputs
+    labels = list(sys.output_labels)
+    xs_c, vs_c = y[labels.index("x_s")], y[labels.index("v_s")]
+    assert abs(xs_c[-1] / xr - 1) < 1e-3           # the continuous step has settled
+    tau = dt
+    bound = tau * (1 + np.trapezoid(np.abs(vs_c), tt) / xr) * np.max(np.abs(vs_c)) / xr
+    assert 0.01 < bound < 0.1
+    assert np.max(np.abs(r.signal("x_s")[k0:] - xs_c)) / xr < bound
+    # and the sampled linear loop lies as far from it as the nonlinear one (the same
+    # sampling effect): equal to within the 1e-5 of (a)
+    assert np.max(np.abs(xs_d - xs_c)) / xr == pytest.approx(
+        np.max(np.abs(r.signal("x_s")[k0:] - xs_c)) / xr, abs=1e-5)
