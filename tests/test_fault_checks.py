@@ -56,7 +56,8 @@ WINDOW_SIGNALS = ("x_s", "x_ref", "u_1", "u_11")
 def _bias_case(name: str, kind: str) -> SimpleNamespace:
     """The paired run's metrics and what the tests read of it (the full logs, 50 MB a
     run, are not kept)."""
-    sc = Scenario("bias", Command("step"), NO_LOAD, duration=DUR, fault=Fault(kind, T_F, B))
+    sc = Scenario("bias", Command("step"), NO_LOAD, duration=DUR,
+                  fault=Fault(kind, T_F, B, monitor=False))
     faulted, healthy = run_fault_pair(sc, get_strategy(name))
     t = faulted.t
     win = t >= t[-1] - STEADY_WINDOW_S + 0.5 * sc.dt     # the metric's window
@@ -219,7 +220,7 @@ T_PL, T_STEP, DUR_PL = 0.2, 0.5, 2.0      # power lost 0.3 s before the step [s]
 def _power_loss_run(substeps):
     sc = Scenario("power-loss step", Command("step", amplitude=STEP_RAD, start_time=T_STEP),
                   NO_LOAD, duration=DUR_PL, substeps=substeps,
-                  fault=Fault("ema-power-loss", T_PL))
+                  fault=Fault("ema-power-loss", T_PL, monitor=False))
     return simulate(sc, get_strategy("pid"))
 
 

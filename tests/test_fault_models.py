@@ -3,7 +3,9 @@
 Each physics test compares with a hand value derived in the test (static spring balance,
 damper coefficient, frozen screw) or with a solve_ivp integration of the faulted
 equations written out here in numpy from docs/model.md, section 'Faults'. The
-tolerances are commented; the mutations tried are listed in the branch's report.
+tolerances are commented; the mutations tried are listed in the branch's report. The
+physics runs switch the fault monitors off (``monitor=False``): they test the faulted
+plant, not the reconfiguration (tests/test_monitoring.py).
 """
 
 from __future__ import annotations
@@ -61,7 +63,7 @@ def test_sensor_bias_steady_fight_is_the_spring_balance(name):
     hand = -2 * k_s * k_ms * b / (k_s + k_ms) * 1e-3                  # [kN]
     st = get_strategy(name)
     sc = Scenario("bias", Command("step"), NO_LOAD, duration=dur,
-                  fault=Fault("sha-sensor-bias", t_f, b))
+                  fault=Fault("sha-sensor-bias", t_f, b, monitor=False))
     m = fault_metrics(*run_fault_pair(sc, st))
     # Tolerance from the slowest closed-loop pole sigma of the PID loops (linear model,
     # -0.94 rad/s pid, -0.62 rad/s classical): the fight's transient decays like
@@ -84,7 +86,8 @@ def test_supply_loss_makes_the_sha_a_damper():
     # restrictor is sized around the leakage, docs/model.md 'Faults').
     sc = Scenario("damp", Command("step", amplitude=0.0),
                   JerkLoad(start_time=0.5, amplitude=1e3, rise_time=0.01, hold_time=0.4,
-                           fall_time=0.01), duration=1.0, fault=Fault("sha-supply-loss", 0.2))
+                           fall_time=0.01), duration=1.0,
+                  fault=Fault("sha-supply-loss", 0.2, monitor=False))
     for leak in (TABLE5.sha.leakage, 0.0):
         params = TABLE5.replace(ema__connection_stiffness=1e-3, sha__leakage=leak)
         s = params.sha
@@ -101,7 +104,7 @@ def test_supply_loss_makes_the_sha_a_damper():
 
 def _jam_run(amplitude, t_jam, duration):
     sc = Scenario("jam", Command("step", amplitude=amplitude, start_time=0.5), NO_LOAD,
-                  duration=duration, fault=Fault("ema-jam", t_jam))
+                  duration=duration, fault=Fault("ema-jam", t_jam, monitor=False))
     return simulate(sc, get_strategy("pid"), TABLE5, ORIFICE)
 
 
@@ -146,7 +149,7 @@ def test_jammed_ema_settles_at_the_spring_balance():
 
 def test_open_windings_carry_no_current():
     sc = Scenario("pl", Command("sine"), NO_LOAD, duration=0.3,
-                  fault=Fault("ema-power-loss", 0.1))
+                  fault=Fault("ema-power-loss", 0.1, monitor=False))
     r = simulate(sc, get_strategy("pid"))
     after = r.t >= 0.1
     assert np.all(r.signal("i_m")[after] == 0.0)
@@ -159,7 +162,7 @@ def test_onset_between_samples_acts_at_the_next_sample():
     assert onset_sample(0.3, 1e4) == 3000            # 0.3 * 1e4 = 2999.9999999999995
     assert onset_sample(1.00005, 1e4) == 10001
     sc = Scenario("sine-jam", Command("sine"), NO_LOAD, duration=0.2,
-                  fault=Fault("ema-jam", 0.10005))
+                  fault=Fault("ema-jam", 0.10005, monitor=False))
     with pytest.warns(HasctlWarning, match="unbounded"):       # linear valve law
         r = simulate(sc, get_strategy("pid"))
     v_m = r.signal("v_m")
@@ -187,7 +190,7 @@ def test_supply_loss_against_solve_ivp():
     sc = Scenario("ref", Command("step"), JerkLoad(start_time=0.015, amplitude=2e3,
                                                    rise_time=0.002, hold_time=0.005,
                                                    fall_time=0.002),
-                  duration=0.03, substeps=4, fault=Fault("sha-supply-loss", t_f))
+                  duration=0.03, substeps=4, fault=Fault("sha-supply-loss", t_f, monitor=False))
     st = get_strategy("pid")
     res = simulate(sc, st)
     job = prepare(sc, st)

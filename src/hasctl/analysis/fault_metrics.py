@@ -11,8 +11,9 @@ docs/model.md, section 'Faults'); times are delays from ``t_f``:
                                     ``|theta_c(faulted) - theta_c(healthy)|`` [mrad]
 ``fault_force_fight_peak_kN``   max after the onset of ``|F_fight(faulted)|`` [kN],
                                 ``F_fight = F_s - F_m``
-``fault_detection_time_s``      None: no fault monitor yet (the fault's ``monitor`` flag
-                                is stored for it)
+``fault_detection_time_s``      delay from ``t_f`` to the first monitor trip [s]
+                                (:attr:`SimulationResult.events`); None without a trip
+                                (also for an unmonitored run)
 ``fault_recovery_time_s``       delay from ``t_f`` to the first sample after which the
                                 deviation stays below :data:`RECOVERY_MRAD` (0.5 mrad) to
                                 the end [s]; 0.0 if it never reaches it; None if it is
@@ -172,10 +173,12 @@ def fault_metrics(faulted, healthy) -> dict:
     else:
         recovery = float(ta[above[-1] + 1] - t_f)
     last = t >= t[-1] - STEADY_WINDOW_S + 0.5 * faulted.scenario.dt
+    t_det = faulted.events["detection_time_s"]
+    detection = None if t_det is None else float(t_det - t_f)
     f_sha, f_ema = stall_forces(faulted.params, faulted.options)
     return {"fault_transient_deviation_mrad": _peak(dev),
             "fault_force_fight_peak_kN": _peak(fight[after]),
-            "fault_detection_time_s": None,
+            "fault_detection_time_s": detection,
             "fault_recovery_time_s": recovery,
             "steady_force_fight_kN": float(np.mean(fight[last])),
             "sha_force_peak_kN": _peak(faulted.signal("F_s")[after]),

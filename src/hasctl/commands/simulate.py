@@ -20,10 +20,13 @@ simulated plant itself (a perfect model).
 
 Faults (docs/model.md, section 'Faults'): ``--fault KIND`` puts one fault into the
 scenario (``--fault-time`` [s], default 0; ``--fault-size`` in the kind's SI unit, for the
-kinds with a size; ``--no-monitor``); without ``--fault`` the three others change the
-scenario file's own ``[fault]``. With a fault the run is paired with its healthy twin
-and the fault metrics (:mod:`hasctl.analysis.fault_metrics`) are printed (``--json``:
-in ``"metrics"`` beside the run's own, and listed apart under ``"fault_metrics"``).
+kinds with a size; ``--no-monitor``: no fault monitors, docs/model.md 'Monitoring and
+reconfiguration'); without ``--fault`` the three others change the scenario file's own
+``[fault]``. ``--operation`` sets active/active or active/standby operation. With a
+fault the run is paired with its healthy twin and the fault metrics
+(:mod:`hasctl.analysis.fault_metrics`) are printed (``--json``: in ``"metrics"`` beside the
+run's own, and listed apart under ``"fault_metrics"``; the monitors' actions under
+``"events"``).
 """
 
 from __future__ import annotations
@@ -83,7 +86,12 @@ def register(sub) -> None:
     p.add_argument("--fault-size", type=float, default=None, metavar="X",
                    help="fault size in its SI unit: bias [m], drift [m/s], valve bias [A]")
     p.add_argument("--no-monitor", action="store_true",
-                   help="mark the fault as not monitored (stored for the monitoring to come)")
+                   help="run the fault without the fault monitors and reconfiguration "
+                        "(docs/model.md 'Monitoring and reconfiguration')")
+    p.add_argument("--operation", default=None,
+                   choices=("active-active", "sha-active", "ema-active"),
+                   help="both lanes active (default), or one active and the other in "
+                        "standby (switchover when the active lane fails)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.add_argument("--list", action="store_true", help="list scenarios and strategies")
     p.set_defaults(func=run, prepare=prepare)
@@ -238,6 +246,8 @@ def prepare(args):
         raise ParameterError(f"log_every = {le} is larger than the run's {sc.n_samples} "
                              "samples; allowed an integer in [1, number of samples]")
     sc = _with_fault(sc, args)
+    if getattr(args, "operation", None) is not None:
+        sc = sc.replace(operation=args.operation)
     st.check_rates(sc.sample_rate)
     _precheck(st, params, opts, args.force)
     return sc, st, params, opts, le, design
@@ -337,6 +347,8 @@ def run(args) -> int:
             doc["metrics"] = {**met["metrics"], **fmet}
             doc["fault"] = sc.fault.to_dict()
             doc["fault_metrics"] = fmet
+        if "events" in met:
+            doc["events"] = met["events"]
         print(json.dumps(doc, indent=2))
         return 0
     print(res.provenance_line())
@@ -351,6 +363,10 @@ def run(args) -> int:
               "onset):")
         for k, v in fmet.items():
             print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}")
+    if "events" in met:
+        ev = met["events"]
+        print("monitors: " + ", ".join(f"{k} = {'n/a' if v is None else v}"
+                                       for k, v in ev.items()))
     if args.out:
         print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.csv, figure.png, "
               "scenario.toml, strategy.toml")

@@ -337,9 +337,12 @@ def readme_lines(model, results, comp, claims, tuning, figs, quick) -> list[str]
               "sensitivity, tuning budget",
               "- [frequency_response.md](frequency_response.md): margins, responses, "
               "envelope, parameter sensitivity",
+              "- [faults.md](faults.md): every fault x strategy with and without the fault "
+              "monitors, one figure per fault",
               "- `results.json`: every number (keys `loops`, `time_domain`, `claims`, "
               "`verdicts`, `contributions`, `out_of_sample`, `step_only`, `mismatch`, "
-              "`noise`, `robustness`, `ablation`, `sensitivity`, `tuning`, `gains`)",
+              "`noise`, `robustness`, `ablation`, `sensitivity`, `tuning`, `faults`, "
+              "`gains`)",
               "- `manifest.json`: versions, parameters, scenarios, strategies, gains, seeds, "
               "git revision", ""]
     g = results["gains"]

@@ -238,12 +238,18 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         say("time-domain comparison")
         comp = run_comparison(params, quick, strategies, workers=workers, progress=say)
         hook("comparison")
+        say("fault study")
+        from ..study.faults import run_fault_study, steady_fight_reduction
+        faults = run_fault_study(strategies, params, quick, progress=say)
+        hook("faults")
         say("tuning summary")
         tuning = tuning_summary(strategies, params, retune, SerialExecutor(), fresh)
         # ... then the renderers, into one staged folder published at the end
         say("figures and markdown")
         results = render_frequency_report(linear, tmp)
         figs = render_time_domain_report(comp, tuning, tmp, quick)
+        from .faults import render_fault_report
+        fault_figs = render_fault_report(faults, tmp)
         claims = comp.claims
         bad = []
         results["model"] = clean_json(model, "model", bad)
@@ -272,6 +278,11 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         results["robustness"] = clean_json(comp.robustness, "robustness", bad)
         results["robustness_step_only"] = clean_json(comp.robustness_step_only,
                                                      "robustness_step_only", bad)
+        results["faults"] = clean_json(faults.table, "faults", bad)
+        results["faults_protocol"] = clean_json(faults.protocol, "faults_protocol", bad)
+        results["fault_force_loop"] = clean_json(steady_fight_reduction(faults),
+                                                 "fault_force_loop", bad)
+        results["figures_faults"] = fault_figs
         results["gains"] = strategies["pid"].gains.to_dict()
         results["gains_source"] = ("PSO-tuned PID baseline (retuned in this run)" if retune
                                    else "PSO-tuned PID baseline, hasctl/data/pid_gains.toml")

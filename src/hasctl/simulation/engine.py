@@ -32,8 +32,17 @@ from numba.extending import intrinsic
 
 from .._jit import njit
 from ..controllers.design import DesignModel
-from ..controllers.kernels.layout import N_OUT, O_UM, O_USV
+from ..controllers.kernels.layout import N_OUT, O_UM, O_USV, S_PM, S_PS
+from ..controllers.kernels.monitor import (
+    ACT_EMA,
+    ACT_SHA,
+    MP_ON,
+    MS_LATCH,
+    monitor_step,
+    new_monitor_state,
+)
 from ..controllers.kernels.step import controller_step
+from ..controllers.monitoring import MonitorSettings
 from ..controllers.strategies import Strategy
 from ..errors import ParameterError, SimulationError, check_real, shorten
 from ..parameters import TABLE5, HASParameters
@@ -45,6 +54,8 @@ from ..plant.faults import (
     SENSOR_FAULTS,
     VALVE_BIAS,
     fault_onset,
+    modes_commanded,
+    passivate,
     sensor_fault,
 )
 from ..plant.layout import (
@@ -174,7 +185,7 @@ _NO_DISC = _NoDisc()
 @njit(_nrt=False)
 def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, lp, dt, nsub,
                mode, D, DL, M, ML, kbad, corr, r_c, log_every, log, counts, acc, stats, lim,
-               wk, bounds, sens_on, noise, quanta, fp):
+               wk, bounds, sens_on, noise, quanta, fp, mp, ms, ref, cp_solo, lane):
     """Samples k0..k1-1; returns (status, index, state): 0 ok, 1 a state non-finite or
     outside its envelope ``|x_i| <= bounds[i]`` after sample ``index`` (checked every
     sample; :mod:`hasctl.simulation.divergence`).
@@ -192,6 +203,18 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
     current the plant sees (the log keeps the controller's command), and a plant fault is
     integrated with :func:`fault_rk4_step` (the onset sample's state change first,
     :func:`hasctl.plant.faults.fault_onset`).
+
+    Monitoring and reconfiguration (docs/model.md, 'Monitoring and reconfiguration'):
+    with ``mp[MP_ON]`` set, every sample until they latch the monitors
+    (:func:`hasctl.controllers.kernels.monitor.monitor_step`) read the measurements and
+    the design model's predicted lane positions ``ref[k]``; their action passivates a
+    lane in the plant (:func:`hasctl.plant.faults.passivate`) from this sample on and
+    switches the controller to ``cp_solo``. ``lane``: ``[SHA active, EMA active,
+    switched this sample]``, carried between chunks. A passive lane's command is zero
+    and its position integrator tracks it (``I -= u``: its output stays zero); at a
+    switch the surviving lane's position PID restarts with a zero integral (the integral
+    built against the failed lane is not the survivor's equilibrium). Any commanded lane
+    mode (also a standby lane) integrates the plant with :func:`fault_rk4_step`.
 
     Compiled without numba's reference counting (``_nrt=False``): the loop allocates
     nothing, and with reference counting every array variable of the inlined controller
@@ -230,6 +253,11 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
     for q in SENSOR_FAULTS:
         f_sens = f_sens or f_kind == q
     f_bias = f_kind == VALVE_BIAS
+    mon_on = mp[MP_ON] != 0.0
+    cmd_modes = modes_commanded(fp)
+    act_s = lane[0] != 0.0
+    act_m = lane[1] != 0.0
+    switched = lane[2] != 0.0
     ib = 0
     while kbad[ib] < k0:
         ib += 1
@@ -253,9 +281,47 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
             corrupt(y, noise, k, quanta)
         if f_on and f_sens:
             sensor_fault(y, fp, k == k_fault, t)
-        controller_step(x_r, y, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, out)
+        if mon_on and ms[MS_LATCH] == 0.0:
+            a = monitor_step(k, y, ref[k, 0], ref[k, 1], act_s, act_m, mp, ms)
+            if a == ACT_SHA:
+                passivate(x, fp, 0, 1)
+                act_s = False
+                if not act_m:
+                    passivate(x, fp, 1, 0)
+                    act_m = True
+                switched = True
+                cmd_modes = True
+            elif a == ACT_EMA:
+                passivate(x, fp, 1, 2)
+                act_m = False
+                if not act_s:
+                    passivate(x, fp, 0, 0)
+                    act_s = True
+                switched = True
+                cmd_modes = modes_commanded(fp)
+        both = act_s and act_m
+        cpk = cp if both else cp_solo
+        pre_s = cs[S_PS]        # the integrals before this sample's step
+        pre_m = cs[S_PM]
+        controller_step(x_r, y, d, cpk, cs, fz_in, fz_rules, fz_out, fz_same, out)
         u_sv = out[O_USV]
         u_m = out[O_UM]
+        if switched or not both:
+            if not act_s:
+                cs[S_PS] -= u_sv
+                u_sv = 0.0
+            elif switched:          # the survivor's PID restarts with a zero integral
+                cs[S_PS] -= pre_s
+                u_sv -= pre_s
+            if not act_m:
+                cs[S_PM] -= u_m
+                u_m = 0.0
+            elif switched:
+                cs[S_PM] -= pre_m
+                u_m -= pre_m
+            out[O_USV] = u_sv
+            out[O_UM] = u_m
+            switched = False
         if f_on and f_bias:
             u_sv_cmd = u_sv
             u_sv = u_sv + fp[F_SIZE]
@@ -292,7 +358,7 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
             k_log += log_every
             if r + _LOG_AHEAD < n_rows:
                 _prefetch_row(log, r + _LOG_AHEAD)
-        f_rk4 = f_on and f_plant
+        f_rk4 = (f_on and f_plant) or cmd_modes
         use_rk4 = mode == 0 or f_rk4
         if not use_rk4:
             xsv, um = held(u_sv, u_m, ksv, isv_max, xsv_max, um_max, lim_on)
@@ -360,16 +426,25 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
         for i in range(N_STATES):
             if not abs(x[i]) <= bounds[i]:      # also true for NaN
                 lim[0] = clamp
+                _store_lanes(lane, act_s, act_m, switched)
                 return 1, k, i
     lim[0] = clamp
+    _store_lanes(lane, act_s, act_m, switched)
     return 0, k1, -1
+
+
+@njit(inline="always")
+def _store_lanes(lane, act_s, act_m, switched):
+    lane[0] = 1.0 if act_s else 0.0
+    lane[1] = 1.0 if act_m else 0.0
+    lane[2] = 1.0 if switched else 0.0
 
 
 
 def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TABLE5,
              options: PlantOptions = DEFAULT_OPTIONS, log_every: int = 1,
              max_wall_time: float = 600.0, max_samples: int = 100_000_000,
-             design: DesignModel | None = None):
+             design: DesignModel | None = None, monitor: MonitorSettings | None = None):
     """Simulate one scenario with one strategy on the nonlinear plant.
 
     Parameters
@@ -392,6 +467,10 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
     design : DesignModel, optional
         The controller's design model; default the strategy's (``strategy.design``) or,
         if that is None, the simulated plant's own ``params`` and ``options``.
+    monitor : MonitorSettings, optional
+        Thresholds and persistence times of the fault monitors (default
+        :data:`hasctl.controllers.monitoring.DEFAULT_MONITOR`); they run when
+        ``scenario.monitoring`` is true.
 
     Returns
     -------
@@ -413,7 +492,7 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
                              "0/None: "
                              "no time series, metrics only)")
     check_real("max_wall_time", max_wall_time, "s", low=0.0, low_open=False)
-    job = prepare(scenario, strategy, params, options, design)
+    job = prepare(scenario, strategy, params, options, design, monitor)
     strategy.check_rates(scenario.sample_rate)
     n = scenario.n_samples
     if log_every > n:
@@ -436,7 +515,11 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
     sens_on = job.sensors_on
     noise = job.sensor_noise if sens_on else NO_NOISE
     quanta = job.sensor_quanta if sens_on else NO_NOISE[0]
-    fp = job.fault.copy()          # the loop stores a stuck sensor's value in it
+    fp = job.fault.copy()          # the loop stores a stuck sensor's value, lane modes in it
+    ms = new_monitor_state()
+    op = scenario.operation
+    lane = np.array([0.0 if op == "ema-active" else 1.0, 0.0 if op == "sha-active" else 1.0,
+                     0.0])
     t0 = time.perf_counter()
     for k0 in range(0, n, _CHUNK):
         k1 = min(n, k0 + _CHUNK)
@@ -444,7 +527,8 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
                                   job.cmd, job.lp, job.dt, scenario.substeps, job.mode,
                                   dc.D, dc.DL, dc.M, dc.ML, dc.kbad, dc.corr, r_c,
                                   log_every, log, counts, acc, stats, lim, wk, job.bounds,
-                                  sens_on, noise, quanta, fp)
+                                  sens_on, noise, quanta, fp, job.monitor, ms, job.reference,
+                                  job.cp_solo, lane)
         if status != 0:
             t_bad = (k + 1) * job.dt
             where = f"(scenario '{scenario.name}', strategy '{strategy.name}')"
@@ -460,4 +544,4 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
     wall = time.perf_counter() - t0
     return SimulationResult(job=job, log=log if log_every > 0 else None, counts=counts,
                             log_every=log_every, final_state=x.copy(), wall_time=wall,
-                            accumulators=acc, stats=stats)
+                            accumulators=acc, stats=stats, monitor_state=ms)

@@ -33,7 +33,7 @@ TOML (``[fault]`` in a scenario file)::
     kind = "ema-jam"
     time = 1.0          # onset t_f [s], in [0, duration)
     size = 1e-4         # only for the kinds with a size (then required)
-    monitor = true      # stored for the fault monitoring still to come (no effect yet)
+    monitor = true      # the fault monitors run (default; docs/model.md, 'Monitoring')
 """
 
 from __future__ import annotations
@@ -88,8 +88,8 @@ class Fault:
         Size in the kind's unit ([m] bias, [m/s] drift, [A] valve offset); None for the
         kinds without one (required for the others).
     monitor : bool
-        Whether the fault monitoring (not implemented yet) is to watch for it; stored
-        only, it changes nothing in a run today.
+        Whether the fault monitors run (default true; :attr:`Scenario.monitoring`,
+        :mod:`hasctl.controllers.monitoring`).
     """
 
     kind: str

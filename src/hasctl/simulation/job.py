@@ -12,10 +12,17 @@ import numpy as np
 
 from ..controllers.design import DesignModel
 from ..controllers.kernels.layout import pack_controller
+from ..controllers.monitoring import (
+    NO_REFERENCE,
+    MonitorSettings,
+    pack_monitor,
+    reference_positions,
+    solo_strategy,
+)
 from ..controllers.strategies import Strategy
 from ..errors import ParameterError, SimulationError
 from ..parameters import TABLE5, HASParameters
-from ..plant.faults import FAULT_CODES, PLANT_FAULTS
+from ..plant.faults import F_BYPASS, F_INHIBIT, FAULT_CODES, PLANT_FAULTS
 from ..plant.layout import N_STATES, pack_parameters
 from ..plant.options import PlantOptions
 from ..plant.sensor_model import N_SENSOR, noise_samples
@@ -105,8 +112,20 @@ class Job:
         Quantisation steps of those channels [m, m, N, N] (0: none).
     fault : ndarray, shape (N_FAULT,)
         The packed fault (:func:`hasctl.simulation.faults.pack_fault`; all zeros for a
-        healthy run). Read-only: :func:`simulate` copies it (the loop stores a stuck
-        sensor's value in it).
+        healthy run; the standby lane's mode set for active/standby operation).
+        Read-only: :func:`simulate` copies it (the loop stores a stuck sensor's value and
+        the lane modes in it).
+    monitor : ndarray, shape (N_MP,)
+        The packed monitor settings (:func:`hasctl.controllers.monitoring.pack_monitor`;
+        ``monitor[MP_ON] = 0``: the monitors do not run).
+    cp_solo : ndarray
+        Packed controller of the survivor after a reconfiguration, and of the active
+        lane in active/standby operation
+        (:func:`hasctl.controllers.monitoring.solo_strategy`).
+    reference : ndarray, shape (n_samples, 2) or (1, 2)
+        The lane positions the design model predicts [m]
+        (:func:`hasctl.controllers.monitoring.reference_positions`; one row of zeros when
+        the monitors do not run).
     """
 
     scenario: Scenario
@@ -131,6 +150,9 @@ class Job:
     sensor_noise: np.ndarray = None
     sensor_quanta: np.ndarray = None
     fault: np.ndarray = None
+    monitor: np.ndarray = None
+    cp_solo: np.ndarray = None
+    reference: np.ndarray = None
 
     @property
     def n_samples(self) -> int:
@@ -173,12 +195,13 @@ def _resolve_design(strategy, params, options, design):
 
 
 def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABLE5,
-            options: PlantOptions = DEFAULT_OPTIONS, design: DesignModel | None = None) -> Job:
+            options: PlantOptions = DEFAULT_OPTIONS, design: DesignModel | None = None,
+            monitor: MonitorSettings | None = None) -> Job:
     """Validate a run and pack everything the compiled loop needs.
 
     Parameters
     ----------
-    scenario, strategy, params, options, design
+    scenario, strategy, params, options, design, monitor
         As for :func:`simulate`.
 
     Returns
@@ -215,7 +238,8 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     fault = scenario.fault
     plant_fault = fault is not None and fault.kind in _PLANT_FAULT_KINDS
     h_lam = 2 * np.pi * f_max / (scenario.sample_rate * scenario.substeps)
-    if (mode == 0 or plant_fault) and h_lam > 1.0:
+    standby = scenario.operation != "active-active"
+    if (mode == 0 or plant_fault or standby or scenario.monitoring) and h_lam > 1.0:
         raise ParameterError(
             f"scenario.substeps = {scenario.substeps} gives an RK4 step of "
             f"{1e6 / (scenario.sample_rate * scenario.substeps):.1f} us, too long for the "
@@ -255,8 +279,21 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     quanta = sensors.quanta
     quanta.setflags(write=False)
     fp = pack_fault(fault, scenario.sample_rate, params)
+    if scenario.operation == "sha-active":
+        fp[F_INHIBIT] = 1.0
+    elif scenario.operation == "ema-active":
+        fp[F_BYPASS] = 1.0
     fp.setflags(write=False)
+    mp = pack_monitor(monitor, scenario.operation, dt, scenario.monitoring)
+    mp.setflags(write=False)
+    cp_solo = cp
+    if standby or scenario.monitoring:
+        cp_solo = pack_controller(solo_strategy(strategy), dt)[0]
+        cp_solo.setflags(write=False)
+    reference = (reference_positions(scenario, strategy, design) if scenario.monitoring
+                 else NO_REFERENCE)
     return Job(scenario=scenario, strategy=strategy, params=params, options=options,
                design=design, design_source=source, p=p, d=d, cp=cp, cs0=cs, tables=tables,
                cmd=cmd, lp=lp, dt=dt, x0=x0, mode=mode, disc=disc, bounds=bounds,
-               sensors_on=on, sensor_noise=noise, sensor_quanta=quanta, fault=fp)
+               sensors_on=on, sensor_noise=noise, sensor_quanta=quanta, fault=fp,
+               monitor=mp, cp_solo=cp_solo, reference=reference)

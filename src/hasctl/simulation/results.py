@@ -61,11 +61,15 @@ class SimulationResult:
         The loop's metric accumulators (every sample; :func:`.metrics.accumulate`).
     stats : ndarray
         How each sample's plant step was taken (:data:`.layout.STAT_NAMES`).
+    monitor_state : ndarray or None
+        The fault monitors' final state (:mod:`hasctl.controllers.kernels.monitor`);
+        :attr:`events` reads it.
     """
 
     def __init__(self, job, log, counts, log_every, final_state, wall_time, accumulators=None,
-                 stats=None):
+                 stats=None, monitor_state=None):
         self.job = job
+        self.monitor_state = monitor_state
         self.accumulators = accumulators
         self.stats = stats
         self.scenario = job.scenario
@@ -78,6 +82,43 @@ class SimulationResult:
         self.log_every = log_every
         self.final_state = final_state
         self.wall_time = wall_time
+
+    @property
+    def events(self) -> dict:
+        """What the fault monitors did (docs/model.md, 'Monitoring and reconfiguration').
+
+        Returns
+        -------
+        dict
+            ``monitored`` (bool), ``operation``, ``detection_time_s`` (time of the first
+            trip [s] or None), ``detected_by`` (monitor name or None), ``action_time_s``
+            (the reconfiguration [s] or None), ``passivated`` (``"sha"``, ``"ema"`` or
+            None), ``isolated`` (True: a lane monitor isolated the lane; False: the
+            logic reverted to the primary lane without isolation; None: no action).
+        """
+        from ..controllers.kernels.monitor import (
+            ACT_SHA,
+            MS_ACTION,
+            MS_ISOLATED,
+            MS_KACT,
+            MS_KDET,
+            MS_WHICH,
+            WHICH_NAMES,
+        )
+        ms, dt = self.monitor_state, self.scenario.dt
+        out = {"monitored": self.scenario.monitoring, "operation": self.scenario.operation,
+               "detection_time_s": None, "detected_by": None, "action_time_s": None,
+               "passivated": None, "isolated": None}
+        if ms is None or not self.scenario.monitoring:
+            return out
+        if ms[MS_KDET] >= 0:
+            out["detection_time_s"] = float(ms[MS_KDET] * dt)
+            out["detected_by"] = WHICH_NAMES[int(ms[MS_WHICH])]
+        if ms[MS_KACT] >= 0:
+            out["action_time_s"] = float(ms[MS_KACT] * dt)
+            out["passivated"] = "sha" if ms[MS_ACTION] == ACT_SHA else "ema"
+            out["isolated"] = bool(ms[MS_ISOLATED])
+        return out
 
     def raw(self, name: str) -> np.ndarray:
         """A raw logged column in SI units (name from ``LOG_COLUMNS``)."""
@@ -233,6 +274,8 @@ class SimulationResult:
              "metrics": {k: (None if k in bad else v) for k, v in met.items()},
              "nonfinite": bad,
              "counts": dict(zip(COUNT_NAMES, self.counts.tolist(), strict=True))}
+        if self.scenario.monitoring or self.scenario.operation != "active-active":
+            d["events"] = self.events
         if series:
             d["series"] = {k: v.tolist() for k, v in self.columns().items()}
         return d

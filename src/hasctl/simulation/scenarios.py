@@ -31,10 +31,14 @@ TOML layout (:func:`load_scenario`; unknown keys are rejected)::
     [fault]    kind, time [s] (in [0, duration)), size [kind unit; only for the kinds with
                one, then required], monitor (default true)
                (:class:`hasctl.simulation.faults.Fault`; no table: a healthy run)
+    operation = "active-active"   # or "sha-active" / "ema-active": the other lane in
+                                  # standby (hasctl.controllers.monitoring.OPERATIONS)
+    monitor = true         # optional: monitors on (or off) whatever the fault says
 
 The written form (:meth:`Scenario.to_toml`) lists every sensor field and no preset; it
 omits ``[sensors]`` for the default (ideal sensors, seed 0), so files written before the option
-existed read and write the same. ``[fault]`` is written only for a scenario with a fault.
+existed read and write the same. ``[fault]`` is written only for a scenario with a fault,
+``operation`` only when not active/active, ``monitor`` only when set.
 """
 
 from __future__ import annotations
@@ -46,6 +50,7 @@ from pathlib import Path
 import numpy as np
 
 from .._toml import read_toml, replace_from_table
+from ..controllers.monitoring import check_operation
 from ..errors import (
     ParameterError,
     check_real,
@@ -217,6 +222,12 @@ class Scenario:
         :meth:`SensorModel.typical` for the protocol's levels).
     fault : Fault or None
         One fault with its onset (default None: healthy; :mod:`hasctl.simulation.faults`).
+    operation : str
+        ``"active-active"`` (default), ``"sha-active"`` or ``"ema-active"`` (the other
+        lane in standby; :data:`hasctl.controllers.monitoring.OPERATIONS`).
+    monitor : bool or None
+        Whether the fault monitors run (:attr:`monitoring`); None (default): they run
+        when the scenario has a fault whose ``monitor`` is true.
     """
 
     name: str = "custom"
@@ -228,6 +239,8 @@ class Scenario:
     integrator: str = "exact"
     sensors: SensorModel = field(default_factory=SensorModel)
     fault: Fault | None = None
+    operation: str = "active-active"
+    monitor: bool | None = None
 
     def __post_init__(self):
         check_text("scenario.name", self.name)
@@ -250,6 +263,10 @@ class Scenario:
         if self.fault is not None and not isinstance(self.fault, Fault):
             raise ParameterError(f"scenario.fault = {shorten(self.fault)} must be a Fault "
                                  "(hasctl.simulation.faults) or None")
+        check_operation(self.operation)
+        if self.monitor is not None and not isinstance(self.monitor, bool):
+            raise ParameterError(f"scenario.monitor = {shorten(self.monitor)} must be true, "
+                                 "false or left out")
         if self.fault is not None and self.fault.time >= self.duration:
             raise ParameterError(
                 f"scenario '{self.name}': fault.time = {self.fault.time:g} s is at or after "
@@ -284,6 +301,14 @@ class Scenario:
                                  f"number of samples at {self.sample_rate:g} Hz")
 
     @property
+    def monitoring(self) -> bool:
+        """Whether the fault monitors run: :attr:`monitor` if set, else the fault's
+        ``monitor`` flag (False for a healthy scenario)."""
+        if self.monitor is not None:
+            return self.monitor
+        return self.fault is not None and self.fault.monitor
+
+    @property
     def dt(self) -> float:
         """Controller sample period [s]."""
         return 1.0 / self.sample_rate
@@ -312,6 +337,10 @@ class Scenario:
             d["sensors"] = self.sensors.to_dict()
         if self.fault is not None:
             d["fault"] = self.fault.to_dict()
+        if self.operation != "active-active":
+            d["operation"] = self.operation
+        if self.monitor is not None:
+            d["monitor"] = self.monitor
         return d
 
 
@@ -345,7 +374,7 @@ def get_scenario(name: str) -> Scenario:
 
 
 _TOP = ("base", "name", "duration", "sample_rate", "substeps", "integrator", "command", "load",
-        "sensors", "fault")
+        "sensors", "fault", "operation", "monitor")
 
 
 def _sensors_from_table(data, base: SensorModel, source: str) -> SensorModel:
@@ -397,8 +426,8 @@ def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
             raise ParameterError(f"{source}: unknown key '{k}'{suggest(k, _TOP)}; "
                                  f"allowed: {', '.join(_TOP)}")
     base = get_scenario(data.get("base", "step"))
-    kw = {k: data[k] for k in ("name", "duration", "sample_rate", "substeps", "integrator")
-          if k in data}
+    kw = {k: data[k] for k in ("name", "duration", "sample_rate", "substeps", "integrator",
+                               "operation", "monitor") if k in data}
     if "command" in data:
         kw["command"] = replace_from_table(Command, data["command"], base.command, "command",
                                            source)
