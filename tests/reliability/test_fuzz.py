@@ -76,9 +76,11 @@ def _valid_documents() -> dict:
     from hasctl.simulation.faults import Fault
     return {
         "parameters": TABLE5.to_dict(),
-        # with a [fault] table, so that the mutations reach it too
+        # with a [fault] table, an operation and the monitor key, so that the mutations
+        # reach them too
         "scenario": tomllib.loads(SCENARIOS["dynamic"].replace(
-            fault=Fault("sha-sensor-bias", 1.0, 1e-4)).to_toml()),
+            fault=Fault("sha-sensor-bias", 1.0, 1e-4), operation="sha-active",
+            monitor=True).to_toml()),
         "strategy": tomllib.loads(STRATEGIES["intelligent"].to_toml()),
         "gains": tomllib.loads(data_path("pid").read_text(encoding="utf-8")),
         "tuned gains": tomllib.loads(data_path("pid").read_text(encoding="utf-8")),
@@ -241,7 +243,9 @@ COMMAND_FLAGS = {
                  "--list": None,
                  "--fault": st.sampled_from(["ema-jam", "sha-sensor-bias", "sha-supply-loss",
                                              "ema-jamm", "x"]),
-                 "--fault-time": FLOAT, "--fault-size": FLOAT, "--no-monitor": None},
+                 "--fault-time": FLOAT, "--fault-size": FLOAT, "--no-monitor": None,
+                 "--operation": st.sampled_from(["active-active", "sha-active", "ema-active",
+                                                 "standby", "x"])},
     "tune": {"--strategy": st.sampled_from(["pid", "intelligent", "pdi"]),
              "--weight": st.sampled_from(["default", "low", "high", "x"]), "--all": None,
              "--particles": INT, "--iterations": INT, "--seed": INT, "--workers": INT,

@@ -48,7 +48,18 @@ inhibited with its windings open); ``"sha-active"`` = SHA active, EMA standby.""
 
 
 def check_operation(value) -> str:
-    """``value`` if it is one of :data:`OPERATIONS`, else a one-line ParameterError."""
+    """``value`` if it is one of :data:`OPERATIONS`, else a one-line ParameterError.
+
+    Parameters
+    ----------
+    value : object
+        The operation to check (a name [-] of :data:`OPERATIONS`).
+
+    Returns
+    -------
+    str
+        ``value``.
+    """
     if not isinstance(value, str) or value not in OPERATIONS:
         raise ParameterError(f"scenario.operation = {shorten(value)}"
                              f"{suggest(str(value), OPERATIONS)} is not allowed; allowed: "
@@ -95,7 +106,17 @@ class MonitorSettings:
                        high=60.0)
 
     def replace(self, **changes) -> MonitorSettings:
-        """A copy with fields replaced (validated again)."""
+        """A copy with fields replaced (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Field name -> value ([N], [m], [s]).
+
+        Returns
+        -------
+        MonitorSettings
+        """
         return dataclasses.replace(self, **changes)
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 from ..study.faults import STRATEGIES, steady_fight_reduction
 from .figures import save_figure
 
-__all__ = ["render_fault_report", "fault_lines", "FAULT_COLUMNS"]
+__all__ = ["render_fault_report", "fault_lines", "fault_table", "FAULT_COLUMNS"]
 
 FAULT_COLUMNS = (("fault_transient_deviation_mrad", "deviation [mrad]", ".2f"),
                  ("fault_force_fight_peak_kN", "fight peak [kN]", ".2f"),
@@ -45,7 +45,19 @@ def _action(ev: dict) -> str:
 
 
 def fault_table(kind: str, rows: dict) -> list[str]:
-    """Markdown table of one fault: strategy x monitored/unmonitored (the study's rows)."""
+    """Markdown table of one fault: strategy x monitored/unmonitored (the study's rows).
+
+    Parameters
+    ----------
+    kind : str
+        Fault kind.
+    rows : dict
+        ``{strategy: {"monitored" | "unmonitored": row}}`` of the study's table.
+
+    Returns
+    -------
+    list of str
+    """
     head = "| strategy | monitors | " + " | ".join(t for _k, t, _f in FAULT_COLUMNS) + \
         " | monitor action |"
     lines = [head, "|" + "---|" * (len(FAULT_COLUMNS) + 3)]
@@ -63,8 +75,22 @@ def fault_table(kind: str, rows: dict) -> list[str]:
     return lines
 
 
-def fault_lines(study, figs: dict) -> list[str]:
-    """The text of ``faults.md``."""
+def fault_lines(study, figs: dict, small=None) -> list[str]:
+    """The text of ``faults.md``.
+
+    Parameters
+    ----------
+    study : FaultStudy
+        The computed study.
+    figs : dict
+        Fault kind -> figure file name.
+    small : FaultStudy, optional
+        The added small-offset study.
+
+    Returns
+    -------
+    list of str
+    """
     p = study.protocol
     first = next(iter(study.table.values()))
     stall = next((r for s in first.values() for r in s.values() if r["status"] == "ok"), None)
@@ -90,15 +116,24 @@ def fault_lines(study, figs: dict) -> list[str]:
           f"confirmation window {m['confirm_time_s'] * 1e3:g} ms.", ""]
     L += ["## What the results mean", ""]
     L += _meaning(study)
+    if small is not None:
+        off = small.protocol["sizes"]["offset_m"] * 1e3
+        L += ["", f"Small offset ({off:g} mm; added after the first study showed every "
+              "strategy's 0.5 mm fight at the SHA's force limit):", ""]
+        L += _reduction_lines(small)
     for kind, rows in study.table.items():
         L += ["", f"## {kind}", ""]
         L += fault_table(kind, rows)
         if kind in figs:
             L += ["", f"![{kind}]({figs[kind]})"]
+    if small is not None:
+        for kind, rows in small.table.items():
+            L += ["", f"## {kind}, {small.protocol['sizes']['offset_m'] * 1e3:g} mm", ""]
+            L += fault_table(kind, rows)
     return L
 
 
-def _meaning(study) -> list[str]:
+def _reduction_lines(study) -> list[str]:
     out = []
     red = steady_fight_reduction(study)
     for kind, row in red.items():
@@ -113,6 +148,11 @@ def _meaning(study) -> list[str]:
             "the fight a position-sensor offset causes (intelligent against classical, the "
             "same trajectory and feed-forward without the force loop; 'reduces' means by "
             "more than 1 %).")
+    return out
+
+
+def _meaning(study) -> list[str]:
+    out = _reduction_lines(study)
     n_det = n_iso = n_ok = n_fail = 0
     undetected = set()
     for kind, rows in study.table.items():
@@ -174,7 +214,7 @@ def _figure(kind: str, ser: dict, rows: dict):
     return fig
 
 
-def render_fault_report(study, folder) -> dict:
+def render_fault_report(study, folder, small=None) -> dict:
     """Write ``faults.md`` and ``fault_<kind>.png`` into ``folder``.
 
     Parameters
@@ -183,6 +223,8 @@ def render_fault_report(study, folder) -> dict:
         :func:`hasctl.study.faults.run_fault_study`.
     folder : str or pathlib.Path
         Existing folder.
+    small : FaultStudy, optional
+        The added small-offset study (tables only).
 
     Returns
     -------
@@ -200,6 +242,6 @@ def render_fault_report(study, folder) -> dict:
         save_figure(fig, tmp / name, dpi=90)
         plt.close(fig)
         figs[kind] = name
-    (tmp / "faults.md").write_text("\n".join(fault_lines(study, figs)) + "\n",
+    (tmp / "faults.md").write_text("\n".join(fault_lines(study, figs, small)) + "\n",
                                    encoding="utf-8")
     return figs

@@ -239,8 +239,15 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         comp = run_comparison(params, quick, strategies, workers=workers, progress=say)
         hook("comparison")
         say("fault study")
-        from ..study.faults import run_fault_study, steady_fight_reduction
+        from ..study.faults import (
+            SMALL_KINDS,
+            SMALL_OFFSET,
+            run_fault_study,
+            steady_fight_reduction,
+        )
         faults = run_fault_study(strategies, params, quick, progress=say)
+        small = run_fault_study(strategies, params, quick, kinds=SMALL_KINDS,
+                                sizes=SMALL_OFFSET, progress=say)
         hook("faults")
         say("tuning summary")
         tuning = tuning_summary(strategies, params, retune, SerialExecutor(), fresh)
@@ -249,7 +256,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         results = render_frequency_report(linear, tmp)
         figs = render_time_domain_report(comp, tuning, tmp, quick)
         from .faults import render_fault_report
-        fault_figs = render_fault_report(faults, tmp)
+        fault_figs = render_fault_report(faults, tmp, small)
         claims = comp.claims
         bad = []
         results["model"] = clean_json(model, "model", bad)
@@ -280,8 +287,10 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
                                                      "robustness_step_only", bad)
         results["faults"] = clean_json(faults.table, "faults", bad)
         results["faults_protocol"] = clean_json(faults.protocol, "faults_protocol", bad)
-        results["fault_force_loop"] = clean_json(steady_fight_reduction(faults),
-                                                 "fault_force_loop", bad)
+        results["faults_small_offset"] = clean_json(small.table, "faults_small_offset", bad)
+        results["fault_force_loop"] = clean_json(
+            {"offset_0.5mm": steady_fight_reduction(faults),
+             "offset_0.1mm": steady_fight_reduction(small)}, "fault_force_loop", bad)
         results["figures_faults"] = fault_figs
         results["gains"] = strategies["pid"].gains.to_dict()
         results["gains_source"] = ("PSO-tuned PID baseline (retuned in this run)" if retune

@@ -185,13 +185,13 @@ def onset_sample(time: float, sample_rate: float) -> int:
 
 
 def pack_fault(fault: Fault | None, sample_rate: float, params,
-               fault_params=None) -> np.ndarray:
+               fault_params=None, bypass: bool = False) -> np.ndarray:
     """The packed fault vector of the compiled loop (:mod:`hasctl.plant.faults`).
 
     Parameters
     ----------
     fault : Fault or None
-        The scenario's fault (None: all zeros, kind code 0).
+        The scenario's fault (None: kind code 0).
     sample_rate : float
         Controller rate [Hz].
     params : HASParameters
@@ -199,6 +199,9 @@ def pack_fault(fault: Fault | None, sample_rate: float, params,
     fault_params : FaultParameters, optional
         The fault models' data (default :data:`hasctl.parameters.FAULT_PARAMETERS`:
         ``bypass_damping`` [N*s/m] gives ``R_b`` of a supply loss).
+    bypass : bool
+        The run may command the SHA's damping mode (monitors on, or a standby SHA): pack
+        ``1/R_b`` also without a supply loss.
 
     Returns
     -------
@@ -208,14 +211,16 @@ def pack_fault(fault: Fault | None, sample_rate: float, params,
     """
     from ..plant.faults import F_GB, F_K0, F_KIND, F_SIZE, F_T0, FAULT_CODES, N_FAULT
     fp = np.zeros(N_FAULT)
+    if fault_params is None:
+        from ..parameters import FAULT_PARAMETERS as fault_params
+    if bypass or (fault is not None and fault.kind == "sha-supply-loss"):
+        # also the commanded damping mode (a passivated or standby SHA)
+        fp[F_GB] = fault_params.bypass_conductance(params.sha)
     if fault is None:
         return fp
     fp[F_KIND] = FAULT_CODES[fault.kind]
     fp[F_K0] = onset_sample(fault.time, sample_rate)
     fp[F_SIZE] = 0.0 if fault.size is None else fault.size
-    if fault_params is None:
-        from ..parameters import FAULT_PARAMETERS as fault_params
-    fp[F_GB] = fault_params.bypass_conductance(params.sha)
     fp[F_T0] = fault.time
     return fp
 

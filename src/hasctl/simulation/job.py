@@ -278,7 +278,8 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     noise = noise_samples(sensors, scenario.n_samples) if on else NO_NOISE
     quanta = sensors.quanta
     quanta.setflags(write=False)
-    fp = pack_fault(fault, scenario.sample_rate, params)
+    fp = pack_fault(fault, scenario.sample_rate, params,
+                    bypass=standby or scenario.monitoring)
     if scenario.operation == "sha-active":
         fp[F_INHIBIT] = 1.0
     elif scenario.operation == "ema-active":

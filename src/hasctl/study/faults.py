@@ -9,6 +9,9 @@ reconfiguration', "The report's fault study"):
   supply, as a jam or a runaway needs);
 - sizes (:data:`SIZES`): a position offset of 0.5 mm (2 % of the +-25 mm sensor range), a
   drift of 2 mm/s, a valve null offset of 0.05 A (a quarter of the 0.2 A current limit);
+- an added small-offset study (:data:`SMALL_OFFSET`, 0.1 mm, both sensor-bias kinds), run
+  after the first study showed that a 0.5 mm offset drives the steady force fight of every
+  strategy into the SHA's force limit, where the force loop cannot show what it does;
 - strategies ``pid``, ``classical``, ``intelligent`` (the fair-protocol sets), active/
   active operation, monitors with :data:`hasctl.controllers.monitoring.DEFAULT_MONITOR`
   (``monitored``) or off (``unmonitored``); each faulted run paired with its healthy twin
@@ -26,12 +29,17 @@ from ..errors import SimulationError
 from ..parameters import TABLE5
 
 __all__ = ["ONSET_S", "SIZES", "STRATEGIES", "FaultStudy", "fault_scenario",
-           "run_fault_study", "SERIES", "steady_fight_reduction", "REDUCTION_MARGIN"]
+           "run_fault_study", "SERIES", "steady_fight_reduction", "REDUCTION_MARGIN",
+           "SMALL_OFFSET", "SMALL_KINDS"]
 
 ONSET_S = 1.0
 """Fault onset of the study [s]."""
 SIZES = {"m": 0.5e-3, "m/s": 2.0e-3, "A": 0.05}
 """Fault size by unit: offset [m], drift [m/s], valve offset [A]."""
+SMALL_OFFSET = {"m": 0.1e-3}
+"""Sizes of the added small-offset study [m] (module docstring)."""
+SMALL_KINDS = ("sha-sensor-bias", "ema-sensor-bias")
+"""Kinds of the small-offset study."""
 STRATEGIES = ("pid", "classical", "intelligent")
 """Strategies of the study."""
 SERIES = ("theta_c", "F_fight", "F_s", "F_m")
@@ -65,7 +73,7 @@ class FaultStudy:
     protocol: dict
 
 
-def fault_scenario(kind: str, monitor: bool, quick: bool = False):
+def fault_scenario(kind: str, monitor: bool, quick: bool = False, sizes=None):
     """The study's scenario for one fault (module docstring).
 
     Parameters
@@ -76,6 +84,8 @@ def fault_scenario(kind: str, monitor: bool, quick: bool = False):
         Monitors on or off.
     quick : bool
         Shorter run for tests: 2.0 s without the load (the fault still at 1.0 s).
+    sizes : dict, optional
+        Size by unit (default :data:`SIZES`: [m], [m/s], [A]).
 
     Returns
     -------
@@ -87,7 +97,8 @@ def fault_scenario(kind: str, monitor: bool, quick: bool = False):
     sc = get_scenario("dynamic")
     if quick:
         sc = sc.replace(duration=2.0, load=JerkLoad(enabled=False))
-    return sc.replace(name=f"dynamic, {kind}", fault=Fault(kind, ONSET_S, SIZES.get(unit),
+    sizes = SIZES if sizes is None else sizes
+    return sc.replace(name=f"dynamic, {kind}", fault=Fault(kind, ONSET_S, sizes.get(unit),
                                                             monitor=monitor))
 
 
@@ -99,7 +110,7 @@ def _series(r):
 
 
 def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
-                    kinds=None, progress=None) -> FaultStudy:
+                    kinds=None, progress=None, sizes=None) -> FaultStudy:
     """Run the fault study (module docstring).
 
     Parameters
@@ -114,6 +125,8 @@ def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
         Fault kinds (default all of :data:`hasctl.simulation.faults.FAULT_KINDS`).
     progress : callable, optional
         ``progress(message)`` once per fault kind.
+    sizes : dict, optional
+        Size by unit (default :data:`SIZES`: offset [m], drift [m/s], valve offset [A]).
 
     Returns
     -------
@@ -125,6 +138,7 @@ def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
     from ..simulation.faults import FAULT_KINDS
     options = PlantOptions(valve_law="orifice")
     kinds = tuple(FAULT_KINDS) if kinds is None else tuple(kinds)
+    sizes = dict(SIZES) if sizes is None else {**SIZES, **sizes}
     table, series = {}, {}
     for kind in kinds:
         if progress is not None:
@@ -134,7 +148,7 @@ def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
             st = strategies[name]
             rows, ser = {}, {}
             for case, mon in (("monitored", True), ("unmonitored", False)):
-                sc = fault_scenario(kind, mon, quick)
+                sc = fault_scenario(kind, mon, quick, sizes)
                 try:
                     faulted, healthy = run_fault_pair(sc, st, params, options)
                 except SimulationError as exc:
@@ -148,8 +162,8 @@ def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
             series[kind][name] = ser
     mon = DEFAULT_MONITOR
     protocol = {"scenario": "dynamic", "onset_s": ONSET_S, "valve_law": "orifice",
-                "sizes": {"offset_m": SIZES["m"], "drift_m_per_s": SIZES["m/s"],
-                          "valve_offset_A": SIZES["A"]},
+                "sizes": {"offset_m": sizes["m"], "drift_m_per_s": sizes["m/s"],
+                          "valve_offset_A": sizes["A"]},
                 "operation": "active-active", "quick": bool(quick),
                 "monitor": {"force_fight_N": mon.force_fight,
                             "force_fight_time_s": mon.force_fight_time,

@@ -12,8 +12,10 @@ the layouts of the packed parameters ``mp`` and the state ``ms`` and the compile
 Monitors (each a threshold and a persistence: it trips when its signal has been above the
 threshold for ``N`` consecutive samples):
 
-- force fight ``|F_s - F_m|`` (measured forces; both lanes active only): detects;
+- force fight ``|F_s - F_m|`` (measured forces): detects;
 - position discrepancy ``|x_s - x_m|`` between the lanes' measured positions: detects;
+  these two compare two controlled lanes and run only while both are active (with one
+  lane passive the "fight" is the follower's drag and the discrepancy its lag);
 - per-lane command-response ``|x_lane - x_hat_lane|`` (an active lane only): isolates
   that lane (the larger of the two residuals, relative to the threshold, if both trip in
   one sample).
@@ -59,7 +61,13 @@ ACT_NONE, ACT_SHA, ACT_EMA = 0, 1, 2
 
 
 def new_monitor_state() -> np.ndarray:
-    """A fresh monitor state (counters 0, no detection, no action)."""
+    """A fresh monitor state (counters 0, no detection, no action).
+
+    Returns
+    -------
+    ndarray, shape (N_MS,)
+        Counters [samples] 0, detection and action samples -1, flags 0.
+    """
     ms = np.zeros(N_MS)
     ms[MS_KDET] = -1.0
     ms[MS_KACT] = -1.0
@@ -93,7 +101,7 @@ def monitor_step(k, y, xs_hat, xm_hat, act_s, act_m, mp, ms):
     """
     both = act_s and act_m
     ms[MS_CFF] = _count(ms[MS_CFF], both and abs(y[IY_FS] - y[IY_FM]) > mp[MP_FF])
-    ms[MS_CPD] = _count(ms[MS_CPD], abs(y[IY_XS] - y[IY_XM]) > mp[MP_PD])
+    ms[MS_CPD] = _count(ms[MS_CPD], both and abs(y[IY_XS] - y[IY_XM]) > mp[MP_PD])
     r_s = abs(y[IY_XS] - xs_hat) / mp[MP_LANE]
     r_m = abs(y[IY_XM] - xm_hat) / mp[MP_LANE]
     ms[MS_CLS] = _count(ms[MS_CLS], act_s and r_s > 1.0)
