@@ -18,7 +18,7 @@ from hasctl.plant.degraded import SHA_BYPASS_DAMPING, bypass_conductance
 
 S, E, C = TABLE5.sha, TABLE5.ema, TABLE5.surface
 N = E.efficiency * E.transmission_ratio  # N_kin = N_force, "paper" efficiency [rad/m]
-C_B = 7.0e4  # the brief's value [N s/m]: 3.5 kN / 0.05 m/s
+C_B = 7.0e4  # the documented value [N s/m] (docs/model.md, "Faults"): 3.5 kN / 0.05 m/s
 B_EM = E.damping * N * N  # EMA rotor friction reflected to the screw [N s/m]
 
 

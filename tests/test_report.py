@@ -18,7 +18,7 @@ from hasctl.study import SIX_METRICS, comparison_scenarios
 from hasctl.tuning import tuned_intelligent, tuned_pid_gains
 
 ROOT = Path(__file__).resolve().parents[1]
-FILES = ("README.md", "frequency_response.md", "time_domain.md", "results.json",
+FILES = ("README.md", "frequency_response.md", "time_domain.md", "faults.md", "results.json",
          "manifest.json")
 
 
@@ -131,6 +131,47 @@ def test_fair_numbers_trace_to_plain_runs(quick_report):
     r = simulate(noisy, get_strategy("intelligent"), log_every=0)
     assert res["noise"]["intelligent"]["dynamic"]["force_fight_rms_kN"] == pytest.approx(
         r.metrics()["force_fight_rms_kN"], rel=1e-12)
+
+
+def test_fault_section(quick_report):
+    """The fault section (issue 13): every kind x strategy x monitored/unmonitored with
+    every metric; one figure per fault in faults.md; a row traced to a plain paired run."""
+    from hasctl.analysis.fault_metrics import FAULT_METRICS, fault_metrics, run_fault_pair
+    from hasctl.controllers import get_strategy
+    from hasctl.plant import PlantOptions
+    from hasctl.simulation.faults import FAULT_KINDS
+    from hasctl.study.faults import fault_scenario
+    res = json.loads((quick_report / "results.json").read_text())
+    md = (quick_report / "faults.md").read_text()
+    assert set(res["faults"]) == set(FAULT_KINDS)
+    for kind in FAULT_KINDS:
+        for st in ("pid", "classical", "intelligent"):
+            for case in ("monitored", "unmonitored"):
+                row = res["faults"][kind][st][case]
+                assert row["status"] in ("ok", "simulation-error"), (kind, st, case)
+                if row["status"] == "ok":
+                    assert set(FAULT_METRICS) <= set(row), (kind, st, case)
+                    assert row["events"]["monitored"] is (case == "monitored")
+                else:
+                    assert "outside the physical envelope" in row["error"] or \
+                        "diverged" in row["error"]
+        name = res["figures_faults"][kind]
+        assert f"({name})" in md and (quick_report / name).stat().st_size > 1000
+        assert f"## {kind}" in md
+    assert "## What the results mean" in md and "[faults.md](faults.md)" in \
+        (quick_report / "README.md").read_text()
+    for size in ("offset_0.5mm", "offset_0.1mm"):
+        for kind in ("sha-sensor-bias", "ema-sensor-bias"):
+            assert isinstance(res["fault_force_loop"][size][kind]["reduced"], bool)
+    # one monitored row recomputed from a plain paired run (the same deterministic runs)
+    sc = fault_scenario("ema-jam", True, quick=True)
+    a, b = run_fault_pair(sc, get_strategy("intelligent"), options=PlantOptions(
+        valve_law="orifice"))
+    m = fault_metrics(a, b)
+    row = res["faults"]["ema-jam"]["intelligent"]["monitored"]
+    assert row["fault_transient_deviation_mrad"] == pytest.approx(
+        m["fault_transient_deviation_mrad"], rel=1e-12)
+    assert row["events"] == a.events
 
 
 def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..study.faults import STRATEGIES, steady_fight_reduction
+from ..study.faults import STRATEGIES, steady_fight_reduction, strategy_summary
 from .figures import save_figure
 
 __all__ = ["render_fault_report", "fault_lines", "fault_table", "FAULT_COLUMNS"]
@@ -151,6 +151,21 @@ def _reduction_lines(study) -> list[str]:
     return out
 
 
+def _summary_table(study) -> list[str]:
+    summ = strategy_summary(study)
+    L = ["| strategy | monitors | runs | deviation median / max [mrad] | "
+         "fight peak median / max [kN] |", "|---|---|---|---|---|"]
+    for s in STRATEGIES:
+        for case in ("monitored", "unmonitored"):
+            r = summ[s][case]
+            L.append(f"| {s} | {'on' if case == 'monitored' else 'off'} | {r['n']} | "
+                     f"{_fmt(r['deviation_median_mrad'], '.2f')} / "
+                     f"{_fmt(r['deviation_max_mrad'], '.2f')} | "
+                     f"{_fmt(r['fight_peak_median_kN'], '.2f')} / "
+                     f"{_fmt(r['fight_peak_max_kN'], '.2f')} |")
+    return L
+
+
 def _meaning(study) -> list[str]:
     out = _reduction_lines(study)
     n_det = n_iso = n_ok = n_fail = 0
@@ -178,6 +193,7 @@ def _meaning(study) -> list[str]:
     if div:
         out.append("- Unmonitored runs that left the divergence envelope: " + ", ".join(div)
                    + ".")
+    out += ["", "Over all faults (the runs that completed):", ""] + _summary_table(study)
     return out
 
 

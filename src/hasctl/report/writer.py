@@ -244,6 +244,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
             SMALL_OFFSET,
             run_fault_study,
             steady_fight_reduction,
+            strategy_summary,
         )
         faults = run_fault_study(strategies, params, quick, progress=say)
         small = run_fault_study(strategies, params, quick, kinds=SMALL_KINDS,
@@ -288,6 +289,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         results["faults"] = clean_json(faults.table, "faults", bad)
         results["faults_protocol"] = clean_json(faults.protocol, "faults_protocol", bad)
         results["faults_small_offset"] = clean_json(small.table, "faults_small_offset", bad)
+        results["faults_summary"] = clean_json(strategy_summary(faults), "faults_summary", bad)
         results["fault_force_loop"] = clean_json(
             {"offset_0.5mm": steady_fight_reduction(faults),
              "offset_0.1mm": steady_fight_reduction(small)}, "fault_force_loop", bad)

@@ -25,12 +25,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import SimulationError
 from ..parameters import TABLE5
 
 __all__ = ["ONSET_S", "SIZES", "STRATEGIES", "FaultStudy", "fault_scenario",
            "run_fault_study", "SERIES", "steady_fight_reduction", "REDUCTION_MARGIN",
-           "SMALL_OFFSET", "SMALL_KINDS"]
+           "SMALL_OFFSET", "SMALL_KINDS", "strategy_summary"]
 
 ONSET_S = 1.0
 """Fault onset of the study [s]."""
@@ -210,3 +212,31 @@ def steady_fight_reduction(study: FaultStudy) -> dict:
     return out
 
 
+def strategy_summary(study) -> dict:
+    """Per strategy and monitor case, over the fault kinds whose run completed: the median
+    and the largest surface deviation [mrad] and force-fight peak [kN].
+
+    Parameters
+    ----------
+    study : FaultStudy
+        The computed study.
+
+    Returns
+    -------
+    dict
+        ``{strategy: {case: {"n", "deviation_median_mrad", "deviation_max_mrad",
+        "fight_peak_median_kN", "fight_peak_max_kN"}}}``.
+    """
+    out = {}
+    for s in STRATEGIES:
+        out[s] = {}
+        for case in ("monitored", "unmonitored"):
+            rows = [r[s][case] for r in study.table.values() if r[s][case]["status"] == "ok"]
+            dev = np.array([r["fault_transient_deviation_mrad"] for r in rows])
+            ff = np.array([r["fault_force_fight_peak_kN"] for r in rows])
+            out[s][case] = {"n": len(rows),
+                            "deviation_median_mrad": float(np.median(dev)) if rows else None,
+                            "deviation_max_mrad": float(np.max(dev)) if rows else None,
+                            "fight_peak_median_kN": float(np.median(ff)) if rows else None,
+                            "fight_peak_max_kN": float(np.max(ff)) if rows else None}
+    return out
