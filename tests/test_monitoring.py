@@ -77,6 +77,18 @@ def test_persistence_counts_samples_by_hand():
     assert ms[MS_ISOLATED] == 0.0
 
 
+def test_primary_lane_setting():
+    # the same unisolated detection with primary = "ema": the SHA is passivated instead
+    mp = _mp(primary="ema")
+    ms = new_monitor_state()
+    y = np.zeros(N_MEAS)
+    y[IY_FS], y[IY_FM] = 6.0e3, -6.0e3
+    acts = [monitor_step(k, y, 0.0, 0.0, True, True, mp, ms) for k in range(1500)]
+    assert acts[-1] == ACT_SHA and acts.count(ACT_SHA) == 1 and ms[MS_ISOLATED] == 0.0
+    with pytest.raises(Exception, match="monitor.primary"):
+        DEFAULT_MONITOR.replace(primary="both")
+
+
 def test_lane_monitor_isolates_the_larger_residual():
     # both lane residuals above 0.63 mm for 500 samples; the EMA's is larger -> EMA
     mp = _mp()

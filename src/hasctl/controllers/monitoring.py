@@ -34,6 +34,7 @@ from .kernels.monitor import (
     MP_ON,
     MP_PD,
     MP_PD_N,
+    MP_PRIMARY,
     MP_STANDBY,
     N_MP,
 )
@@ -88,6 +89,9 @@ class MonitorSettings:
         Persistence [s].
     confirm_time : float
         Window after a detection in which a lane monitor may isolate [s].
+    primary : str
+        The lane kept on a detection no lane monitor isolates, ``"sha"`` (default) or
+        ``"ema"`` [-]; the other lane is passivated.
     """
 
     force_fight: float = 11.0e3
@@ -97,6 +101,7 @@ class MonitorSettings:
     lane: float = 0.63e-3
     lane_time: float = 0.05
     confirm_time: float = 0.1
+    primary: str = "sha"
 
     def __post_init__(self):
         for f, unit in (("force_fight", "N"), ("discrepancy", "m"), ("lane", "m")):
@@ -104,6 +109,9 @@ class MonitorSettings:
         for f in ("force_fight_time", "discrepancy_time", "lane_time", "confirm_time"):
             check_real(f"monitor.{f}", getattr(self, f), "s", low=0.0, low_open=False,
                        high=60.0)
+        if self.primary not in ("sha", "ema"):
+            raise ParameterError(f"monitor.primary = {shorten(self.primary)} is not allowed; "
+                                 "allowed: 'sha', 'ema'")
 
     def replace(self, **changes) -> MonitorSettings:
         """A copy with fields replaced (validated again).
@@ -162,6 +170,7 @@ def pack_monitor(settings: MonitorSettings | None, operation: str, dt: float,
     mp[MP_LANE], mp[MP_LANE_N] = s.lane, _samples(s.lane_time, dt)
     mp[MP_CONFIRM_N] = _samples(s.confirm_time, dt)
     mp[MP_STANDBY] = 0.0 if check_operation(operation) == "active-active" else 1.0
+    mp[MP_PRIMARY] = 0.0 if s.primary == "sha" else 1.0
     return mp
 
 

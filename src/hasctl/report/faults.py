@@ -119,7 +119,8 @@ def fault_lines(study, figs: dict, small=None) -> list[str]:
     if small is not None:
         off = small.protocol["sizes"]["offset_m"] * 1e3
         L += ["", f"Small offset ({off:g} mm; added after the first study showed every "
-              "strategy's 0.5 mm fight at the SHA's force limit):", ""]
+              "strategy's 0.5 mm fight limited by the SHA's valve current: the valve at its "
+              "0.2 A limit against the leakage):", ""]
         L += _reduction_lines(small)
     for kind, rows in study.table.items():
         L += ["", f"## {kind}", ""]
@@ -193,6 +194,16 @@ def _meaning(study) -> list[str]:
     if div:
         out.append("- Unmonitored runs that left the divergence envelope: " + ", ".join(div)
                    + ".")
+    summ = strategy_summary(study)
+    for s in STRATEGIES:
+        on, off = summ[s]["monitored"], summ[s]["unmonitored"]
+        if on["n"] and off["n"]:
+            out.append(
+                f"- {s}: the monitors change the median force-fight peak over the faults from "
+                f"{off['fight_peak_median_kN']:.2f} to {on['fight_peak_median_kN']:.2f} kN and "
+                f"the median surface deviation from {off['deviation_median_mrad']:.2f} to "
+                f"{on['deviation_median_mrad']:.2f} mrad (after a reconfiguration one lane "
+                "on its solo gains follows the 1 Hz sine; the healthy pair is the reference).")
     out += ["", "Over all faults (the runs that completed):", ""] + _summary_table(study)
     return out
 

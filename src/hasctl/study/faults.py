@@ -10,8 +10,9 @@ reconfiguration', "The report's fault study"):
 - sizes (:data:`SIZES`): a position offset of 0.5 mm (2 % of the +-25 mm sensor range), a
   drift of 2 mm/s, a valve null offset of 0.05 A (a quarter of the 0.2 A current limit);
 - an added small-offset study (:data:`SMALL_OFFSET`, 0.1 mm, both sensor-bias kinds), run
-  after the first study showed that a 0.5 mm offset drives the steady force fight of every
-  strategy into the SHA's force limit, where the force loop cannot show what it does;
+  after the first study showed that a 0.5 mm offset drives every strategy's steady force
+  fight to what the SHA can hold with its valve at the 0.2 A current limit against its
+  leakage (about 5.5 kN a lane), where the force loop cannot show what it does;
 - strategies ``pid``, ``classical``, ``intelligent`` (the fair-protocol sets), active/
   active operation, monitors with :data:`hasctl.controllers.monitoring.DEFAULT_MONITOR`
   (``monitored``) or off (``unmonitored``); each faulted run paired with its healthy twin
@@ -172,7 +173,7 @@ def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
                             "discrepancy_m": mon.discrepancy,
                             "discrepancy_time_s": mon.discrepancy_time,
                             "lane_m": mon.lane, "lane_time_s": mon.lane_time,
-                            "confirm_time_s": mon.confirm_time}}
+                            "confirm_time_s": mon.confirm_time, "primary": mon.primary}}
     return FaultStudy(table=table, series=series, protocol=protocol)
 
 

@@ -21,8 +21,8 @@ threshold for ``N`` consecutive samples):
   one sample).
 
 A detection without isolation is confirmed for ``N_confirm`` samples; if no lane monitor
-isolates within it, active/active operation reverts to the primary lane (the SHA; the EMA
-is passivated), active/standby operation only records it. After one action the monitors
+isolates within it, active/active operation keeps the primary lane (default the SHA; the
+other is passivated), active/standby operation only records it. After one action the monitors
 latch (one failure is handled; a second is outside the logic).
 """
 
@@ -34,16 +34,18 @@ from ..._jit import njit
 from ...plant.layout import IY_FM, IY_FS, IY_XM, IY_XS
 
 __all__ = ["MP_ON", "MP_FF", "MP_FF_N", "MP_PD", "MP_PD_N", "MP_LANE", "MP_LANE_N",
-           "MP_CONFIRM_N", "MP_STANDBY", "N_MP", "MS_KDET", "MS_WHICH", "MS_KACT",
+           "MP_CONFIRM_N", "MP_STANDBY", "MP_PRIMARY", "N_MP", "MS_KDET", "MS_WHICH", "MS_KACT",
            "MS_ACTION", "MS_ISOLATED", "MS_LATCH", "N_MS", "WHICH_NAMES", "ACT_NONE",
            "ACT_SHA", "ACT_EMA", "new_monitor_state", "monitor_step"]
 
 # packed monitor parameters
-MP_ON, MP_FF, MP_FF_N, MP_PD, MP_PD_N, MP_LANE, MP_LANE_N, MP_CONFIRM_N, MP_STANDBY = range(9)
-N_MP = 9
+(MP_ON, MP_FF, MP_FF_N, MP_PD, MP_PD_N, MP_LANE, MP_LANE_N, MP_CONFIRM_N, MP_STANDBY,
+ MP_PRIMARY) = range(10)
+N_MP = 10
 """Length of ``mp``: on (0/1), force-fight threshold [N] and persistence [samples],
 discrepancy threshold [m] and persistence [samples], lane threshold [m] and persistence
-[samples], confirmation window [samples], operation (0 active/active, 1 active/standby)."""
+[samples], confirmation window [samples], operation (0 active/active, 1 active/standby),
+primary lane kept on an unisolated detection (0 SHA, 1 EMA)."""
 
 # monitor state
 (MS_CFF, MS_CPD, MS_CLS, MS_CLM, MS_KDET, MS_WHICH, MS_KACT, MS_ACTION, MS_ISOLATED,
@@ -127,8 +129,9 @@ def monitor_step(k, y, xs_hat, xm_hat, act_s, act_m, mp, ms):
         return ACT_SHA if sha else ACT_EMA
     if ms[MS_KDET] >= 0.0 and k - ms[MS_KDET] >= mp[MP_CONFIRM_N]:
         ms[MS_LATCH] = 1.0
-        if both and mp[MP_STANDBY] == 0.0:       # not isolated: revert to the primary lane
+        if both and mp[MP_STANDBY] == 0.0:       # not isolated: keep the primary lane
+            act = ACT_EMA if mp[MP_PRIMARY] == 0.0 else ACT_SHA
             ms[MS_KACT] = k
-            ms[MS_ACTION] = ACT_EMA
-            return ACT_EMA
+            ms[MS_ACTION] = act
+            return act
     return ACT_NONE
