@@ -25,19 +25,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten, suggest
-from .kernels.monitor import (
-    MP_CONFIRM_N,
-    MP_FF,
-    MP_FF_N,
-    MP_LANE,
-    MP_LANE_N,
-    MP_ON,
-    MP_PD,
-    MP_PD_N,
-    MP_PRIMARY,
-    MP_STANDBY,
-    N_MP,
-)
 
 __all__ = ["MonitorSettings", "DEFAULT_MONITOR", "OPERATIONS", "check_operation",
            "pack_monitor", "solo_strategy", "reference_positions", "NO_REFERENCE"]
@@ -159,6 +146,19 @@ def pack_monitor(settings: MonitorSettings | None, operation: str, dt: float,
     -------
     ndarray, shape (N_MP,)
     """
+    from .kernels.monitor import (  # the compiled layouts: loaded with the engine
+        MP_CONFIRM_N,
+        MP_FF,
+        MP_FF_N,
+        MP_LANE,
+        MP_LANE_N,
+        MP_ON,
+        MP_PD,
+        MP_PD_N,
+        MP_PRIMARY,
+        MP_STANDBY,
+        N_MP,
+    )
     s = DEFAULT_MONITOR if settings is None else settings
     if not isinstance(s, MonitorSettings):
         raise ParameterError(f"monitor settings must be MonitorSettings, got "

@@ -55,7 +55,7 @@ from .rhs import plant_rhs
 __all__ = ["N_FAULT", "F_KIND", "F_K0", "F_SIZE", "F_GB", "F_HOLD", "F_T0", "F_ON",
            "F_BYPASS", "F_INHIBIT", "F_DECLUTCH", "FAULT_CODES", "PLANT_FAULTS",
            "SENSOR_FAULTS", "VALVE_BIAS", "faulted_rhs", "fault_onset", "sensor_fault",
-           "passivate", "modes_commanded"]
+           "passivate", "reconfigure", "modes_commanded"]
 
 # packed fault vector (one per run; F_HOLD, F_ON and the lane modes are written by the loop)
 F_KIND, F_K0, F_SIZE, F_GB, F_HOLD, F_T0, F_ON, F_BYPASS, F_INHIBIT, F_DECLUTCH = range(10)
@@ -265,3 +265,25 @@ def sensor_fault(y, fp, first, t):
             fp[F_HOLD] = y[c]
         y[c] = fp[F_HOLD]
 
+
+@njit
+def reconfigure(x, fp, failed):
+    """Passivate the failed lane and make the other one active (docs/model.md, 'Monitoring
+    and reconfiguration'), in place.
+
+    Parameters
+    ----------
+    x : ndarray, shape (8,)
+        Plant state at the sample [SI].
+    fp : ndarray, shape (N_FAULT,)
+        Packed fault; its lane modes are written.
+    failed : int
+        0: the SHA failed (mode valve to bypass; a standby EMA's drive enabled);
+        1: the EMA failed (declutched; a standby SHA's bypass closed).
+    """
+    if failed == 0:
+        passivate(x, fp, 0, 1)
+        passivate(x, fp, 1, 0)
+    else:
+        passivate(x, fp, 1, 2)
+        passivate(x, fp, 0, 0)

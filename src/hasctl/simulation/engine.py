@@ -35,6 +35,7 @@ from ..controllers.design import DesignModel
 from ..controllers.kernels.layout import N_OUT, O_UM, O_USV, S_PM, S_PS
 from ..controllers.kernels.monitor import (
     ACT_EMA,
+    ACT_NONE,
     ACT_SHA,
     MP_ON,
     MS_LATCH,
@@ -55,7 +56,7 @@ from ..plant.faults import (
     VALVE_BIAS,
     fault_onset,
     modes_commanded,
-    passivate,
+    reconfigure,
     sensor_fault,
 )
 from ..plant.layout import (
@@ -208,7 +209,7 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
     with ``mp[MP_ON]`` set, every sample until they latch the monitors
     (:func:`hasctl.controllers.kernels.monitor.monitor_step`) read the measurements and
     the design model's predicted lane positions ``ref[k]``; their action passivates a
-    lane in the plant (:func:`hasctl.plant.faults.passivate`) from this sample on and
+    lane in the plant (:func:`hasctl.plant.faults.reconfigure`) from this sample on and
     switches the controller to ``cp_solo``. ``lane``: ``[SHA active, EMA active,
     switched this sample]``, carried between chunks. A passive lane's command is zero
     and its position integrator tracks it (``I -= u``: its output stays zero); at a
@@ -283,20 +284,10 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
             sensor_fault(y, fp, k == k_fault, t)
         if mon_on and ms[MS_LATCH] == 0.0:
             a = monitor_step(k, y, ref[k, 0], ref[k, 1], act_s, act_m, mp, ms)
-            if a == ACT_SHA:
-                passivate(x, fp, 0, 1)
-                act_s = False
-                if not act_m:
-                    passivate(x, fp, 1, 0)
-                    act_m = True
-                switched = True
-                cmd_modes = True
-            elif a == ACT_EMA:
-                passivate(x, fp, 1, 2)
-                act_m = False
-                if not act_s:
-                    passivate(x, fp, 0, 0)
-                    act_s = True
+            if a != ACT_NONE:
+                reconfigure(x, fp, 0 if a == ACT_SHA else 1)
+                act_s = a != ACT_SHA
+                act_m = a != ACT_EMA
                 switched = True
                 cmd_modes = modes_commanded(fp)
         both = act_s and act_m
