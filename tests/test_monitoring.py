@@ -256,3 +256,50 @@ def test_no_monitor_flag_and_healthy_default():
     assert not get_scenario("step").replace(fault=Fault("ema-jam", 1.0, monitor=False)
                                             ).monitoring
     assert get_scenario("step").replace(monitor=True).monitoring
+
+
+@pytest.mark.parametrize("doc, message", [
+    ({"operation": "standby"}, "scenario.operation = 'standby'"),
+    ({"operation": "sha-activ"}, "did you mean 'sha-active'"),
+    ({"monitor": 2}, "scenario.monitor = 2 must be true, false or left out"),
+    ({"operatoin": "sha-active"}, "unknown key 'operatoin' (did you mean 'operation'?)"),
+])
+def test_bad_operation_and_monitor_one_line_errors(doc, message):
+    from hasctl.errors import ParameterError
+    from hasctl.simulation.scenarios import scenario_from_dict
+    with pytest.raises(ParameterError) as exc:
+        scenario_from_dict({"base": "step", **doc}, source="s.toml")
+    text = str(exc.value)
+    assert message in text and "\n" not in text, text
+
+
+def test_operation_and_monitor_round_trip_through_toml():
+    import tomllib
+
+    from hasctl.simulation.scenarios import scenario_from_dict
+    sc = get_scenario("dynamic").replace(operation="ema-active", monitor=False,
+                                         fault=Fault("ema-jam", 1.0))
+    assert scenario_from_dict(tomllib.loads(sc.to_toml())) == sc
+    # the healthy default writes neither key (files written before them read the same)
+    text = get_scenario("step").to_toml()
+    assert "operation" not in text and "monitor" not in text
+
+
+def test_bad_settings_one_line_errors():
+    from hasctl.errors import ParameterError
+    for kw, message in (({"lane": -1.0}, "monitor.lane"),
+                        ({"force_fight_time": 100.0}, "monitor.force_fight_time"),
+                        ({"discrepancy": float("nan")}, "monitor.discrepancy")):
+        with pytest.raises(ParameterError) as exc:
+            DEFAULT_MONITOR.replace(**kw)
+        assert message in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_cli_operation_flag(capsys):
+    from hasctl.cli import main
+    assert main(["simulate", "--scenario", "step", "--strategy", "pid", "--operation",
+                 "ema-active", "--json"]) == 0
+    import json
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["events"]["operation"] == "ema-active"
+    assert doc["events"]["monitored"] is False
