@@ -186,7 +186,7 @@ _NO_DISC = _NoDisc()
 @njit(_nrt=False)
 def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, lp, dt, nsub,
                mode, D, DL, M, ML, kbad, corr, r_c, log_every, log, counts, acc, stats, lim,
-               wk, bounds, sens_on, noise, quanta, fp, mp, ms, ref, cp_solo, lane):
+               wk, bounds, sens_on, noise, quanta, fp, mp, ms, ref, cp_solo, lane, inj, inj_ch):
     """Samples k0..k1-1; returns (status, index, state): 0 ok, 1 a state non-finite or
     outside its envelope ``|x_i| <= bounds[i]`` after sample ``index`` (checked every
     sample; :mod:`hasctl.simulation.divergence`).
@@ -216,6 +216,9 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
     switch the surviving lane's position PID restarts with a zero integral (the integral
     built against the failed lane is not the survivor's equilibrium). Any commanded lane
     mode (also a standby lane) integrates the plant with :func:`fault_rk4_step`.
+    ``inj_ch`` 1 or 2: ``inj[k]`` is added to ``u_sv`` or ``u_m`` after the controller
+    (the plant sees the sum, the log keeps the controller's output;
+    :mod:`hasctl.simulation.injection`); 0: ``inj`` is never read.
 
     Compiled without numba's reference counting (``_nrt=False``): the loop allocates
     nothing, and with reference counting every array variable of the inlined controller
@@ -313,11 +316,15 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
             out[O_USV] = u_sv
             out[O_UM] = u_m
             switched = False
+        u_sv_cmd = u_sv
+        u_m_cmd = u_m
+        if inj_ch != 0:
+            if inj_ch == 1:
+                u_sv = u_sv + inj[k]
+            else:
+                u_m = u_m + inj[k]
         if f_on and f_bias:
-            u_sv_cmd = u_sv
             u_sv = u_sv + fp[F_SIZE]
-        else:
-            u_sv_cmd = u_sv
         fa = trapezoid(t, l0, l1, l2, l3, l4)
         c0, c1, c2, c3 = limit_flags(u_sv, u_m, x[IX_IM], ksv, isv_max, xsv_max, um_max,
                                      im_max, lim_on)
@@ -329,8 +336,8 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
             counts[K_FZ0 + q] += out[O_FZ0 + q]
         for q in range(N_AW):
             counts[K_AW0 + q] += out[O_AW0 + q]
-        accumulate(acc, t, t_on, x_r, x[IX_XC], r_c, f_s, f_m, x[IX_XS], x[IX_XM], u_sv_cmd, u_m,
-                   x[IX_IM])
+        accumulate(acc, t, t_on, x_r, x[IX_XC], r_c, f_s, f_m, x[IX_XS], x[IX_XM], u_sv_cmd,
+                   u_m_cmd, x[IX_IM])
         if k == k_log:
             log[r, L_T] = t
             log[r, L_CMD] = x_r
@@ -519,7 +526,7 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
                                   dc.D, dc.DL, dc.M, dc.ML, dc.kbad, dc.corr, r_c,
                                   log_every, log, counts, acc, stats, lim, wk, job.bounds,
                                   sens_on, noise, quanta, fp, job.monitor, ms, job.reference,
-                                  job.cp_solo, lane)
+                                  job.cp_solo, lane, job.injection, job.inject_channel)
         if status != 0:
             t_bad = (k + 1) * job.dt
             where = f"(scenario '{scenario.name}', strategy '{strategy.name}')"

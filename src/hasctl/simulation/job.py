@@ -29,6 +29,7 @@ from ..plant.sensor_model import N_SENSOR, noise_samples
 from .discrete import discretise
 from .divergence import divergence_bounds
 from .faults import PRESSURE_FAULTS, pack_fault
+from .injection import pack_injection
 from .scenarios import Scenario
 
 __all__ = ["prepare", "Job", "MIN_SAMPLES_PER_MODE", "fastest_mode_hz", "DEFAULT_OPTIONS"]
@@ -122,6 +123,10 @@ class Job:
         Packed controller of the survivor after a reconfiguration, and of the active
         lane in active/standby operation
         (:func:`hasctl.controllers.monitoring.solo_strategy`).
+    injection : ndarray, shape (n_samples,) or (1,)
+        The injected samples [A or V] (:func:`hasctl.simulation.injection.pack_injection`).
+    inject_channel : int
+        0 none, 1 ``u_sv``, 2 ``u_m``.
     reference : ndarray, shape (n_samples, 2) or (1, 2)
         The lane positions the design model predicts [m]
         (:func:`hasctl.controllers.monitoring.reference_positions`; one row of zeros when
@@ -153,6 +158,8 @@ class Job:
     monitor: np.ndarray = None
     cp_solo: np.ndarray = None
     reference: np.ndarray = None
+    injection: np.ndarray = None
+    inject_channel: int = 0
 
     @property
     def n_samples(self) -> int:
@@ -297,4 +304,6 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
                design=design, design_source=source, p=p, d=d, cp=cp, cs0=cs, tables=tables,
                cmd=cmd, lp=lp, dt=dt, x0=x0, mode=mode, disc=disc, bounds=bounds,
                sensors_on=on, sensor_noise=noise, sensor_quanta=quanta, fault=fp,
-               monitor=mp, cp_solo=cp_solo, reference=reference)
+               monitor=mp, cp_solo=cp_solo, reference=reference,
+               injection=pack_injection(scenario.injection, scenario.n_samples, dt),
+               inject_channel=0 if scenario.injection is None else scenario.injection.code)

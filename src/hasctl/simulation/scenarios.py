@@ -34,11 +34,14 @@ TOML layout (:func:`load_scenario`; unknown keys are rejected)::
     operation = "active-active"   # or "sha-active" / "ema-active": the other lane in
                                   # standby (hasctl.controllers.monitoring.OPERATIONS)
     monitor = true         # optional: monitors on (or off) whatever the fault says
+    [injection] channel = "u_sv" or "u_m", amplitude [A or V], frequency [Hz]: a sine
+               added at that plant input (:mod:`hasctl.simulation.injection`)
 
 The written form (:meth:`Scenario.to_toml`) lists every sensor field and no preset; it
 omits ``[sensors]`` for the default (ideal sensors, seed 0), so files written before the option
 existed read and write the same. ``[fault]`` is written only for a scenario with a fault,
-``operation`` only when not active/active, ``monitor`` only when set.
+``operation`` only when not active/active, ``monitor`` only when set, ``[injection]``
+only with one.
 """
 
 from __future__ import annotations
@@ -62,6 +65,7 @@ from ..errors import (
 )
 from ..plant.sensor_model import SensorModel
 from .faults import Fault, fault_from_table
+from .injection import Injection, injection_from_table
 
 __all__ = ["Command", "JerkLoad", "Scenario", "SCENARIOS", "get_scenario", "load_scenario",
            "scenario_from_dict"]
@@ -228,6 +232,8 @@ class Scenario:
     monitor : bool or None
         Whether the fault monitors run (:attr:`monitoring`); None (default): they run
         when the scenario has a fault whose ``monitor`` is true.
+    injection : Injection or None
+        A sine added at a plant input (default None; :mod:`hasctl.simulation.injection`).
     """
 
     name: str = "custom"
@@ -241,6 +247,7 @@ class Scenario:
     fault: Fault | None = None
     operation: str = "active-active"
     monitor: bool | None = None
+    injection: Injection | None = None
 
     def __post_init__(self):
         check_text("scenario.name", self.name)
@@ -264,6 +271,15 @@ class Scenario:
             raise ParameterError(f"scenario.fault = {shorten(self.fault)} must be a Fault "
                                  "(hasctl.simulation.faults) or None")
         check_operation(self.operation)
+        if self.injection is not None:
+            if not isinstance(self.injection, Injection):
+                raise ParameterError(f"scenario.injection = {shorten(self.injection)} must be "
+                                     "an Injection (hasctl.simulation.injection) or None")
+            if self.injection.frequency >= 0.5 * self.sample_rate:
+                raise ParameterError(
+                    f"scenario '{self.name}': injection.frequency = "
+                    f"{self.injection.frequency:g} Hz is at or above the Nyquist frequency "
+                    f"{0.5 * self.sample_rate:g} Hz; allowed < {0.5 * self.sample_rate:g} Hz")
         if self.monitor is not None and not isinstance(self.monitor, bool):
             raise ParameterError(f"scenario.monitor = {shorten(self.monitor)} must be true, "
                                  "false or left out")
@@ -341,6 +357,8 @@ class Scenario:
             d["operation"] = self.operation
         if self.monitor is not None:
             d["monitor"] = self.monitor
+        if self.injection is not None:
+            d["injection"] = self.injection.to_dict()
         return d
 
 
@@ -374,7 +392,7 @@ def get_scenario(name: str) -> Scenario:
 
 
 _TOP = ("base", "name", "duration", "sample_rate", "substeps", "integrator", "command", "load",
-        "sensors", "fault", "operation", "monitor")
+        "sensors", "fault", "operation", "monitor", "injection")
 
 
 def _sensors_from_table(data, base: SensorModel, source: str) -> SensorModel:
@@ -435,12 +453,14 @@ def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
         kw["load"] = replace_from_table(JerkLoad, data["load"], base.load, "load", source)
     if "sensors" in data:
         kw["sensors"] = _sensors_from_table(data["sensors"], base.sensors, source)
-    if "fault" in data:
-        try:
-            kw["fault"] = fault_from_table(data["fault"], source)
-        except ParameterError as exc:
-            msg = str(exc)
-            raise ParameterError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+    for key, reader in (("fault", fault_from_table), ("injection", injection_from_table)):
+        if key in data:
+            try:
+                kw[key] = reader(data[key], source)
+            except ParameterError as exc:
+                msg = str(exc)
+                raise ParameterError(msg if msg.startswith(source) else f"{source}: {msg}"
+                                     ) from None
     return base.replace(**kw)
 
 

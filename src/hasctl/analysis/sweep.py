@@ -1,0 +1,464 @@
+"""Sine-stream frequency-response estimation of the nonlinear sampled-data loop, and the
+discrete-time linear prediction it validates.
+
+Method (docs/frequency_response.md, 'Validation against the nonlinear loop'):
+
+- **Frequencies** on a log grid from :data:`F_MIN_HZ` (0.1 Hz) to :data:`NYQUIST_FRACTION`
+  (0.2) of the Nyquist frequency, each snapped so that a period is a whole number of
+  samples ``N_p = d m`` with ``m >= 128`` logged samples per period where ``N_p`` allows
+  (``d`` the log decimation; every sample above 78 Hz at 10 kHz): ``f = f_s / N_p``.
+- **Run**: the nonlinear loop of :func:`hasctl.simulation.simulate` (every limit on, the
+  command at zero, no load, ideal sensors), with ``d_k = A sin(2 pi f t_k)`` added at the
+  break point (:mod:`hasctl.simulation.injection`): the SHA's valve current or the EMA's
+  motor voltage. Settling: ``max(3, ceil(T_s f))`` periods with ``T_s`` =
+  :data:`SETTLE_TIME_S`, then :data:`AVERAGE_PERIODS` periods are analysed.
+- **First harmonic** of each record over those whole periods (the DFT bin of the
+  fundamental, :func:`harmonics`); the two-signal estimate at the break point with the
+  loop closed, ``L(j omega) = -C_1 / U_1``, ``U_1 = C_1 + D_1`` (controller output plus
+  injection, before the actuator's saturation); ``distortion`` = RMS of the harmonics 2..
+  of ``u`` over its fundamental; ``settling residue`` = relative change of ``L`` between
+  the last two periods.
+- **Closed loop** (``loop = "command"``): a command sine of amplitude ``A`` [rad] and the
+  estimate ``T(j omega) = Theta_c,1 / Theta_ref,1``.
+
+The linear prediction is the loop as implemented: the plant discretised with a zero-order
+hold at the loop rate (``control.c2d``, method ``"zoh"``) and each PID as the kernel
+computes it, ``C(z) = k_p + k_i T/(z - 1) + k_d b (z - 1)/(z - a)`` (forward-Euler
+integral updated after the output, Tustin derivative filter ``(a, b)``,
+:func:`hasctl.controllers.kernels.pid.tustin_coefficients`), no extra computation delay
+(the command of sample k is computed from the measurement of sample k). The continuous
+prediction uses ``C(s)`` and ``P(s)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError, check_real
+from ..parameters import TABLE5
+
+__all__ = ["F_MIN_HZ", "NYQUIST_FRACTION", "SETTLE_TIME_S", "AVERAGE_PERIODS",
+           "MIN_LOG_PER_PERIOD", "LOOPS", "snap_frequency", "frequency_grid", "harmonics",
+           "discrete_pid_response", "loop_response", "first_harmonic_ratio",
+           "command_response_linear", "SweepPoint", "Sweep", "sine_stream"]
+
+F_MIN_HZ = 0.1
+"""Lowest default frequency [Hz]."""
+NYQUIST_FRACTION = 0.2
+"""Highest default frequency as a fraction of the Nyquist frequency [-] (1 kHz at 10 kHz):
+above it the discrete and continuous loops part by more than the phase of half a sample."""
+SETTLE_TIME_S = 6.0
+"""Settling before the analysed periods [s]: six time constants of the slowest pole of
+the pid loop (-1.24 rad/s leaves exp(-7.4) = 6e-4 of a start-up transient), and never less
+than three periods."""
+AVERAGE_PERIODS = 2
+"""Periods analysed per frequency [-]."""
+MIN_LOG_PER_PERIOD = 128
+"""Logged samples per period at least [-] (the log decimation is chosen for it)."""
+LOOPS = {"sha": ("u_sv", "A"), "ema": ("u_m", "V"), "command": (None, "rad")}
+"""Break point -> (injected channel, unit of the amplitude)."""
+
+
+def snap_frequency(f_hz: float, sample_rate: float) -> tuple[float, int, int]:
+    """The nearest frequency with a whole number of samples per period.
+
+    Parameters
+    ----------
+    f_hz : float
+        Wanted frequency [Hz] (below the Nyquist frequency).
+    sample_rate : float
+        Loop rate [Hz].
+
+    Returns
+    -------
+    (float, int, int)
+        ``f = f_s / N_p`` [Hz], ``N_p`` [samples per period], the log decimation ``d``
+        [-] (``N_p = d m``; ``m >= MIN_LOG_PER_PERIOD`` logged samples per period when
+        ``N_p`` allows, every sample logged (``d = 1``) above ``f_s / 128``).
+    """
+    n = sample_rate / f_hz
+    d = max(1, int(n // MIN_LOG_PER_PERIOD))
+    m = max(2, int(round(n / d)))           # d = 1 above f_s / 128: every sample logged
+    n_p = d * m
+    return sample_rate / n_p, n_p, d
+
+
+def frequency_grid(sample_rate: float, n: int = 24, f_min: float = F_MIN_HZ,
+                   fraction: float = NYQUIST_FRACTION) -> np.ndarray:
+    """The default log grid, snapped (:func:`snap_frequency`) [Hz].
+
+    Parameters
+    ----------
+    sample_rate : float
+        Loop rate [Hz].
+    n : int
+        Points before snapping.
+    f_min : float
+        Lowest frequency [Hz].
+    fraction : float
+        Highest frequency as a fraction of the Nyquist frequency [-].
+
+    Returns
+    -------
+    ndarray
+        Distinct snapped frequencies [Hz], ascending.
+    """
+    f = np.geomspace(f_min, fraction * 0.5 * sample_rate, n)
+    return np.unique([snap_frequency(x, sample_rate)[0] for x in f])
+
+
+def harmonics(x, samples_per_period: int, periods: int, n_harm: int = 10):
+    """Fourier coefficients of the harmonics 1..n_harm over whole periods.
+
+    Parameters
+    ----------
+    x : array_like
+        Record of ``samples_per_period * periods`` samples (any unit).
+    samples_per_period : int
+        Samples per period of the fundamental [-].
+    periods : int
+        Whole periods in the record [-].
+    n_harm : int
+        Harmonics to return [-].
+
+    Returns
+    -------
+    ndarray of complex, shape (n_harm,)
+        ``X_h`` such that ``x_k = sum_h Re(X_h exp(j 2 pi h k / N_p))`` for a record made
+        of those harmonics (``X_1`` is the amplitude and phase of the fundamental; a sine
+        ``A sin(theta)`` has ``X_1 = -j A``).
+    """
+    x = np.asarray(x, dtype=float)
+    n = samples_per_period * periods
+    if x.size != n:
+        raise ParameterError(f"record has {x.size} samples; allowed {n} "
+                             f"({periods} periods of {samples_per_period})")
+    spec = np.fft.rfft(x) * (2.0 / n)
+    idx = periods * np.arange(1, n_harm + 1)
+    idx = idx[idx < spec.size]
+    return spec[idx]
+
+
+def discrete_pid_response(g, w, dt: float):
+    """``C(e^{j w T})`` of the PID as the kernel implements it [A/m or V/m].
+
+    Parameters
+    ----------
+    g : PIDGains
+        Gains (kp, ki, kd, omega_d [rad/s]).
+    w : array_like
+        Frequencies [rad/s].
+    dt : float
+        Sample period [s].
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    from ..controllers.kernels.pid import tustin_coefficients
+    a, b = tustin_coefficients(g.omega_d, dt)
+    z = np.exp(1j * np.asarray(w, dtype=float) * dt)
+    return g.kp + g.ki * dt / (z - 1.0) + g.kd * b * (z - 1.0) / (z - a)
+
+
+def _plant_responses(w, params, options, dt, outputs=("x_s", "x_m", "x_c")):
+    """``P(jw)`` or ``P_d(e^{jwT})`` from (u_sv, u_m) to ``outputs``: shape (len(w), n_o, 2)."""
+    import control
+
+    from ..plant import Plant
+    P = Plant(params, options).linear()
+    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
+    outs = [list(P.output_labels).index(o) for o in outputs]
+    A = np.asarray(P.A, dtype=float)
+    B = np.asarray(P.B, dtype=float)[:, ins]
+    C = np.asarray(P.C, dtype=float)[outs]
+    D = np.asarray(P.D, dtype=float)[np.ix_(outs, ins)]
+    if dt is not None:
+        Pd = control.c2d(control.ss(A, B, C, D), dt, method="zoh")
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (Pd.A, Pd.B, Pd.C, Pd.D))
+        zs = np.exp(1j * np.asarray(w, dtype=float) * dt)
+    else:
+        zs = 1j * np.asarray(w, dtype=float)
+    eye = np.eye(A.shape[0])
+    return np.array([C @ np.linalg.solve(z * eye - A, B) + D for z in zs])
+
+
+def _controllers(gains, w, dt):
+    if dt is None:
+        return gains.sha.freqresp(w), gains.ema.freqresp(w)
+    return discrete_pid_response(gains.sha, w, dt), discrete_pid_response(gains.ema, w, dt)
+
+
+def loop_response(loop: str, w, gains, params=TABLE5, options=None, dt=None):
+    """The loop broken at one plant input with the other loop closed, ``L = C P_eff``.
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Break point (``u_sv`` [A] or ``u_m`` [V]).
+    w : array_like
+        Frequencies [rad/s].
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant parameters (SI).
+    options : PlantOptions, optional
+        Plant options (default ``PlantOptions()``).
+    dt : float, optional
+        Sample period [s]: the discrete-time loop as implemented; None: continuous.
+
+    Returns
+    -------
+    ndarray of complex
+        ``L`` [-] (negative-feedback convention, ``S = 1/(1 + L)``).
+    """
+    from ..plant.options import PlantOptions
+    options = PlantOptions() if options is None else options
+    if loop not in ("sha", "ema"):
+        raise ParameterError(f"loop = {loop!r} is not allowed; allowed: 'sha', 'ema'")
+    P = _plant_responses(w, params, options, dt, ("x_s", "x_m"))
+    cs, cm = _controllers(gains, w, dt)
+    i, o = (0, 1) if loop == "sha" else (1, 0)
+    c_own, c_other = (cs, cm) if loop == "sha" else (cm, cs)
+    p_ii, p_io, p_oi, p_oo = P[:, i, i], P[:, i, o], P[:, o, i], P[:, o, o]
+    # the other loop closed with zero reference: u_o = -C_o x_o
+    eff = p_ii - p_io * c_other * p_oi / (1.0 + p_oo * c_other)
+    return c_own * eff
+
+
+def command_response_linear(w, gains, params=TABLE5, options=None, dt=None):
+    """``theta_c / theta_ref`` of the pid loops (both fed the same reference) [-].
+
+    Parameters
+    ----------
+    w : array_like
+        Frequencies [rad/s].
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant parameters (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float, optional
+        Sample period [s] (discrete loop as implemented); None: continuous.
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    from ..plant.options import PlantOptions
+    options = PlantOptions() if options is None else options
+    P = _plant_responses(w, params, options, dt)
+    cs, cm = _controllers(gains, w, dt)
+    out = np.empty(len(cs), dtype=complex)
+    for k in range(len(cs)):
+        Cd = np.diag([cs[k], cm[k]])
+        Pa = P[k, :2, :]
+        # x_a = Pa C (r 1 - x_a) -> x_a = (I + Pa C)^-1 Pa C 1 r; x_c = Pc C (r 1 - x_a)
+        xa = np.linalg.solve(np.eye(2) + Pa @ Cd, Pa @ Cd @ np.ones(2))
+        out[k] = P[k, 2, :] @ Cd @ (np.ones(2) - xa)
+    return out
+
+
+def first_harmonic_ratio(num, den, samples_per_period: int, periods: int):
+    """``N_1 / D_1`` of two records over whole periods, and ``D_1``.
+
+    The two-signal estimate: with ``num = -c`` and ``den = c + d`` (controller output
+    ``c``, injection ``d``) it is ``L = -C_1 / U_1``; with ``num = x_c``, ``den = x_r`` the
+    command response.
+
+    Parameters
+    ----------
+    num, den : array_like
+        Records of ``samples_per_period * periods`` samples [any units].
+    samples_per_period : int
+        Samples per period [-].
+    periods : int
+        Whole periods [-].
+
+    Returns
+    -------
+    (complex, complex)
+        The ratio [num unit / den unit] and ``D_1`` [den unit].
+    """
+    hn = harmonics(num, samples_per_period, periods, 1)[0]
+    hd = harmonics(den, samples_per_period, periods, 1)[0]
+    return hn / hd, hd
+
+
+@dataclass
+class SweepPoint:
+    """One frequency of a sine stream.
+
+    Attributes
+    ----------
+    frequency_hz : float
+        Snapped frequency [Hz].
+    response : complex
+        The estimate (``L`` or ``T``) [-].
+    distortion : float
+        RMS of the harmonics 2..10 of the analysed input over its fundamental [-].
+    residue : float
+        Relative change of the estimate between the last two periods [-].
+    input_amplitude : float
+        ``|U_1|`` at the break point [A or V]; for the command response ``|Theta_ref,1|``
+        [rad].
+    limited_fraction : float
+        Fraction of the analysed samples with the break point's actuator limit active [-].
+    settle_periods : int
+        Periods run before the analysed ones [-].
+    """
+
+    frequency_hz: float
+    response: complex
+    distortion: float
+    residue: float
+    input_amplitude: float
+    limited_fraction: float
+    settle_periods: int
+
+
+@dataclass
+class Sweep:
+    """A sine stream at one break point and amplitude (:func:`sine_stream`).
+
+    Attributes
+    ----------
+    loop : str
+        ``"sha"``, ``"ema"`` or ``"command"``.
+    amplitude : float
+        Injected amplitude [A, V or rad].
+    strategy : str
+        Strategy name.
+    points : list of SweepPoint
+    """
+
+    loop: str
+    amplitude: float
+    strategy: str
+    points: list
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Frequencies [rad/s]."""
+        return 2.0 * np.pi * np.array([p.frequency_hz for p in self.points])
+
+    @property
+    def response(self) -> np.ndarray:
+        """The estimate at :attr:`omega` [-]."""
+        return np.array([p.response for p in self.points])
+
+    def frd(self):
+        """The estimate as a python-control ``FrequencyResponseData``."""
+        import control
+        return control.frd(self.response, self.omega)
+
+
+_LIMITS = {"sha": ("lim_isv", "lim_xsv"), "ema": ("lim_um", "lim_im"),
+           "command": ("lim_isv", "lim_xsv", "lim_um", "lim_im")}
+
+
+def _one_point(args):
+    """Simulate and analyse one frequency (module docstring); picklable for pools."""
+    (loop, amplitude, f_hz, strategy, params, options, sample_rate, design) = args
+    from ..simulation.engine import simulate
+    from ..simulation.injection import Injection
+    from ..simulation.scenarios import Command, JerkLoad, Scenario
+    f, n_p, d = snap_frequency(f_hz, sample_rate)
+    settle = max(3, math.ceil(SETTLE_TIME_S * f))
+    periods = settle + AVERAGE_PERIODS
+    duration = periods * n_p / sample_rate
+    if loop == "command":
+        sc = Scenario("sweep", Command("sine", amplitude=amplitude, frequency=f),
+                      JerkLoad(enabled=False), duration=duration, sample_rate=sample_rate)
+    else:
+        sc = Scenario("sweep", Command("step", amplitude=0.0), JerkLoad(enabled=False),
+                      duration=duration, sample_rate=sample_rate,
+                      injection=Injection(LOOPS[loop][0], amplitude, f))
+    r = simulate(sc, strategy, params, options, log_every=d, design=design)
+    m = n_p // d
+    k = np.arange(r.log.shape[0]) * d
+    if loop == "command":
+        num_rec, den_rec = r.raw("x_c"), r.raw("x_r")
+    else:
+        c = r.raw(LOOPS[loop][0])
+        inj = r.job.injection[k]
+        num_rec, den_rec = -c, c + inj
+
+    n_rec = len(num_rec)
+    resp, hd = first_harmonic_ratio(num_rec[n_rec - AVERAGE_PERIODS * m:],
+                                    den_rec[n_rec - AVERAGE_PERIODS * m:], m,
+                                    AVERAGE_PERIODS)
+    prev, _ = first_harmonic_ratio(num_rec[n_rec - 2 * m:n_rec - m],
+                                   den_rec[n_rec - 2 * m:n_rec - m], m, 1)
+    lastp, _ = first_harmonic_ratio(num_rec[n_rec - m:], den_rec[n_rec - m:], m, 1)
+    last = slice(n_rec - AVERAGE_PERIODS * m, n_rec)
+    hs = harmonics(den_rec[last], m, AVERAGE_PERIODS, 10)
+    dist = float(np.sqrt(np.sum(np.abs(hs[1:]) ** 2)) / abs(hs[0]))
+    flags = np.zeros(len(num_rec[last]), dtype=bool)
+    for col in _LIMITS[loop]:
+        flags |= r.raw(col)[last] != 0.0
+    lim = float(np.mean(flags))     # x_c / x_r for the command: r_c cancels
+    return SweepPoint(frequency_hz=f, response=complex(resp), distortion=dist,
+                      residue=float(abs(lastp - prev) / abs(lastp)),
+                      input_amplitude=float(abs(hd)), limited_fraction=lim,
+                      settle_periods=int(settle))
+
+
+def sine_stream(loop: str, amplitude: float, frequencies=None, strategy=None,
+                params=TABLE5, options=None, sample_rate: float = 10_000.0,
+                workers: int = 1, design=None) -> Sweep:
+    """Sine-stream estimate at one break point (module docstring).
+
+    Parameters
+    ----------
+    loop : {"sha", "ema", "command"}
+        Break point: SHA valve current, EMA motor voltage, or the pilot command (the
+        closed-loop response ``theta_c / theta_ref``).
+    amplitude : float
+        Injected amplitude: [A] (``sha``), [V] (``ema``), [rad] (``command``).
+    frequencies : array_like, optional
+        Wanted frequencies [Hz] (each snapped); default :func:`frequency_grid`.
+    strategy : Strategy, optional
+        Default the ``pid`` strategy (the stored tuned gains).
+    params : HASParameters
+        Plant (SI).
+    options : PlantOptions, optional
+        Plant options (default: linear valve law, limits on).
+    sample_rate : float
+        Loop rate [Hz].
+    workers : int
+        Worker processes (1: in this process).
+    design : DesignModel, optional
+        The controller's design model (default: the simulated plant, as in
+        :func:`hasctl.simulation.simulate`).
+
+    Returns
+    -------
+    Sweep
+    """
+    from ..controllers.strategies import get_strategy
+    from ..plant.options import PlantOptions
+    if loop not in LOOPS:
+        raise ParameterError(f"loop = {loop!r} is not allowed; allowed: "
+                             f"{', '.join(LOOPS)}")
+    check_real("amplitude", amplitude, LOOPS[loop][1], low=0.0)
+    strategy = get_strategy("pid") if strategy is None else strategy
+    options = PlantOptions() if options is None else options
+    freqs = (frequency_grid(sample_rate) if frequencies is None
+             else np.asarray(frequencies, dtype=float))
+    for f in freqs:
+        check_real("frequency", f, "Hz", low=0.0, high=0.5 * sample_rate)
+    jobs = [(loop, amplitude, float(f), strategy, params, options, sample_rate, design)
+            for f in freqs]
+    if workers > 1 and len(jobs) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+        with ProcessPoolExecutor(workers) as ex:
+            points = list(ex.map(_one_point, jobs))
+    else:
+        points = [_one_point(j) for j in jobs]
+    return Sweep(loop=loop, amplitude=float(amplitude), strategy=strategy.name,
+                 points=points)

@@ -1,0 +1,146 @@
+"""Sine-stream estimation (hasctl.analysis.sweep) against independent numbers.
+
+- the estimator on a synthetic sampled-data loop (no plant physics: two first-order
+  discrete filters simulated with scipy.signal.lfilter) recovers ``L = C P`` to 1e-6;
+- the discrete-time linear prediction, assembled here by hand for a scalar loop, matches
+  ``loop_response``; its continuous limit matches ``broken_loop`` (python-control);
+- at small amplitude the estimate of the nonlinear loop equals the discrete-time linear
+  prediction within 0.1 dB and 0.5 deg up to 0.2 x Nyquist, both loops;
+- with a deliberately small valve-current limit, ``|L_hat| = N(A / i_lim) |L|`` with the
+  describing function of a saturation (hand formula) within a derived bound.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from hasctl import TABLE5
+from hasctl.analysis.sweep import (
+    first_harmonic_ratio,
+    harmonics,
+    loop_response,
+    sine_stream,
+    snap_frequency,
+)
+from hasctl.controllers.design import DesignModel
+from hasctl.controllers.strategies import get_strategy
+from hasctl.plant.options import PlantOptions
+
+DT = 1e-4
+GAINS = get_strategy("pid").gains
+
+
+def test_harmonics_of_a_known_signal():
+    m, periods = 100, 3
+    k = np.arange(m * periods)
+    th = 2 * np.pi * k / m
+    x = 2.0 * np.sin(th + 0.3) + 0.5 * np.cos(3 * th) + 7.0   # offset is bin 0, not read
+    h = harmonics(x, m, periods, 4)
+    # A sin(theta + phi) = Re(-j A e^{j phi} e^{j theta})
+    assert h[0] == pytest.approx(-2j * np.exp(0.3j), abs=1e-12)
+    assert h[1] == pytest.approx(0.0, abs=1e-12)
+    assert h[2] == pytest.approx(0.5, abs=1e-12)
+
+
+def test_estimator_recovers_a_synthetic_loop():
+    # u = c + d, y = P(z) u, c = -C(z) z^-1 y: P(z) = 0.2 z^-1 / (1 - 0.9 z^-1),
+    # C(z) = 1.5 (1 - 0.5 z^-1) / (1 - 0.95 z^-1). Simulated sample by
+    # sample (lfilter state carried), 40 periods of settling (the slowest closed-loop pole
+    # |z| < 0.93 leaves 0.93^(40 m) ~ 1e-50), then 2 periods analysed.
+    bp, ap = [0.0, 0.2], [1.0, -0.9]
+    bc, ac = [1.5, -0.75], [1.0, -0.95]
+    for m in (16, 50, 400):
+        n = 42 * m
+        d = np.sin(2 * np.pi * np.arange(n) / m)
+        zp, zc = np.zeros(1), np.zeros(1)
+        c = np.zeros(n)
+        y_prev = 0.0
+        for k in range(n):
+            # y_k depends on u up to k-1 (strictly proper P): known before c_k
+            ck, zc = scipy.signal.lfilter(bc, ac, [-y_prev], zi=zc)
+            c[k] = ck[0]
+            yk, zp = scipy.signal.lfilter(bp, ap, [c[k] + d[k]], zi=zp)
+            y_prev = yk[0]
+        # lfilter's y after feeding u_k is y_k = 0.9 y_{k-1} + 0.2 u_{k-1}; the controller
+        # reads it one step later (c_{k+1} from y_k): the loop is L = C(z) z^-1 P(z)
+        z = np.exp(2j * np.pi / m)
+        L = (1.5 * (1 - 0.5 / z) / (1 - 0.95 / z)) / z * (0.2 / z / (1 - 0.9 / z))
+        last = slice(n - 2 * m, n)
+        est, _ = first_harmonic_ratio(-c[last], (c + d)[last], m, 2)
+        assert est == pytest.approx(L, rel=1e-6), m
+
+
+def test_discrete_and_continuous_predictions():
+    import control
+
+    from hasctl.analysis.interconnect import broken_loop
+    w = np.array([1.0, 30.0, 300.0, 3000.0])
+    # continuous: the formula in sweep against python-control's interconnection
+    ref = control.frequency_response(broken_loop(gains=GAINS, loop="sha"), w)
+    Lc = loop_response("sha", w, GAINS)
+    L_pc = np.asarray(ref.frdata)[1, 0, :]                   # output "L"
+    assert np.allclose(Lc, L_pc, rtol=1e-8)
+    # discrete: tends to the continuous loop as dt -> 0 (ZOH half-sample delay
+    # exp(-j w dt / 2) and the Tustin/Euler errors are O(w dt))
+    Ld = loop_response("sha", w, GAINS, dt=1e-7)
+    assert np.allclose(Ld, Lc, rtol=1e-3)
+
+
+def test_snap_frequency():
+    f, n_p, d = snap_frequency(0.1, 1e4)
+    assert n_p % d == 0 and n_p // d >= 128 and f == pytest.approx(1e4 / n_p, rel=1e-15)
+    f, n_p, d = snap_frequency(1000.0, 1e4)
+    assert (f, n_p, d) == (1000.0, 10, 1)
+
+
+@pytest.mark.parametrize("loop, amp", [("sha", 0.005), ("ema", 0.5)])
+def test_small_amplitude_estimate_matches_the_discrete_loop(loop, amp):
+    # 0.005 A and 0.5 V keep every limit inactive (asserted). Tolerances 0.1 dB / 0.5 deg:
+    # the settling residue is bounded by the measured change between the last two periods
+    # (asserted below 1e-3, i.e. 0.009 dB), harmonic leakage is zero over whole periods
+    # of a snapped frequency, and the only other difference is the plant's nonlinearity at
+    # this amplitude. The test can fail: against the continuous loop the zero-order hold's
+    # half-sample delay w dt / 2 alone exceeds 0.5 deg above 28 Hz (asserted below).
+    sw = sine_stream(loop, amp, frequencies=[0.2, 2.0, 20.0, 200.0, 1000.0], workers=2)
+    Ld = loop_response(loop, sw.omega, GAINS, dt=DT)
+    Lc = loop_response(loop, sw.omega[-2:], GAINS)
+    assert np.all(np.abs(np.degrees(np.angle(sw.response[-2:] / Lc))) > 0.5)
+    for p, ld in zip(sw.points, Ld, strict=True):
+        assert p.limited_fraction == 0.0
+        assert p.residue < 1e-3
+        db = 20 * np.log10(abs(p.response) / abs(ld))
+        deg = np.degrees(np.angle(p.response / ld))
+        assert abs(db) < 0.1 and abs(deg) < 0.5, (p.frequency_hz, db, deg)
+
+
+def _saturation_df(r):
+    """Describing function of a unit-slope saturation at input amplitude r = A / limit."""
+    if r <= 1.0:
+        return 1.0
+    x = 1.0 / r
+    return 2.0 / np.pi * (np.arcsin(x) + x * np.sqrt(1.0 - x * x))
+
+
+def test_valve_current_saturation_follows_the_describing_function():
+    # valve current limit 0.01 A in the plant (the controller's design model keeps the
+    # nominal 0.2 A, so its anti-windup never acts), 0.05 A injected: the commanded input
+    # amplitude A is 4-5x the limit near and above crossover. The plant then sees
+    # sat(u); with u = u_1 + w (w the harmonics, RMS delta |U_1| / sqrt 2 by the measured
+    # distortion delta), |sat(u) - sat(u_1)| <= |w| pointwise and a record's fundamental
+    # coefficient is at most 2 RMS, so |Y_1 - N U_1| <= sqrt(2) delta |U_1|: the bound
+    # on | |L_hat|/|L| - N | is sqrt(2) delta (plus the settling residue).
+    lim = 0.01
+    params = TABLE5.replace(sha__max_current=lim)
+    sw = sine_stream("sha", 0.05, frequencies=[10.0, 20.0, 40.0, 80.0], params=params,
+                     design=DesignModel(TABLE5, PlantOptions()), workers=2)
+    L = loop_response("sha", sw.omega, GAINS, dt=DT)
+    for p, lin in zip(sw.points, L, strict=True):
+        r = p.input_amplitude / lim
+        assert r > 2.0 and p.limited_fraction > 0.5        # the limit does bite
+        n = _saturation_df(r)
+        bound = np.sqrt(2.0) * p.distortion + p.residue
+        assert abs(abs(p.response) / abs(lin) - n) <= bound, (p.frequency_hz, r, n)
+        # and the DF explains the drop: without it the estimate is 3-4x off
+        assert abs(abs(p.response) / abs(lin) - 1.0) > 10 * bound
