@@ -86,6 +86,15 @@ def test_discrete_and_continuous_predictions():
     # exp(-j w dt / 2) and the Tustin/Euler errors are O(w dt))
     Ld = loop_response("sha", w, GAINS, dt=1e-7)
     assert np.allclose(Ld, Lc, rtol=1e-3)
+    # the discrete closed loop's slowest pole, log(z)/dt, against the continuous one
+    # (python-control's eigenvalues of the interconnection): O(|s| dt) = 1e-4 apart at
+    # 10 kHz; 1e-3 fails for a 0.1 % change of k_i
+    from hasctl.analysis.stability import loop_analysis
+    from hasctl.analysis.sweep import discrete_closed_loop_poles
+    s_c = max(loop_analysis(gains=GAINS).poles, key=lambda p: p.real)
+    s_d = max(np.log(discrete_closed_loop_poles(GAINS).astype(complex)) / DT,
+              key=lambda p: p.real)
+    assert s_d.real == pytest.approx(s_c.real, rel=1e-3)
 
 
 def test_snap_frequency():
@@ -144,3 +153,67 @@ def test_valve_current_saturation_follows_the_describing_function():
         assert abs(abs(p.response) / abs(lin) - n) <= bound, (p.frequency_hz, r, n)
         # and the DF explains the drop: without it the estimate is 3-4x off
         assert abs(abs(p.response) / abs(lin) - 1.0) > 10 * bound
+
+
+def test_cli_sweep_results_json(tmp_path, capsys):
+    import json
+
+    from hasctl.cli import main
+    out = tmp_path / "sw"
+    assert main(["sweep", "--loop", "ema", "--amplitudes", "1,30", "--frequencies",
+                 "2,20", "--workers", "1", "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert set(res["ema"]) == {"1", "30"}
+    for amp in ("1", "30"):
+        r = res["ema"][amp]
+        assert len(r["frequency_rad_s"]) == 2
+        for k in ("estimate", "linear"):
+            assert len(r[k]["magnitude_db"]) == len(r[k]["phase_deg"]) == 2
+        assert len(r["distortion"]) == 2 and set(r["margins"]) == {"estimate", "linear"}
+    # 1 V stays linear (every limit off); 30 V puts the motor-current limit to work at
+    # 20 Hz (the measured commanded amplitude 2-3x larger than at 2 Hz, the loop's own)
+    assert max(res["ema"]["1"]["limited_fraction"]) == 0.0
+    assert max(abs(x) for x in res["ema"]["1"]["difference"]["db"]) < 0.1
+    assert (out / "README.md").is_file() and (out / "sweep.png").stat().st_size > 1000
+    assert main(["sweep", "--closed", "--strategy", "intelligent", "--frequencies", "1",
+                 "--workers", "1", "--out", str(tmp_path / "c")]) == 0
+    rc = json.loads((tmp_path / "c" / "results.json").read_text())
+    assert rc["closed"]["0.001"]["linear"] is None      # scheduled: no linear prediction
+    assert "amplitude-dependent" in (tmp_path / "c" / "README.md").read_text()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--loop", "sha", "--amplitude", "-1"], "--amplitude = -1 A"),
+    (["--loop", "ema", "--amplitudes", "1,x"], "--amplitudes = 'x' is not a number [V]"),
+    (["--frequencies", "6000"], "Nyquist"),
+    (["--strategy", "pdi"], "did you mean"),
+    (["--points", "1"], "--points = 1"),
+])
+def test_cli_sweep_bad_input_one_line(argv, message, capsys):
+    from hasctl.cli import main
+    assert main(["--validate-only", "sweep", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err
+
+
+def test_frequency_report_has_discrete_margins_and_validation(tmp_path):
+    import json
+
+    from hasctl.analysis.sweep import discrete_margins
+    from hasctl.cli import main
+    out = tmp_path / "f"
+    assert main(["frequency", "--quick", "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    for loop in ("sha", "ema"):
+        d = res["loops"][loop]["discrete"]
+        # the continuous keys (the realisation check is of the continuous model only)
+        assert set(res["loops"][loop]) - {"discrete", "realisation"} == set(d)
+        # the discrete loop's margin, recomputed on the dense grid (the same function is
+        # checked against the hand-assembled loop above); the half-sample delay costs gain
+        # margin: discrete below continuous
+        m = discrete_margins(loop, GAINS)
+        assert d["gain_margin_db"] == pytest.approx(m.gain_margin_db, rel=1e-12)
+        assert d["gain_margin_db"] < res["loops"][loop]["gain_margin_db"]
+        assert res["validation"][loop]["passed"] is True
+    md = (out / "frequency_response.md").read_text()
+    assert "## Validation against the nonlinear loop" in md and "| PASS |" in md

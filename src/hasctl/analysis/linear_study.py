@@ -70,6 +70,12 @@ class LinearStudy:
         PM [deg], Ms [-]).
     sensitivity : SensitivityResult
         One-at-a-time parameter sensitivity.
+    discrete : dict
+        Loop (``"sha"``, ``"ema"``) -> margins of the discrete-time loop as implemented
+        at the 10 kHz loop rate (:func:`hasctl.analysis.sweep.discrete_margins`).
+    validation : dict or None
+        The sine-stream validation against the nonlinear loop
+        (:func:`hasctl.analysis.sweep.validation_study`); None when not computed.
     runtime_s : float
         Wall time of the computation [s].
     """
@@ -89,6 +95,8 @@ class LinearStudy:
     robustness: object
     sensitivity: SensitivityResult
     runtime_s: float
+    discrete: dict = dataclasses.field(default_factory=dict)
+    validation: dict | None = None
 
     def to_dict(self) -> dict:
         """The content of ``results.json`` (SI units, frequencies [rad/s]) without ``meta``.
@@ -98,7 +106,9 @@ class LinearStudy:
         gains, :data:`RESULT_KEYS` guaranteed for ``sha`` and ``ema``),
         ``requirements``, ``closed_loop``, ``parameters``, ``gains``,
         ``gang_of_four``, ``command_response``, ``feedforward``, ``envelope``,
-        ``sensitivity``.
+        ``sensitivity``; ``loops.sha|ema.discrete`` (the discrete-time loop's margins,
+        the same keys) and ``validation`` (per loop, the sine-stream estimate against the
+        discrete-time prediction).
         """
         out = self.loops.to_dict()
         out["parameters"] = {"name": self.params.name, **self.params.to_dict()}
@@ -109,6 +119,10 @@ class LinearStudy:
         out["envelope"] = {**self.envelope.to_dict(), "ranges_source": self.ranges_source,
                            "with_force_loops": self.robustness.to_dict()}
         out["sensitivity"] = self.sensitivity.to_dict()
+        for k, m in self.discrete.items():
+            out["loops"][k]["discrete"] = m.to_dict()
+        if self.validation is not None:
+            out["validation"] = self.validation
         return out
 
 
@@ -116,7 +130,7 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
                  quick: bool = False,
                  requirements: Requirements = DEFAULT_REQUIREMENTS,
                  ranges: GainRanges | None = None, ranges_source: str = "",
-                 compared=None) -> LinearStudy:
+                 compared=None, validate: bool = True, workers: int = 1) -> LinearStudy:
     """Run every linear analysis of the frequency-response report.
 
     Parameters
@@ -139,6 +153,10 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
         the envelope, its trajectory generator (omega_tr [rad/s], zeta_tr) for the
         feed-forward analysis, and its worst-case margins with the force loops included
         (:func:`hasctl.analysis.frozen.robustness`).
+    validate : bool
+        Run the sine-stream validation on the nonlinear loop (default true).
+    workers : int
+        Worker processes of the validation's runs.
 
     Returns
     -------
@@ -167,8 +185,11 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
                         n_interior=8 if quick else 64, quick=quick, requirements=requirements)
     rob = robustness(compared.replace(ranges=ranges), params, requirements=requirements)
     sr = parameter_sensitivity(params, gains, factors=factors, quick=quick)
+    from .sweep import discrete_margins, validation_study
+    disc = {k: discrete_margins(k, gains, params, quick=quick) for k in ("sha", "ema")}
+    val = validation_study(gains, params, quick, workers) if validate else None
     return LinearStudy(params=params, gains=gains, requirements=requirements, quick=bool(quick),
                        plant=plant, loops=la, bode=bode, gang_of_four=gof, command=cr,
                        feedforward=ffa, envelope=env, ranges_source=ranges_source,
                        robustness=rob, sensitivity=sr,
-                       runtime_s=time.perf_counter() - t0)
+                       runtime_s=time.perf_counter() - t0, discrete=disc, validation=val)

@@ -43,7 +43,10 @@ from ..parameters import TABLE5
 __all__ = ["F_MIN_HZ", "NYQUIST_FRACTION", "SETTLE_TIME_S", "AVERAGE_PERIODS",
            "MIN_LOG_PER_PERIOD", "LOOPS", "snap_frequency", "frequency_grid", "harmonics",
            "discrete_pid_response", "loop_response", "first_harmonic_ratio",
-           "command_response_linear", "SweepPoint", "Sweep", "sine_stream"]
+           "command_response_linear", "SweepPoint", "Sweep", "sine_stream", "TOL_DB",
+           "TOL_DEG", "VALIDATION_AMPLITUDE", "nyquist_grid", "discrete_margins",
+           "sampled_margins", "sweep_record", "validation_study",
+           "discrete_closed_loop_poles"]
 
 F_MIN_HZ = 0.1
 """Lowest default frequency [Hz]."""
@@ -51,9 +54,11 @@ NYQUIST_FRACTION = 0.2
 """Highest default frequency as a fraction of the Nyquist frequency [-] (1 kHz at 10 kHz):
 above it the discrete and continuous loops part by more than the phase of half a sample."""
 SETTLE_TIME_S = 6.0
-"""Settling before the analysed periods [s]: six time constants of the slowest pole of
-the pid loop (-1.24 rad/s leaves exp(-7.4) = 6e-4 of a start-up transient), and never less
-than three periods."""
+"""Settling before the analysed periods [s], and never less than three periods: the
+slowest closed-loop pole of the pid loops (-0.94 rad/s) leaves exp(-5.6) = 4e-3 of the
+start-up transient at the first analysed period, and less at the faster frequencies'
+later ones; what is left is reported per point as the settling residue (measured
+<= 7e-5 with the stored gains)."""
 AVERAGE_PERIODS = 2
 """Periods analysed per frequency [-]."""
 MIN_LOG_PER_PERIOD = 128
@@ -307,7 +312,8 @@ class SweepPoint:
         ``|U_1|`` at the break point [A or V]; for the command response ``|Theta_ref,1|``
         [rad].
     limited_fraction : float
-        Fraction of the analysed samples with the break point's actuator limit active [-].
+        Fraction of the analysed samples with any actuator limit or anti-windup hold
+        active, in either lane [-].
     settle_periods : int
         Periods run before the analysed ones [-].
     """
@@ -357,8 +363,9 @@ class Sweep:
         return control.frd(self.response, self.omega)
 
 
-_LIMITS = {"sha": ("lim_isv", "lim_xsv"), "ema": ("lim_um", "lim_im"),
-           "command": ("lim_isv", "lim_xsv", "lim_um", "lim_im")}
+_LIMITS = ("lim_isv", "lim_xsv", "lim_um", "lim_im", "aw_sha", "aw_ema")
+"""Log columns of the limits and anti-windup holds: any of them active makes a sample
+"limited" (the loop is then not the linear one, whichever lane it is in)."""
 
 
 def _one_point(args):
@@ -399,7 +406,7 @@ def _one_point(args):
     hs = harmonics(den_rec[last], m, AVERAGE_PERIODS, 10)
     dist = float(np.sqrt(np.sum(np.abs(hs[1:]) ** 2)) / abs(hs[0]))
     flags = np.zeros(len(num_rec[last]), dtype=bool)
-    for col in _LIMITS[loop]:
+    for col in _LIMITS:
         flags |= r.raw(col)[last] != 0.0
     lim = float(np.mean(flags))     # x_c / x_r for the command: r_c cancels
     return SweepPoint(frequency_hz=f, response=complex(resp), distortion=dist,
@@ -462,3 +469,250 @@ def sine_stream(loop: str, amplitude: float, frequencies=None, strategy=None,
         points = [_one_point(j) for j in jobs]
     return Sweep(loop=loop, amplitude=float(amplitude), strategy=strategy.name,
                  points=points)
+
+
+TOL_DB = 0.1
+"""Agreement the validation asks of the estimate against the discrete-time loop [dB]."""
+TOL_DEG = 0.5
+"""Same, phase [deg]. Derivation: the settling residue is below 1e-3 (0.009 dB) after
+:data:`SETTLE_TIME_S`, harmonic leakage is zero over whole periods of a snapped frequency,
+and at the validation's small amplitude no limit acts: what is left is the plant's
+nonlinearity, measured at 1e-3 dB and 3e-4 deg (tests/test_sweep.py)."""
+VALIDATION_AMPLITUDE = {"sha": 0.005, "ema": 0.5}
+"""Small injection amplitudes of the validation [A], [V]: no limit acts (checked per
+point)."""
+
+
+def nyquist_grid(dt: float, n: int) -> np.ndarray:
+    """Log grid from 0.01 rad/s to just below the Nyquist frequency ``pi/dt`` [rad/s].
+
+    Parameters
+    ----------
+    dt : float
+        Sample period [s].
+    n : int
+        Points [-].
+
+    Returns
+    -------
+    ndarray
+    """
+    return np.geomspace(1e-2, 0.999 * np.pi / dt, n)
+
+
+def discrete_margins(loop: str, gains, params=TABLE5, options=None, dt: float = 1e-4,
+                     quick: bool = False):
+    """Margins of the discrete-time loop as implemented (module docstring).
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Break point.
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float
+        Sample period [s]; the search grid stops below the Nyquist frequency ``pi/dt``
+        (the discrete response repeats beyond it).
+    quick : bool
+        Coarser grid.
+
+    Returns
+    -------
+    LoopMargins
+        GM [dB], PM [deg], crossovers [rad/s], delay margin [s], Ms [-].
+    """
+    from .margins import N_FULL, N_QUICK, margins_from_response
+    w = nyquist_grid(dt, N_QUICK if quick else N_FULL)
+    z = discrete_closed_loop_poles(gains, params, options, dt)
+    return margins_from_response(
+        lambda x: loop_response(loop, x, gains, params, options, dt=dt), w,
+        name=f"{loop} (discrete, dt = {dt:g} s)", poles=np.log(z.astype(complex)) / dt,
+        gains=getattr(gains, loop).to_dict())
+
+
+def discrete_closed_loop_poles(gains, params=TABLE5, options=None, dt: float = 1e-4):
+    """Poles ``z`` of the discrete-time loop as implemented, both PIDs closed.
+
+    Parameters
+    ----------
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float
+        Sample period [s].
+
+    Returns
+    -------
+    ndarray of complex
+        Eigenvalues of the closed loop's transition matrix [-] (stable: ``|z| < 1``;
+        ``log(z)/dt`` is the equivalent continuous pole [rad/s]).
+
+    Notes
+    -----
+    Plant ``x' = A_d x + B_d u`` (zero-order hold), ``y = (x_s, x_m)``; each PID with
+    states ``(I, d_{k-1}, e_{k-1})``: ``u = k_p e + I + k_d (a d_{k-1} + b (e - e_{k-1}))``,
+    ``I' = I + k_i T e``, ``e = -y`` (zero reference).
+    """
+    import control
+
+    from ..controllers.kernels.pid import tustin_coefficients
+    from ..plant import Plant
+    from ..plant.options import PlantOptions
+    options = PlantOptions() if options is None else options
+    P = Plant(params, options).linear()
+    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
+    outs = [list(P.output_labels).index(o) for o in ("x_s", "x_m")]
+    Pd = control.c2d(control.ss(np.asarray(P.A), np.asarray(P.B)[:, ins],
+                                np.asarray(P.C)[outs], np.zeros((2, 2))), dt, method="zoh")
+    Ad, Bd, Cy = (np.asarray(m, dtype=float) for m in (Pd.A, Pd.B, Pd.C))
+    n = Ad.shape[0]
+    Ac, Bc, Cc, Dc = np.zeros((6, 6)), np.zeros((6, 2)), np.zeros((2, 6)), np.zeros((2, 2))
+    for j, g in enumerate((gains.sha, gains.ema)):
+        a, b = tustin_coefficients(g.omega_d, dt)
+        i = 3 * j
+        Ac[i, i] = 1.0
+        Bc[i, j] = g.ki * dt
+        Ac[i + 1, i + 1], Ac[i + 1, i + 2], Bc[i + 1, j] = a, -b, b
+        Bc[i + 2, j] = 1.0
+        Cc[j, i], Cc[j, i + 1], Cc[j, i + 2] = 1.0, g.kd * a, -g.kd * b
+        Dc[j, j] = g.kp + g.kd * b
+    A = np.zeros((n + 6, n + 6))
+    A[:n, :n] = Ad - Bd @ Dc @ Cy
+    A[:n, n:] = Bd @ Cc
+    A[n:, :n] = -Bc @ Cy
+    A[n:, n:] = Ac
+    return np.linalg.eigvals(A)
+
+
+def sampled_margins(w, L) -> dict:
+    """Gain and phase margins read off a sampled response (the estimate's grid) by
+    interpolation between grid points.
+
+    Parameters
+    ----------
+    w : array_like
+        Frequencies [rad/s], ascending.
+    L : array_like of complex
+        Loop response [-].
+
+    Returns
+    -------
+    dict
+        ``gain_margin_db`` (at the first -180 deg crossing; None without one),
+        ``phase_margin_deg`` (at the first |L| = 1 crossing; None without one),
+        ``gain_crossover_rad_s``, ``phase_crossover_rad_s``.
+    """
+    w = np.asarray(w, dtype=float)
+    L = np.asarray(L, dtype=complex)
+    lw = np.log(w)
+    mag = np.log(np.abs(L))
+    ph = np.unwrap(np.angle(L))
+    out = {"gain_margin_db": None, "phase_margin_deg": None, "gain_crossover_rad_s": None,
+           "phase_crossover_rad_s": None}
+    for i in range(len(w) - 1):
+        if out["phase_margin_deg"] is None and mag[i] >= 0.0 > mag[i + 1]:
+            s = mag[i] / (mag[i] - mag[i + 1])
+            out["gain_crossover_rad_s"] = float(np.exp(lw[i] + s * (lw[i + 1] - lw[i])))
+            out["phase_margin_deg"] = float(180.0 + np.degrees(ph[i] + s * (ph[i + 1] - ph[i])))
+        a, b = ph[i] + np.pi, ph[i + 1] + np.pi
+        if out["gain_margin_db"] is None and a >= 0.0 > b:
+            s = a / (a - b)
+            out["phase_crossover_rad_s"] = float(np.exp(lw[i] + s * (lw[i + 1] - lw[i])))
+            out["gain_margin_db"] = float(-20.0 / np.log(10.0)
+                                          * (mag[i] + s * (mag[i + 1] - mag[i])))
+    return out
+
+
+def sweep_record(sw: Sweep, linear=None) -> dict:
+    """``results.json`` record of one sweep against an optional linear prediction.
+
+    Parameters
+    ----------
+    sw : Sweep
+        The estimate.
+    linear : array_like of complex, optional
+        The discrete-time linear prediction at ``sw.omega`` (None: none exists, e.g. a
+        scheduled strategy).
+
+    Returns
+    -------
+    dict
+        ``frequency_rad_s``, ``estimate`` / ``linear`` (``magnitude_db``, ``phase_deg``),
+        ``difference`` (dB, deg), ``distortion`` [-], ``settling_residue`` [-],
+        ``input_amplitude`` [A, V or rad], ``limited_fraction`` [-], ``settle_periods``,
+        ``margins`` (``estimate``, ``linear``; loops only).
+    """
+    def bode(L):
+        L = np.asarray(L, dtype=complex)
+        return {"magnitude_db": (20 * np.log10(np.abs(L))).tolist(),
+                "phase_deg": np.degrees(np.unwrap(np.angle(L))).tolist()}
+
+    est = sw.response
+    rec = {"loop": sw.loop, "amplitude": sw.amplitude, "strategy": sw.strategy,
+           "frequency_rad_s": sw.omega.tolist(), "estimate": bode(est),
+           "distortion": [p.distortion for p in sw.points],
+           "settling_residue": [p.residue for p in sw.points],
+           "input_amplitude": [p.input_amplitude for p in sw.points],
+           "limited_fraction": [p.limited_fraction for p in sw.points],
+           "settle_periods": [p.settle_periods for p in sw.points],
+           "averaged_periods": AVERAGE_PERIODS, "linear": None, "difference": None}
+    if linear is not None:
+        lin = np.asarray(linear, dtype=complex)
+        rec["linear"] = bode(lin)
+        rec["difference"] = {"db": (20 * np.log10(np.abs(est / lin))).tolist(),
+                             "deg": np.degrees(np.angle(est / lin)).tolist()}
+    if sw.loop != "command":
+        rec["margins"] = {"estimate": sampled_margins(sw.omega, est),
+                          "linear": None if linear is None
+                          else sampled_margins(sw.omega, linear)}
+    return rec
+
+
+def validation_study(gains, params=TABLE5, quick: bool = False, workers: int = 1) -> dict:
+    """The frequency report's validation: each pid loop estimated at small amplitude on the
+    nonlinear loop against its discrete-time linear prediction.
+
+    Parameters
+    ----------
+    gains : GainSet
+        The analysed PID gains (a fixed-gain ``pid`` strategy with them is simulated).
+    params : HASParameters
+        Plant (SI).
+    quick : bool
+        Four frequencies instead of twelve.
+    workers : int
+        Worker processes.
+
+    Returns
+    -------
+    dict
+        ``{loop: record}`` (:func:`sweep_record`) with ``passed`` (every point within
+        :data:`TOL_DB` and :data:`TOL_DEG` up to 0.2 x Nyquist, no limit active),
+        ``max_error_db``, ``max_error_deg``, ``tolerance``.
+    """
+    from ..controllers.strategies import get_strategy
+    st = get_strategy("pid").replace(gains=gains, name="pid")
+    sr = 10_000.0
+    freqs = (frequency_grid(sr, 4) if quick else frequency_grid(sr, 12))
+    out = {}
+    for loop in ("sha", "ema"):
+        sw = sine_stream(loop, VALIDATION_AMPLITUDE[loop], freqs, st, params,
+                         workers=workers)
+        lin = loop_response(loop, sw.omega, gains, params, dt=1.0 / sr)
+        rec = sweep_record(sw, lin)
+        edb = float(np.max(np.abs(rec["difference"]["db"])))
+        edeg = float(np.max(np.abs(rec["difference"]["deg"])))
+        quiet = all(p.limited_fraction == 0.0 for p in sw.points)
+        rec.update(max_error_db=edb, max_error_deg=edeg,
+                   tolerance={"db": TOL_DB, "deg": TOL_DEG,
+                              "up_to_hz": NYQUIST_FRACTION * 0.5 * sr},
+                   passed=bool(edb <= TOL_DB and edeg <= TOL_DEG and quiet))
+        out[loop] = rec
+    return out

@@ -307,6 +307,14 @@ def render_frequency_report(study: LinearStudy, folder) -> dict:
     _ff_section(study, figs, tmp, lines)
     _envelope_section(study, figs, tmp, lines)
     _sensitivity_section(study, figs, tmp, lines)
+    if study.validation is not None:
+        from .sweep import sweep_figure, validation_lines
+        fig = sweep_figure(list(study.validation.values()),
+                           "pid loops: sine-stream estimate vs discrete-time linear")
+        figs["validation"] = _save(fig, tmp, "validation_sweep.png")
+        lines += validation_lines(study.validation,
+                                  {k: results["loops"][k]["discrete"] for k in ("sha", "ema")},
+                                  results["loops"], figs["validation"])
     results["meta"] = {"quick": study.quick, "figures": figs, "runtime_s": study.runtime_s}
     (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     return results

@@ -232,7 +232,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         model = model_summary(params)
         hook("model")
         say("linear analyses")
-        linear = linear_study(params, strategies["pid"].gains, quick,
+        linear = linear_study(params, strategies["pid"].gains, quick, workers=workers,
                               compared=strategies["intelligent"])
         hook("frequency")
         say("time-domain comparison")
