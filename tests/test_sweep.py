@@ -179,6 +179,7 @@ def test_cli_sweep_results_json(tmp_path, capsys):
                  "--workers", "1", "--out", str(tmp_path / "c")]) == 0
     rc = json.loads((tmp_path / "c" / "results.json").read_text())
     assert rc["closed"]["0.001"]["linear"] is None      # scheduled: no linear prediction
+    assert rc["closed"]["0.001"]["closed_loop"]["linear"] is None
     assert "amplitude-dependent" in (tmp_path / "c" / "README.md").read_text()
 
 
@@ -217,3 +218,15 @@ def test_frequency_report_has_discrete_margins_and_validation(tmp_path):
         assert res["validation"][loop]["passed"] is True
     md = (out / "frequency_response.md").read_text()
     assert "## Validation against the nonlinear loop" in md and "| PASS |" in md
+
+
+def test_closed_loop_figures_by_hand():
+    from hasctl.analysis.sweep import closed_loop_figures
+    # first-order T = 1/(1 + s/10): -3.01 dB at 10 rad/s; on a fine log grid the
+    # interpolated -3 dB point is 9.977 rad/s (|T|^2 = 1/2 at w = 10 exactly is -3.0103
+    # dB, so -3 dB falls at w = 10 sqrt(10^0.3 - 1) = 9.976); peak 0 dB at the lowest w
+    w = np.geomspace(0.1, 1000, 2001)
+    T = 1.0 / (1.0 + 1j * w / 10.0)
+    f = closed_loop_figures(w, T)
+    assert f["bandwidth_3db_rad_s"] == pytest.approx(10 * np.sqrt(10 ** 0.3 - 1), rel=1e-5)
+    assert f["peak_rad_s"] == w[0]

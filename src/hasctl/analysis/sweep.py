@@ -46,7 +46,7 @@ __all__ = ["F_MIN_HZ", "NYQUIST_FRACTION", "SETTLE_TIME_S", "AVERAGE_PERIODS",
            "command_response_linear", "SweepPoint", "Sweep", "sine_stream", "TOL_DB",
            "TOL_DEG", "VALIDATION_AMPLITUDE", "nyquist_grid", "discrete_margins",
            "sampled_margins", "sweep_record", "validation_study",
-           "discrete_closed_loop_poles"]
+           "discrete_closed_loop_poles", "closed_loop_figures"]
 
 F_MIN_HZ = 0.1
 """Lowest default frequency [Hz]."""
@@ -647,7 +647,8 @@ def sweep_record(sw: Sweep, linear=None) -> dict:
         ``frequency_rad_s``, ``estimate`` / ``linear`` (``magnitude_db``, ``phase_deg``),
         ``difference`` (dB, deg), ``distortion`` [-], ``settling_residue`` [-],
         ``input_amplitude`` [A, V or rad], ``limited_fraction`` [-], ``settle_periods``,
-        ``margins`` (``estimate``, ``linear``; loops only).
+        ``margins`` (``estimate``, ``linear``; loops only), ``closed_loop`` (bandwidth
+        [rad/s] and peak [dB] of the estimate and the prediction; command response only).
     """
     def bode(L):
         L = np.asarray(L, dtype=complex)
@@ -672,7 +673,39 @@ def sweep_record(sw: Sweep, linear=None) -> dict:
         rec["margins"] = {"estimate": sampled_margins(sw.omega, est),
                           "linear": None if linear is None
                           else sampled_margins(sw.omega, linear)}
+    else:
+        rec["closed_loop"] = {"estimate": closed_loop_figures(sw.omega, est),
+                              "linear": None if linear is None
+                              else closed_loop_figures(sw.omega, linear)}
     return rec
+
+
+def closed_loop_figures(w, T) -> dict:
+    """Bandwidth and peak of a sampled command response.
+
+    Parameters
+    ----------
+    w : array_like
+        Frequencies [rad/s], ascending.
+    T : array_like of complex
+        ``theta_c / theta_ref`` [-].
+
+    Returns
+    -------
+    dict
+        ``bandwidth_3db_rad_s`` (first fall below -3 dB, interpolated in log frequency;
+        None if it stays above on the grid), ``peak_db``, ``peak_rad_s``.
+    """
+    w = np.asarray(w, dtype=float)
+    db = 20 * np.log10(np.abs(np.asarray(T, dtype=complex)))
+    bw = None
+    for i in range(len(w) - 1):
+        if db[i] >= -3.0 > db[i + 1]:
+            s = (db[i] + 3.0) / (db[i] - db[i + 1])
+            bw = float(np.exp(np.log(w[i]) + s * (np.log(w[i + 1]) - np.log(w[i]))))
+            break
+    k = int(np.argmax(db))
+    return {"bandwidth_3db_rad_s": bw, "peak_db": float(db[k]), "peak_rad_s": float(w[k])}
 
 
 def validation_study(gains, params=TABLE5, quick: bool = False, workers: int = 1) -> dict:

@@ -154,6 +154,13 @@ def sweep_lines(records: list, fig: str, note: str) -> list:
                      f"{'-' if lin is None else format(lin['phase_deg'][i], '.2f')} | "
                      f"{r['distortion'][i]:.2g} | {r['limited_fraction'][i]:.2f} | "
                      f"{r['settle_periods'][i]} |")
+        if "closed_loop" in r:
+            ce, cl = r["closed_loop"]["estimate"], r["closed_loop"]["linear"]
+            L += ["", f"Closed loop on this grid: estimate bandwidth "
+                  f"{_fmt(ce['bandwidth_3db_rad_s'])} rad/s, peak {ce['peak_db']:.2f} dB; "
+                  "linear " + ("n/a" if cl is None else
+                               f"{_fmt(cl['bandwidth_3db_rad_s'])} rad/s, peak "
+                               f"{cl['peak_db']:.2f} dB") + "."]
         if "margins" in r:
             me, ml = r["margins"]["estimate"], r["margins"].get("linear")
             L += ["", f"Margins on this grid: estimate GM {_fmt(me['gain_margin_db'], '.2f')} "
