@@ -715,7 +715,8 @@ def validation_study(gains, params=TABLE5, quick: bool = False, workers: int = 1
     Parameters
     ----------
     gains : GainSet
-        The analysed PID gains (a fixed-gain ``pid`` strategy with them is simulated).
+        The analysed PID gains [A/m, V/m, ...] (a fixed-gain ``pid`` strategy with them is
+        simulated).
     params : HASParameters
         Plant (SI).
     quick : bool
@@ -728,7 +729,7 @@ def validation_study(gains, params=TABLE5, quick: bool = False, workers: int = 1
     dict
         ``{loop: record}`` (:func:`sweep_record`) with ``passed`` (every point within
         :data:`TOL_DB` and :data:`TOL_DEG` up to 0.2 x Nyquist, no limit active),
-        ``max_error_db``, ``max_error_deg``, ``tolerance``.
+        ``max_error_db`` [dB], ``max_error_deg`` [deg], ``tolerance``.
     """
     from ..controllers.strategies import get_strategy
     st = get_strategy("pid").replace(gains=gains, name="pid")
