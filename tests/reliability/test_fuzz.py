@@ -71,6 +71,7 @@ FREE_DOC = st.dictionaries(KEY, VALUE, max_size=6)
 def _valid_documents() -> dict:
     from hasctl.controllers.strategies import STRATEGIES
     from hasctl.controllers.tuned import data_path
+    from hasctl.montecarlo.uncertainty import DEFAULT_UNCERTAINTY_PATH
     from hasctl.parameters import TABLE5
     from hasctl.simulation import SCENARIOS
     from hasctl.simulation.faults import Fault
@@ -86,6 +87,8 @@ def _valid_documents() -> dict:
         "tuned gains": tomllib.loads(data_path("pid").read_text(encoding="utf-8")),
         "intelligent tuning": tomllib.loads(
             data_path("intelligent").read_text(encoding="utf-8")),
+        "uncertainty": tomllib.loads(
+            DEFAULT_UNCERTAINTY_PATH.read_text(encoding="utf-8")),
         "run config": {"scenario": "step", "strategy": "pid", "log_every": 10,
                        "options": {"valve_law": "linear", "limits": True},
                        "design": {"options": {"efficiency": "paper"}}},
@@ -100,6 +103,7 @@ def _loader(kind: str):
     from hasctl.controllers.gains import load_gains
     from hasctl.controllers.strategies import load_strategy
     from hasctl.controllers.tuned import read_intelligent_tuning, read_tuned_gains
+    from hasctl.montecarlo.uncertainty import load_uncertainty
     from hasctl.parameters import load_parameters
     from hasctl.plant.summary import model_summary
     from hasctl.simulation.scenarios import load_scenario
@@ -109,6 +113,7 @@ def _loader(kind: str):
     return {"parameters": params, "scenario": load_scenario, "strategy": load_strategy,
             "gains": load_gains, "tuned gains": read_tuned_gains,
             "intelligent tuning": read_intelligent_tuning,
+            "uncertainty": load_uncertainty,
             "run config": lambda p: run_config(config=str(p))}[kind]
 
 
@@ -217,8 +222,11 @@ FILES = {
     "gains.toml": "[sha]\nkp = 40.0\n",
     "config.toml": 'scenario = "short.toml"\nstrategy = "pid"\nlog_every = 5\n',
     "binary.toml": b"\x00\xff\xfe\x80",
+    "unc.toml": '[sha.damping]\ndistribution = "uniform"\nunit = "N*s/m"\nlow = 5e3\n'
+                'high = 2e4\n',
+    "bad_unc.toml": '[sha.damping]\ndistribution = "normal"\nunit = "N*s/m"\nstd = -1\n',
 }
-PATHS = st.sampled_from(sorted(FILES) + ["missing.toml", "dir", "out", ".", "x" * 300,
+PATHS = st.sampled_from(sorted(FILES) + ["missing.toml", "dir", "out", ".", "x" * 300, "mc",
                                          "out/f.png", "f.xyz", "g.toml", "c.json"])
 INT = st.one_of(st.integers(-3, 12), st.sampled_from([2**31, 10**30, 0, 1, 2, 4096]))
 FLOAT = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
@@ -245,7 +253,16 @@ COMMAND_FLAGS = {
                                              "ema-jamm", "x"]),
                  "--fault-time": FLOAT, "--fault-size": FLOAT, "--no-monitor": None,
                  "--operation": st.sampled_from(["active-active", "sha-active", "ema-active",
-                                                 "standby", "x"])},
+                                                 "standby", "x"]),
+                 "--from-montecarlo": PATHS, "--run": INT},
+    "montecarlo": {"--n": INT, "--scenario": st.one_of(PATHS, st.sampled_from(
+                       ["step", "dynamic", "stp"])),
+                   "--strategy": st.sampled_from(["pid", "pid,classical,intelligent",
+                                                  "pid,pdi", "pid,pid", ",", ""]),
+                   "--seed": INT, "--uncertainty": PATHS, "--noise": st.sampled_from(
+                       ["ideal", "typical", "x"]), "--no-linear": None, "--workers": INT,
+                   "--chunk": INT, "--dask": st.sampled_from(["tcp://127.0.0.1:1", ""]),
+                   "--dask-local": INT, "--out": PATHS, "--resume": None},
     "tune": {"--strategy": st.sampled_from(["pid", "intelligent", "pdi"]),
              "--weight": st.sampled_from(["default", "low", "high", "x"]), "--all": None,
              "--particles": INT, "--iterations": INT, "--seed": INT, "--workers": INT,
@@ -281,6 +298,12 @@ def workdir(tmp_path_factory):
     for name, content in FILES.items():
         (d / name).write_bytes(content if isinstance(content, bytes) else content.encode())
     (d / "dir").mkdir()
+    # a finished two-run Monte Carlo study, for --resume and --from-montecarlo
+    from hasctl.montecarlo import monte_carlo
+    from hasctl.montecarlo.uncertainty import load_uncertainty
+    from hasctl.simulation.scenarios import load_scenario
+    monte_carlo(2, load_scenario(d / "short.toml"), ("pid",), uncertainty=load_uncertainty(
+        d / "unc.toml"), out=d / "mc", workers=1, linear=False, progress=False)
     return d
 
 

@@ -92,6 +92,11 @@ def register(sub) -> None:
                    choices=("active-active", "sha-active", "ema-active"),
                    help="both lanes active (default), or one active and the other in "
                         "standby (switchover when the active lane fails)")
+    p.add_argument("--from-montecarlo", metavar="DIR", default=None,
+                   help="reproduce run --run K of the Monte Carlo study in DIR (its sampled "
+                        "plant, scenario, sensor seed, nominal design model) with --strategy")
+    p.add_argument("--run", type=int, default=None, metavar="K",
+                   help="run index of --from-montecarlo")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.add_argument("--list", action="store_true", help="list scenarios and strategies")
     p.set_defaults(func=run, prepare=prepare)
@@ -238,6 +243,9 @@ def prepare(args):
     if args.out:
         from ..fs import check_folder_target
         check_folder_target(args.out)
+    if getattr(args, "from_montecarlo", None) is not None or getattr(args, "run", None) \
+            is not None:
+        return _from_montecarlo(args)
     sc, st, params, opts, le, design = run_config(args.scenario, args.strategy, args.params,
                                                   args.config, args.log_every,
                                                   args.design_params)
@@ -251,6 +259,45 @@ def prepare(args):
     st.check_rates(sc.sample_rate)
     _precheck(st, params, opts, args.force)
     return sc, st, params, opts, le, design
+
+
+def _from_montecarlo(args):
+    """The run ``--run K`` of the study in ``--from-montecarlo DIR`` for ``--strategy``
+    (its sampled plant, scenario and sensor seed; the nominal design model): exactly what the
+    study simulated, so the metrics are bit-identical to its ``runs.csv`` row. The linear
+    pre-check is not made (the study made none)."""
+    from ..errors import check_int
+    from ..montecarlo.runs import run_inputs
+    from ..montecarlo.study import load_study
+    if args.from_montecarlo is None or args.run is None:
+        raise ParameterError("--from-montecarlo DIR and --run K go together; allowed both or "
+                             "neither")
+    other = [f for f, v in (("--scenario", args.scenario), ("--params", args.params),
+                            ("--config", args.config), ("--design-params", args.design_params),
+                            ("--fault", args.fault), ("--fault-time", args.fault_time),
+                            ("--fault-size", args.fault_size),
+                            ("--operation", args.operation)) if v is not None]
+    if args.no_monitor:
+        other.append("--no-monitor")
+    if other:
+        raise ParameterError(f"--from-montecarlo takes the run's scenario and plant from the "
+                             f"study; drop {', '.join(other)}")
+    spec, n, _state = load_study(args.from_montecarlo)
+    k = check_int("--run", args.run, low=0, high=n - 1)
+    if args.strategy is None:
+        raise ParameterError(f"--from-montecarlo needs --strategy; allowed one of the study's: "
+                             f"{', '.join(spec.strategies)}")
+    if args.strategy not in spec.strategies:
+        raise ParameterError(f"--strategy {shorten(args.strategy)}"
+                             f"{suggest(args.strategy, spec.strategies)} is not in the study; "
+                             f"allowed: {', '.join(spec.strategies)}")
+    sc, st, values, _seed = run_inputs(spec, k, args.strategy)
+    params = spec.uncertainty.params(values)
+    le = 1 if args.log_every is None else args.log_every
+    if le > sc.n_samples:
+        raise ParameterError(f"log_every = {le} is larger than the run's {sc.n_samples} "
+                             "samples; allowed an integer in [1, number of samples]")
+    return sc, st, params, PlantOptions(), le, None
 
 
 def _with_fault(sc, args):

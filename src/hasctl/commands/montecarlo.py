@@ -1,0 +1,184 @@
+"""``hasctl montecarlo``: a Monte Carlo study over the parameter uncertainty (docs/montecarlo.md).
+
+``--n`` sampled plants (``--uncertainty FILE``, default the packaged tolerances), each run
+with every ``--strategy`` on ``--scenario`` (controllers on the nominal design model);
+rows stream to ``--out``/runs.csv, statistics to summary.json and README.md.
+``--resume --out DIR`` continues an interrupted study (its definition comes from the
+folder's state.json). ``--dask ADDRESS`` / ``--dask-local N`` run the chunks on Dask
+(``pip install "hasctl[dask]"``): the same rows as the local pool.
+"""
+
+from __future__ import annotations
+
+__all__ = ["register", "prepare", "run"]
+
+_DEFINITION = ("n", "scenario", "strategy", "seed", "uncertainty", "noise", "no_linear")
+
+
+def register(sub) -> None:
+    """Register the ``montecarlo`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``hasctl`` subparsers.
+    """
+    p = sub.add_parser(
+        "montecarlo", help="Monte Carlo study over the parameter uncertainty",
+        description="Sample the plant parameters from an uncertainty file, simulate every "
+                    "strategy on each sample (common random numbers, nominal design model), "
+                    "stream the rows to OUT/runs.csv and write OUT/summary.json and "
+                    "OUT/README.md (docs/montecarlo.md).")
+    p.add_argument("--n", type=int, default=None, metavar="N",
+                   help="sampled plants (required unless --resume)")
+    p.add_argument("--scenario", metavar="NAME|FILE", default=None,
+                   help="scenario name or TOML file (default: step)")
+    p.add_argument("--strategy", metavar="A,B,C", default=None,
+                   help="comma-separated strategy names (default: pid,classical,intelligent)")
+    p.add_argument("--seed", type=int, default=None, help="study seed (default 0)")
+    p.add_argument("--uncertainty", metavar="FILE", default=None,
+                   help="uncertainty TOML (default: the packaged uncertainty_default.toml)")
+    p.add_argument("--noise", choices=("ideal", "typical"), default=None,
+                   help="sensor model (default ideal; typical: LVDT/load-cell noise, a seed "
+                        "per run)")
+    p.add_argument("--no-linear", action="store_true",
+                   help="skip the linear margins of each sampled plant")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: the CPUs available; 1 = serial)")
+    p.add_argument("--chunk", type=int, default=None, metavar="RUNS",
+                   help="runs per task (default: about 8 tasks per worker, at most 16)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="run on an existing Dask scheduler (tcp://host:8786)")
+    p.add_argument("--dask-local", type=int, default=None, metavar="N",
+                   help="run on a local Dask cluster of N worker processes")
+    p.add_argument("--out", metavar="DIR", default="mc", help="output folder (default mc/)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the interrupted study in --out")
+    p.set_defaults(func=run, prepare=prepare)
+
+
+def prepare(args) -> dict:
+    """Check every input of ``hasctl montecarlo`` before any run.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line.
+
+    Returns
+    -------
+    dict
+        Keyword arguments of :func:`hasctl.montecarlo.monte_carlo`.
+
+    Raises
+    ------
+    ParameterError
+        Any invalid input (one line, naming the value and what is allowed).
+    """
+    from pathlib import Path
+
+    from ..errors import ParameterError, check_int
+    from ..fs import check_folder_target
+    out = check_folder_target(args.out)
+    if args.dask is not None and args.dask_local is not None:
+        raise ParameterError("--dask and --dask-local exclude each other; allowed one")
+    if args.dask_local is not None:
+        check_int("--dask-local", args.dask_local, low=1, high=256)
+    if args.dask is not None and not args.dask.strip():
+        raise ParameterError("--dask '' is empty; allowed a scheduler address such as "
+                             "tcp://host:8786")
+    if args.dask is not None or args.dask_local is not None:
+        import importlib.util
+        if importlib.util.find_spec("distributed") is None:
+            raise ParameterError("--dask/--dask-local need dask.distributed: pip install "
+                                 "'hasctl[dask]'")
+    chunk = None if args.chunk is None else check_int("--chunk", args.chunk, low=1,
+                                                      high=10**6)
+    kw = {"out": out, "workers": None, "chunk": chunk, "dask": args.dask,
+          "dask_local": args.dask_local}
+    if args.resume:
+        given = [f"--{k.replace('_', '-')}" for k in _DEFINITION
+                 if getattr(args, k) not in (None, False)]
+        if given:
+            raise ParameterError(f"--resume continues the study stored in {args.out}; drop "
+                                 f"{', '.join(given)} (its definition is in state.json)")
+        from ..montecarlo.study import load_study
+        load_study(out)
+        kw["resume"] = True
+        return _workers(kw, args)
+    if args.n is None:
+        raise ParameterError("--n is missing; allowed an integer >= 1 (the sampled plants)")
+    n = check_int("--n", args.n, low=1, high=10**9)
+    if (out / "state.json").exists():
+        raise ParameterError(f"--out {args.out}: holds a Monte Carlo study already; allowed "
+                             "--resume to continue it, or another folder")
+    from ..montecarlo.study import _new_spec
+    from ..montecarlo.uncertainty import load_uncertainty
+    from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario
+    sc_arg = args.scenario or "step"
+    if sc_arg in SCENARIOS:
+        sc = get_scenario(sc_arg)
+    elif sc_arg.endswith(".toml") or Path(sc_arg).exists():
+        sc = load_scenario(sc_arg)
+    else:
+        from ..errors import suggest
+        raise ParameterError(f"--scenario {sc_arg!r} is neither a known name"
+                             f"{suggest(sc_arg, SCENARIOS)} nor a file; names: "
+                             f"{', '.join(SCENARIOS)}")
+    strategies = [s.strip() for s in (args.strategy or "pid,classical,intelligent").split(",")]
+    unc = load_uncertainty(args.uncertainty)
+    seed = 0 if args.seed is None else args.seed
+    spec = _new_spec(sc, strategies, seed, unc, args.noise or "ideal", not args.no_linear)
+    kw.update(n=n, scenario=spec.scenario, strategies=spec.strategies, seed=spec.seed,
+              uncertainty=spec.uncertainty, noise=spec.noise, linear=spec.linear)
+    return _workers(kw, args)
+
+
+def _workers(kw, args):
+    """The local worker count, last (its capping warning follows every other check)."""
+    from ..simulation.workers import local_workers
+    if args.workers is not None:
+        kw["workers"] = local_workers(args.workers, "--workers")
+    return kw
+
+
+def run(args) -> int:
+    """Entry point of ``hasctl montecarlo``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line.
+
+    Returns
+    -------
+    int
+        Exit status (0).
+    """
+    import time
+
+    from ..montecarlo import monte_carlo
+    kw = prepare(args)
+    if kw.get("resume"):
+        from ..montecarlo.study import load_study
+        _spec, n, state = load_study(kw["out"])
+        print(f"resuming {kw['out']}: {state['done']} of {n} runs done")
+    else:
+        print(f"montecarlo: {kw['n']} runs x {len(kw['strategies'])} strategies "
+              f"({', '.join(kw['strategies'])}) on '{kw['scenario'].name}', seed {kw['seed']}, "
+              f"{len(kw['uncertainty'].random)} drawn parameters "
+              f"({kw['uncertainty'].source}), sensors {kw['noise']}")
+    t0 = time.perf_counter()
+    res = monte_carlo(**kw)
+    doc = res.summary()
+    print(f"done in {time.perf_counter() - t0:.1f} s; wrote {res.out / 'runs.csv'}, "
+          f"summary.json, README.md")
+    for s in res.spec.strategies:
+        f = doc["failed"][s]["count"]
+        lin = doc["linear"].get(s)
+        extra = ""
+        if lin:
+            extra = (f", P(GM < 6 dB) = {lin['gm_below_6_db']['p']:.3g}, "
+                     f"P(PM < 45 deg) = {lin['pm_below_45_deg']['p']:.3g}")
+        print(f"  {s}: {res.n - f} ok, {f} failed{extra}")
+    return 0
