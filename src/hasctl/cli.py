@@ -22,7 +22,8 @@ from .errors import HasctlWarning, ParameterError, SimulationError, one_line, sh
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS = ["model", "frequency", "fuzzy", "simulate", "tune", "montecarlo", "report"]
+COMMANDS = ["model", "frequency", "fuzzy", "simulate", "tune", "montecarlo", "sensitivity",
+            "report"]
 
 
 _CHOICE = re.compile(r"invalid choice: '(?P<v>[^']*)' \(choose from (?P<c>.*)\)")

@@ -1,0 +1,151 @@
+"""``hasctl sensitivity``: global (Sobol') sensitivity of the metrics to the parameter
+uncertainty, through SALib (``pip install "hasctl[sensitivity]"``; docs/montecarlo.md).
+
+``--n`` is SALib's base sample (a power of two); each strategy costs ``N (D + 2)`` runs (D
+drawn parameters of ``--uncertainty``), announced before the work starts. Sensor noise is
+off. Writes ``--out``/sobol.json, README.md and fig_sobol.png (all or nothing).
+"""
+
+from __future__ import annotations
+
+__all__ = ["register", "prepare", "run"]
+
+
+def register(sub) -> None:
+    """Register the ``sensitivity`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``hasctl`` subparsers.
+    """
+    p = sub.add_parser(
+        "sensitivity", help="Sobol' indices of the metrics over the parameter uncertainty",
+        description="First-order and total Sobol' indices (SALib) of every metric over the "
+                    "uncertainty file's parameters, per strategy, with 95 % confidence "
+                    "intervals; OUT/sobol.json, OUT/README.md, OUT/fig_sobol.png.")
+    p.add_argument("--method", choices=("sobol",), default="sobol",
+                   help="the estimator (sobol: Saltelli design, SALib)")
+    p.add_argument("--n", type=int, default=None, metavar="N",
+                   help="SALib's base sample, a power of two (N (D + 2) runs per strategy)")
+    p.add_argument("--scenario", metavar="NAME|FILE", default=None,
+                   help="scenario name or TOML file (default: step)")
+    p.add_argument("--strategy", metavar="A,B,C", default=None,
+                   help="comma-separated strategy names (default: pid,classical,intelligent)")
+    p.add_argument("--uncertainty", metavar="FILE", default=None,
+                   help="uncertainty TOML (default: the packaged uncertainty_default.toml)")
+    p.add_argument("--seed", type=int, default=None, help="seed of the Sobol' sequence "
+                                                          "(default 0)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: the CPUs available; 1 = serial)")
+    p.add_argument("--out", metavar="DIR", default="sens", help="output folder (default sens/)")
+    p.set_defaults(func=run, prepare=prepare)
+
+
+def prepare(args) -> dict:
+    """Check every input of ``hasctl sensitivity`` before any run.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line.
+
+    Returns
+    -------
+    dict
+        ``scenario``, ``strategies``, ``uncertainty``, ``n``, ``seed``, ``workers``, ``out``.
+
+    Raises
+    ------
+    ParameterError
+        Any invalid input (one line).
+    """
+    import importlib.util
+    import math
+    from pathlib import Path
+
+    from ..errors import ParameterError, check_int, suggest
+    from ..fs import check_folder_target
+    from ..montecarlo.study import _new_spec
+    from ..montecarlo.uncertainty import load_uncertainty
+    from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario
+    from ..simulation.workers import local_workers
+    out = check_folder_target(args.out)
+    if args.n is None:
+        raise ParameterError("--n is missing; allowed a power of two >= 2 (SALib's base "
+                             "sample)")
+    n = check_int("--n", args.n, low=2, high=2**24)
+    if n & (n - 1):
+        lo = 2 ** int(math.floor(math.log2(n)))
+        raise ParameterError(f"--n = {n} is not a power of two; allowed e.g. {lo} or "
+                             f"{2 * lo} (SALib's Sobol' sequence is balanced only then)")
+    if importlib.util.find_spec("SALib") is None:
+        raise ParameterError("hasctl sensitivity needs SALib: pip install "
+                             "'hasctl[sensitivity]'")
+    sc_arg = args.scenario or "step"
+    if sc_arg in SCENARIOS:
+        sc = get_scenario(sc_arg)
+    elif sc_arg.endswith(".toml") or Path(sc_arg).exists():
+        sc = load_scenario(sc_arg)
+    else:
+        raise ParameterError(f"--scenario {sc_arg!r} is neither a known name"
+                             f"{suggest(sc_arg, SCENARIOS)} nor a file; names: "
+                             f"{', '.join(SCENARIOS)}")
+    strategies = [s.strip() for s in (args.strategy or "pid,classical,intelligent").split(",")]
+    unc = load_uncertainty(args.uncertainty)
+    seed = 0 if args.seed is None else args.seed
+    spec = _new_spec(sc, strategies, seed, unc, "ideal", False)
+    if spec.scenario.sensors != type(spec.scenario.sensors)():
+        raise ParameterError("--scenario has noisy sensors; allowed ideal sensors (noise adds "
+                             "variance that no parameter explains)")
+    workers = local_workers(args.workers, "--workers")
+    return {"scenario": spec.scenario, "strategies": spec.strategies, "uncertainty": unc,
+            "n": n, "seed": check_int("--seed", seed, low=0, high=2**32 - 1),
+            "workers": workers, "out": out}
+
+
+def run(args) -> int:
+    """Entry point of ``hasctl sensitivity``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line.
+
+    Returns
+    -------
+    int
+        Exit status (0).
+    """
+    import json
+    import time
+
+    from ..fs import output_folder
+    from ..montecarlo.runs import engine_metrics
+    from ..montecarlo.sobol import SimulationModel, saltelli_runs, sobol_study
+    kw = prepare(args)
+    unc = kw["uncertainty"]
+    d = len(unc.random)
+    per = saltelli_runs(kw["n"], d)
+    print(f"sensitivity (Sobol'): N = {kw['n']}, D = {d} parameters: N (D + 2) = {per} runs "
+          f"per strategy, {per * len(kw['strategies'])} in all "
+          f"({', '.join(kw['strategies'])} on '{kw['scenario'].name}')", flush=True)
+    metrics = engine_metrics(kw["scenario"], kw["strategies"])
+    t0 = time.perf_counter()
+    doc = {"method": "sobol", "n": kw["n"], "seed": kw["seed"], "runs_per_strategy": per,
+           "scenario": kw["scenario"].name, "uncertainty": unc.source, "strategies": {}}
+    with output_folder(kw["out"], "sensitivity", last=("sobol.json",)) as stage:
+        for s in kw["strategies"]:
+            model = SimulationModel(kw["scenario"], s, unc, metrics)
+            r = sobol_study(model, unc, kw["n"], seed=kw["seed"], workers=kw["workers"])
+            doc["strategies"][s] = r.to_dict()
+            state = (f"{len(r.failed)} failed runs: indices not computed" if r.failed
+                     else "indices computed")
+            print(f"  {s}: {r.runs} runs, {state}", flush=True)
+        from ..montecarlo.sobol import write_sobol_outputs
+        write_sobol_outputs(stage, doc)
+        (stage / "sobol.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n",
+                                          encoding="utf-8")
+    print(f"done in {time.perf_counter() - t0:.1f} s; wrote {kw['out'] / 'sobol.json'}, "
+          "README.md, fig_sobol.png")
+    return 0
