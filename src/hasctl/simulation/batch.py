@@ -12,7 +12,12 @@ results do not depend on the executor, and they come back in job order.
 Each run can be reduced in the worker (``reduce=``: the result object becomes
 a small value before it travels back) and a failed run can be returned as its
 :class:`~hasctl.errors.SimulationError` instead of stopping the batch
-(``errors="return"``).
+(``errors="return"``; ``errors="capture"`` returns any exception of a job, e.g. a
+ParameterError of one bad job, in its place).
+
+``stream=True`` returns an iterator of ``(index, value)`` pairs in the order the runs
+complete (a long batch can be written out as it goes); ``progress(done, total)`` is called
+after each completed run.
 """
 
 from __future__ import annotations
@@ -24,10 +29,10 @@ from ..parameters import TABLE5
 from .engine import DEFAULT_OPTIONS, simulate
 from .workers import available_cpus, local_workers
 
-__all__ = ["simulate_many", "SerialExecutor", "run_job", "default_workers"]
+__all__ = ["simulate_many", "SerialExecutor", "run_job", "run_jobs", "default_workers"]
 
 _RETURNS = ("result", "metrics")
-_ERRORS = ("raise", "return")
+_ERRORS = ("raise", "return", "capture")
 
 
 class SerialExecutor:
@@ -75,17 +80,38 @@ def run_job(job):
     scenario, strategy, params, options, log_every, returns, reduce, errors = job
     try:
         res = simulate(scenario, strategy, params, options, log_every=log_every)
+        if reduce is not None:
+            return reduce(res)
+        return res.metrics() if returns == "metrics" else res
     except SimulationError as exc:
-        if errors == "return":
+        if errors in ("return", "capture"):
             return exc
         raise
-    if reduce is not None:
-        return reduce(res)
-    return res.metrics() if returns == "metrics" else res
+    except Exception as exc:
+        if errors == "capture":
+            return exc
+        raise
+
+
+def run_jobs(indexed):
+    """Run ``[(index, packed job), ...]`` (one task of a streaming batch).
+
+    Parameters
+    ----------
+    indexed : list of tuple
+        ``(index, job)`` with ``job`` as for :func:`run_job`.
+
+    Returns
+    -------
+    list of tuple
+        ``(index, value)`` per job (metrics in their units, e.g. [kN]).
+    """
+    return [(i, run_job(j)) for i, j in indexed]
 
 
 def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
-                  returns: str = "result", reduce=None, errors: str = "raise") -> list:
+                  returns: str = "result", reduce=None, errors: str = "raise",
+                  stream: bool = False, progress=None):
     """Run many simulations, in job order.
 
     Parameters
@@ -108,15 +134,23 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
         ``reduce(result) -> value`` applied in the worker to each run (must be
         picklable for process pools, e.g. a module-level function or a
         ``functools.partial`` of one); overrides ``returns``.
-    errors : {"raise", "return"}
+    errors : {"raise", "return", "capture"}
         A run that fails with :class:`~hasctl.errors.SimulationError` stops the
         batch (``"raise"``) or is returned in its place as the exception object
-        (``"return"``), so that one diverged run does not lose the others.
+        (``"return"``), so that one diverged run does not lose the others;
+        ``"capture"`` returns any exception of a job (a ParameterError too).
+    stream : bool
+        Return an iterator of ``(index, value)`` in order of completion instead of the
+        list (the default pool, or an executor with ``submit``, runs the jobs in chunks;
+        an executor with ``map`` only yields in job order).
+    progress : callable, optional
+        ``progress(done, total)`` after each completed run [-].
 
     Returns
     -------
-    list
-        One entry per job, in job order (metrics in the paper's units, e.g. [kN], [mrad]).
+    list or iterator
+        One entry per job, in job order (metrics in the paper's units, e.g. [kN], [mrad]);
+        with ``stream`` the ``(index, value)`` pairs as they complete.
 
     Notes
     -----
@@ -135,6 +169,17 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
         params = job[2] if len(job) > 2 and job[2] is not None else TABLE5
         opts = job[3] if len(job) > 3 and job[3] is not None else DEFAULT_OPTIONS
         packed.append((sc, st, params, opts, log_every, returns, reduce, errors))
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress = {shorten(progress)} must be a callable "
+                             "progress(done, total)")
+    if stream or progress is not None:
+        it = _stream(packed, executor, workers)
+        if stream:
+            return _counted(it, len(packed), progress)
+        out = [None] * len(packed)
+        for i, v in _counted(it, len(packed), progress):
+            out[i] = v
+        return out
     if executor is not None:
         if not hasattr(executor, "map"):
             raise ParameterError("executor must have a map(fn, iterable) method")
@@ -145,3 +190,41 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     chunk = max(1, len(packed) // (4 * workers))
     with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as ex:
         return list(ex.map(run_job, packed, chunksize=chunk))
+
+
+def _counted(it, total, progress):
+    done = 0
+    for item in it:
+        done += 1
+        if progress is not None:
+            progress(done, total)
+        yield item
+
+
+def _stream(packed, executor, workers):
+    """``(index, value)`` pairs as they complete."""
+    indexed = list(enumerate(packed))
+    if executor is not None:
+        if not hasattr(executor, "submit"):
+            if not hasattr(executor, "map"):
+                raise ParameterError("executor must have a map(fn, iterable) method")
+            yield from zip(range(len(packed)), executor.map(run_job, packed), strict=True)
+            return
+        futs = [executor.submit(run_jobs, [ij]) for ij in indexed]
+        for f in concurrent.futures.as_completed(futs):
+            yield from f.result()
+        return
+    workers = local_workers(workers)
+    if workers == 1:
+        for i, j in indexed:
+            yield i, run_job(j)
+        return
+    size = max(1, len(indexed) // (4 * workers))
+    with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as ex:
+        futs = [ex.submit(run_jobs, indexed[k:k + size]) for k in range(0, len(indexed), size)]
+        try:
+            for f in concurrent.futures.as_completed(futs):
+                yield from f.result()
+        finally:
+            for f in futs:
+                f.cancel()

@@ -1,0 +1,44 @@
+"""The Dask path of the Monte Carlo study: a LocalCluster of 2 processes gives the same rows,
+bit for bit, as the local process pool (hasctl[dask])."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+pytest.importorskip("distributed")
+
+from hasctl.errors import ParameterError  # noqa: E402
+from hasctl.montecarlo import monte_carlo  # noqa: E402
+from hasctl.montecarlo.uncertainty import uncertainty_from_dict  # noqa: E402
+from hasctl.simulation import SCENARIOS, JerkLoad  # noqa: E402
+
+SHORT = SCENARIOS["step"].replace(name="short", duration=1.0,
+                                  load=JerkLoad(start_time=0.5, hold_time=0.2))
+UNC = uncertainty_from_dict({"sha": {"bulk_modulus": {
+    "distribution": "normal", "unit": "Pa", "std": 8e7, "low": 5.6e8, "high": 1.04e9}},
+    "ema": {"rotor_inertia": {"distribution": "uniform", "unit": "kg*m^2", "low": 1e-3,
+                              "high": 1.3e-3}}})
+
+
+def _rows(out):
+    with open(out / "runs.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    i = rows[0].index("wall_time_s")          # the one machine-dependent column
+    return [r[:i] + r[i + 1:] for r in rows]
+
+
+def test_local_cluster_matches_local_pool(tmp_path):
+    kw = dict(n=16, scenario=SHORT, strategies=("pid", "intelligent"), seed=21,
+              uncertainty=UNC, chunk=3, progress=False)
+    monte_carlo(out=tmp_path / "pool", workers=2, **kw)
+    monte_carlo(out=tmp_path / "dask", dask_local=2, **kw)
+    a, b = _rows(tmp_path / "pool"), _rows(tmp_path / "dask")
+    assert len(a) == 1 + 16 * 2
+    assert a == b                   # bit-identical: repr of every float, same run order
+
+
+def test_dask_arguments():
+    with pytest.raises(ParameterError, match="exclude each other"):
+        monte_carlo(2, SHORT, ("pid",), uncertainty=UNC, dask="tcp://x:1", dask_local=2)
