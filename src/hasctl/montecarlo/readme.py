@@ -31,7 +31,20 @@ def _legend(ax):
         ax.text(0.5, 0.5, "no finite values", transform=ax.transAxes, ha="center")
 
 
-def histogram_figure(data, spec, metric=None):
+def _subplots(rows, cols, figsize, pyplot):
+    """A figure and its axes grid: through pyplot (for display) or a bare Agg figure (for
+    files; the caller's matplotlib backend is left alone)."""
+    if pyplot:
+        import matplotlib.pyplot as plt
+        return plt.subplots(rows, cols, figsize=figsize, squeeze=False)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(rows, cols, squeeze=False)
+
+
+def histogram_figure(data, spec, metric=None, pyplot: bool = True):
     """Histograms of metrics per strategy.
 
     Parameters
@@ -42,18 +55,19 @@ def histogram_figure(data, spec, metric=None):
         The study.
     metric : str, optional
         One metric (e.g. ``"load_max_deviation_mrad"`` [mrad]); default every headline one.
+    pyplot : bool
+        Create it through pyplot (to show it) or as a bare figure (to save it).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from ..errors import check_choice
     from .stats import HEADLINE
+    if metric is not None:
+        check_choice("metric", metric, spec.metrics)
     ms = [metric] if metric else [m for m in HEADLINE if m in spec.metrics]
-    fig, axes = plt.subplots(len(ms), 1, figsize=(7, 2.4 * len(ms)), squeeze=False)
+    fig, axes = _subplots(len(ms), 1, (7, 2.4 * len(ms)), pyplot)
     for ax, m in zip(axes[:, 0], ms, strict=True):
         for s in spec.strategies:
             x = _ok(data, s, m)
@@ -67,11 +81,9 @@ def histogram_figure(data, spec, metric=None):
 
 
 def _cdf_figure(data, spec):
-    import matplotlib.pyplot as plt
-
     from .stats import HEADLINE
     ms = [m for m in HEADLINE if m in spec.metrics]
-    fig, axes = plt.subplots(len(ms), 1, figsize=(7, 2.4 * len(ms)), squeeze=False)
+    fig, axes = _subplots(len(ms), 1, (7, 2.4 * len(ms)), False)
     for ax, m in zip(axes[:, 0], ms, strict=True):
         for s in spec.strategies:
             x = np.sort(_ok(data, s, m))
@@ -118,11 +130,9 @@ def dominant_parameter(data, spec, strategy: str, metric: str):
 
 
 def _scatter_figure(data, spec):
-    import matplotlib.pyplot as plt
-
     from .stats import HEADLINE
     ms = [m for m in HEADLINE if m in spec.metrics]
-    fig, axes = plt.subplots(len(ms), 1, figsize=(7, 2.4 * len(ms)), squeeze=False)
+    fig, axes = _subplots(len(ms), 1, (7, 2.4 * len(ms)), False)
     st = np.asarray(data["strategy"])
     ok_all = np.asarray(data["status"]) == "ok"
     for ax, m in zip(axes[:, 0], ms, strict=True):
@@ -142,7 +152,6 @@ def _scatter_figure(data, spec):
 
 
 def _save(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
@@ -151,7 +160,6 @@ def _save(fig, path: Path) -> None:
         os.chmod(tmp, new_file_mode())
         os.replace(tmp, path)
     finally:
-        plt.close(fig)
         if os.path.exists(tmp):
             os.unlink(tmp)
 
@@ -178,15 +186,12 @@ def write_readme(out, spec, n: int, doc: dict) -> None:
     doc : dict
         The summary (:func:`hasctl.montecarlo.stats.summarise`; metric units, e.g. [kN]).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-
     from ..fs import atomic_write_text
     from .stats import HEADLINE
     from .study import read_runs
     out = Path(out)
     data = read_runs(out, spec)
-    _save(histogram_figure(data, spec), out / "fig_hist.png")
+    _save(histogram_figure(data, spec, pyplot=False), out / "fig_hist.png")
     _save(_cdf_figure(data, spec), out / "fig_cdf.png")
     _save(_scatter_figure(data, spec), out / "fig_scatter.png")
     L = [f"# Monte Carlo study: {n} sampled plants x {len(spec.strategies)} strategies", "",

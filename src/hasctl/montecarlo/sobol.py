@@ -207,10 +207,7 @@ def write_sobol_outputs(folder, doc: dict) -> None:
     doc : dict
         The content of ``sobol.json`` (indices [-] per strategy and metric).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from .readme import _subplots
     from .stats import HEADLINE
     strategies = list(doc["strategies"])
     ms = [m for m in HEADLINE if any((doc["strategies"][s]["indices"] or {}).get(m)
@@ -239,8 +236,7 @@ def write_sobol_outputs(folder, doc: dict) -> None:
     L += ["![Sobol' indices](fig_sobol.png)", ""]
     (folder / "README.md").write_text("\n".join(L), encoding="utf-8")
     rows = max(1, len(ms))
-    fig, axes = plt.subplots(rows, len(strategies), figsize=(4.5 * len(strategies),
-                                                              2.8 * rows), squeeze=False)
+    fig, axes = _subplots(rows, len(strategies), (4.5 * len(strategies), 2.8 * rows), False)
     for j, s in enumerate(strategies):
         r = doc["strategies"][s]
         for i in range(rows):
@@ -261,4 +257,3 @@ def write_sobol_outputs(folder, doc: dict) -> None:
             ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(folder / "fig_sobol.png", dpi=80)
-    plt.close(fig)
