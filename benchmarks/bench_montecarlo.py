@@ -81,7 +81,8 @@ def main(argv=None) -> int:
     n_small, n_large = (50, 200) if args.quick else (200, 2000)
     cpus = available_cpus()
     print(f"bench_montecarlo: scenario step, strategies {', '.join(strategies)}, linear "
-          f"margins on, {cpus} CPUs, medians of {args.repeats}")
+          f"margins on, {cpus} CPUs, medians of {args.repeats}; load average "
+          f"{os.getloadavg()[0]:.2f} (other work on the machine distorts every rate)")
     with tempfile.TemporaryDirectory() as d:       # warm the numba cache
         _rate(4, strategies, os.path.join(d, "w"), workers=1)
     r_small, _ = _median_rate(n_small, strategies, args.repeats, workers=cpus)
@@ -100,9 +101,11 @@ def main(argv=None) -> int:
     try:
         import distributed  # noqa: F401
     except ImportError:
-        print("dask: not installed (pip install 'hasctl[dask]'); skipped")
+        print("dask: not installed (pip install 'hasctl[dask]'); skipped; load average "
+              f"{os.getloadavg()[0]:.2f}")
         return 0
     rd, _ = _median_rate(n_large, strategies, args.repeats, dask_local=2)
+    print(f"load average at the end {os.getloadavg()[0]:.2f}")
     print(f"dask-local 2 vs local pool 2 at N = {n_large}: {rd:.1f} vs {r2:.1f} runs/s, "
           f"ratio {rd / r2:.3f}, overhead {1 - rd / r2:.1%} (target <= 15 %)")
     return 0
