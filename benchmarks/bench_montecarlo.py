@@ -17,6 +17,9 @@ pool or cluster start-up and the summary are not in it):
 - the Dask path against the local pool at 2 workers (``--dask-local 2``): rate ratio,
   overhead ``1 - rate_dask / rate_pool`` (issue target <= 15 %).
 
+The two comparisons alternate their configurations (a, b, a, b, ...) and print the median
+of the pair ratios, so that other work on a shared machine biases neither side.
+
 ``--quick`` uses N = 50 and 200 instead of 200 and 2000 (a smoke run).
 """
 
@@ -40,6 +43,18 @@ def _rate(n, strategies, out, **kw):
                 progress=lambda d: marks.append((d, time.perf_counter())), **kw)
     (d0, t0), (d1, t1) = marks[0], marks[-1]
     return (d1 - d0) * len(strategies) / (t1 - t0)
+
+
+def _paired(n, strategies, repeats, kw_a, kw_b):
+    """Median rates of two configurations measured alternately (a, b, a, b, ...), so that a
+    drift of the machine's other load biases neither; and the median of the pair ratios."""
+    ra, rb = [], []
+    for _ in range(repeats):
+        for kw, acc in ((kw_a, ra), (kw_b, rb)):
+            with tempfile.TemporaryDirectory() as d:
+                acc.append(_rate(n, strategies, os.path.join(d, "mc"), **kw))
+    return (statistics.median(ra), statistics.median(rb),
+            statistics.median(b / a for a, b in zip(ra, rb, strict=True)))
 
 
 def _median_rate(n, strategies, repeats, **kw):
@@ -89,11 +104,10 @@ def main(argv=None) -> int:
     r_large, _ = _median_rate(n_large, strategies, args.repeats, workers=cpus)
     print(f"runs/s ({cpus} workers): N = {n_small}: {r_small:.1f}, N = {n_large}: "
           f"{r_large:.1f}, ratio {r_large / r_small:.3f} (1 = cost linear in N)")
-    r1, _ = _median_rate(n_large, strategies, args.repeats, workers=1)
-    r2 = r_large if cpus == 2 else _median_rate(n_large, strategies, args.repeats,
-                                                workers=2)[0]
-    print(f"parallel efficiency at N = {n_large}: 1 worker {r1:.1f} runs/s, 2 workers "
-          f"{r2:.1f} runs/s, efficiency {r2 / (2 * r1):.1%} (target >= 85 %)")
+    r1, r2, q = _paired(n_large, strategies, args.repeats, {"workers": 1}, {"workers": 2})
+    print(f"parallel efficiency at N = {n_large} (alternating runs): 1 worker {r1:.1f} "
+          f"runs/s, 2 workers {r2:.1f} runs/s, efficiency (median of pair ratios / 2) "
+          f"{q / 2:.1%} (target >= 85 %)")
     m_small, m_large = _peak_mib(n_small, strategies), _peak_mib(n_large, strategies)
     print(f"peak memory while writing rows: N = {n_small}: {m_small:.1f} MiB, "
           f"N = {n_large}: {m_large:.1f} MiB, ratio {m_large / m_small:.3f} "
@@ -104,10 +118,11 @@ def main(argv=None) -> int:
         print("dask: not installed (pip install 'hasctl[dask]'); skipped; load average "
               f"{os.getloadavg()[0]:.2f}")
         return 0
-    rd, _ = _median_rate(n_large, strategies, args.repeats, dask_local=2)
+    rp, rd, q = _paired(n_large, strategies, args.repeats, {"workers": 2}, {"dask_local": 2})
+    print(f"dask-local 2 vs local pool 2 at N = {n_large} (alternating runs): {rd:.1f} vs "
+          f"{rp:.1f} runs/s, median pair ratio {q:.3f}, overhead {1 - q:.1%} "
+          "(target <= 15 %)")
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
-    print(f"dask-local 2 vs local pool 2 at N = {n_large}: {rd:.1f} vs {r2:.1f} runs/s, "
-          f"ratio {rd / r2:.3f}, overhead {1 - rd / r2:.1%} (target <= 15 %)")
     return 0
 
 
