@@ -25,7 +25,7 @@ FILES = ("README.md", "frequency_response.md", "time_domain.md", "faults.md", "r
 @pytest.fixture(scope="module")
 def quick_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("rep") / "reports"
-    assert main(["report", "--quick", "--out", str(out)]) == 0
+    assert main(["report", "--quick", "--montecarlo", "--out", str(out)]) == 0
     return out
 
 
@@ -172,6 +172,22 @@ def test_fault_section(quick_report):
     assert row["fault_transient_deviation_mrad"] == pytest.approx(
         m["fault_transient_deviation_mrad"], rel=1e-12)
     assert row["events"] == a.events
+
+
+def test_montecarlo_section(quick_report):
+    """``hasctl report --montecarlo`` (issue 14): the study's folder inside the report, its
+    summary in results.json identical to montecarlo/summary.json, every strategy there."""
+    res = json.loads((quick_report / "results.json").read_text())
+    mc = quick_report / "montecarlo"
+    for f in ("README.md", "runs.csv", "state.json", "summary.json"):
+        assert (mc / f).is_file(), f
+    summary = json.loads((mc / "summary.json").read_text())
+    assert res["montecarlo"] == summary
+    state = json.loads((mc / "state.json").read_text())
+    assert state["n"] == 20 and set(state["strategies"]) == {"pid", "classical", "intelligent"}
+    # one row per run x strategy, nothing dropped (header + 60 rows)
+    rows = (mc / "runs.csv").read_text().strip().splitlines()
+    assert len(rows) == 1 + 20 * 3
 
 
 def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):

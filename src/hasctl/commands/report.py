@@ -34,6 +34,9 @@ def register(sub) -> None:
                    help="short horizons and coarse grids (all files and keys; for tests)")
     p.add_argument("--retune", action="store_true",
                    help="re-run the PSO (default weight) instead of using the stored gains")
+    p.add_argument("--montecarlo", action="store_true",
+                   help="add the default Monte Carlo study (N = 500, step, pid, classical, "
+                        "intelligent; 20 runs with --quick) in DIR/montecarlo/")
     p.add_argument("--workers", type=int, default=2, metavar="N",
                    help="worker processes of simulate_many (1 = serial)")
     add_params_option(p)
@@ -76,7 +79,8 @@ def run(args) -> int:
     from ..report import write_report
     params, workers = prepare(args)
     res = write_report(args.out, params, quick=args.quick, retune=args.retune,
-                       workers=workers, argv=["hasctl"] + sys.argv[1:])
+                       workers=workers, argv=["hasctl"] + sys.argv[1:],
+                       montecarlo=getattr(args, "montecarlo", False))
     n = sum(c["holds"] for c in res["claims"])
     print(f"report written to {args.out}: {n} of {len(res['claims'])} paper claims hold here "
           f"(see {args.out}/README.md)")

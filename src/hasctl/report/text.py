@@ -339,6 +339,9 @@ def readme_lines(model, results, comp, claims, tuning, figs, quick) -> list[str]
               "envelope, parameter sensitivity",
               "- [faults.md](faults.md): every fault x strategy with and without the fault "
               "monitors, one figure per fault",
+              *(["- [montecarlo/README.md](montecarlo/README.md): the Monte Carlo study over "
+                 "the parameter uncertainty (`hasctl report --montecarlo`)"]
+                if "montecarlo" in results else []),
               "- `results.json`: every number (keys `loops`, `time_domain`, `claims`, "
               "`verdicts`, `contributions`, `out_of_sample`, `step_only`, `mismatch`, "
               "`noise`, `robustness`, `ablation`, `sensitivity`, `tuning`, `faults`, "

@@ -163,8 +163,15 @@ def manifest(params, scenarios: dict, strategies: dict, tuning: dict, quick: boo
     }
 
 
+MONTECARLO_N = 500
+"""Runs of the report's Monte Carlo study (``hasctl report --montecarlo``; 20 in quick
+mode): the step scenario, pid, classical and intelligent, study seed 0, the packaged
+uncertainty file, ideal sensors."""
+
+
 def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool = False,
-                 progress=None, workers: int = 2, argv=None, _hook=None) -> dict:
+                 progress=None, workers: int = 2, argv=None, _hook=None,
+                 montecarlo: bool = False) -> dict:
     """Write the whole report (README.md, frequency_response.md, time_domain.md, PNGs,
     results.json, manifest.json) atomically into ``out``.
 
@@ -186,6 +193,10 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         Worker processes of ``simulate_many`` (1 = serial).
     argv : list of str, optional
         Command line recorded in the manifest.
+    montecarlo : bool
+        Add the default Monte Carlo study (:data:`MONTECARLO_N` runs) in
+        ``out/montecarlo/`` (its ``summary.json`` also under ``results.json`` ->
+        ``montecarlo``); not part of the default report, which keeps its time budget.
 
     Returns
     -------
@@ -250,6 +261,15 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         small = run_fault_study(strategies, params, quick, kinds=SMALL_KINDS,
                                 sizes=SMALL_OFFSET, progress=say)
         hook("faults")
+        mc = None
+        if montecarlo:
+            from ..montecarlo import monte_carlo
+            n_mc = 20 if quick else MONTECARLO_N
+            say(f"Monte Carlo: {n_mc} sampled plants x pid, classical, intelligent (step)")
+            mc = monte_carlo(n=n_mc, scenario="step",
+                             strategies=("pid", "classical", "intelligent"), seed=0,
+                             out=tmp / "montecarlo", workers=workers, progress=False)
+            hook("montecarlo")
         say("tuning summary")
         tuning = tuning_summary(strategies, params, retune, SerialExecutor(), fresh)
         # ... then the renderers, into one staged folder published at the end
@@ -294,6 +314,8 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
             {"offset_0.5mm": steady_fight_reduction(faults),
              "offset_0.1mm": steady_fight_reduction(small)}, "fault_force_loop", bad)
         results["figures_faults"] = fault_figs
+        if mc is not None:
+            results["montecarlo"] = clean_json(mc.summary(), "montecarlo", bad)
         results["gains"] = strategies["pid"].gains.to_dict()
         results["gains_source"] = ("PSO-tuned PID baseline (retuned in this run)" if retune
                                    else "PSO-tuned PID baseline, hasctl/data/pid_gains.toml")
