@@ -58,6 +58,15 @@ def test_ishigami_indices_within_salibs_intervals():
         assert abs(ix["ST"][p] - st[i]) <= ix["ST_conf"][p], (p, ix)
 
 
+def test_intervals_reproducible_for_every_seed():
+    # the bootstrap intervals are a function of the study seed, seed 0 included (SALib
+    # leaves a falsy seed unseeded; the study passes seed + 1)
+    for seed in (0, 3):
+        a = sobol_study(Ishigami(), ISHI_UNC, 64, seed=seed).indices
+        b = sobol_study(Ishigami(), ISHI_UNC, 64, seed=seed).indices
+        assert a == b, seed
+
+
 def test_power_of_two_and_failed_runs():
     with pytest.raises(ParameterError, match="not a power of two"):
         sobol_study(Ishigami(), ISHI_UNC, 100)

@@ -59,3 +59,43 @@ def gains_from_arg(value):
     if value in GAIN_SETS or not value.endswith(".toml"):
         return named_gains(value)
     return load_gains(value)
+
+
+def study_spec(args, noise: str, linear: bool):
+    """The study definition of ``hasctl montecarlo`` and ``hasctl sensitivity`` from
+    ``--scenario`` (a name or a TOML file), ``--strategy`` (comma-separated),
+    ``--uncertainty`` and ``--seed``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+    noise : {"ideal", "typical"}
+        Sensor model of the study.
+    linear : bool
+        Whether the study computes the linear margins of each sample (GM [dB], PM [deg]).
+
+    Returns
+    -------
+    StudySpec
+        Scenario (times [s]), strategies, seed, uncertainty, noise, linear.
+    """
+    from pathlib import Path
+
+    from ..errors import ParameterError, suggest
+    from ..montecarlo.study import _new_spec
+    from ..montecarlo.uncertainty import load_uncertainty
+    from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario
+    sc_arg = args.scenario or "step"
+    if sc_arg in SCENARIOS:
+        sc = get_scenario(sc_arg)
+    elif sc_arg.endswith(".toml") or Path(sc_arg).exists():
+        sc = load_scenario(sc_arg)
+    else:
+        raise ParameterError(f"--scenario {sc_arg!r} is neither a known name"
+                             f"{suggest(sc_arg, SCENARIOS)} nor a file; names: "
+                             f"{', '.join(SCENARIOS)}")
+    strategies = [s.strip() for s in (args.strategy or "pid,classical,intelligent").split(",")]
+    unc = load_uncertainty(args.uncertainty)
+    seed = 0 if args.seed is None else args.seed
+    return _new_spec(sc, strategies, seed, unc, noise, linear)

@@ -75,7 +75,6 @@ def prepare(args) -> dict:
     ParameterError
         Any invalid input (one line, naming the value and what is allowed).
     """
-    from pathlib import Path
 
     from ..errors import ParameterError, check_int
     from ..fs import check_folder_target
@@ -112,23 +111,8 @@ def prepare(args) -> dict:
     if (out / "state.json").exists():
         raise ParameterError(f"--out {args.out}: holds a Monte Carlo study already; allowed "
                              "--resume to continue it, or another folder")
-    from ..montecarlo.study import _new_spec
-    from ..montecarlo.uncertainty import load_uncertainty
-    from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario
-    sc_arg = args.scenario or "step"
-    if sc_arg in SCENARIOS:
-        sc = get_scenario(sc_arg)
-    elif sc_arg.endswith(".toml") or Path(sc_arg).exists():
-        sc = load_scenario(sc_arg)
-    else:
-        from ..errors import suggest
-        raise ParameterError(f"--scenario {sc_arg!r} is neither a known name"
-                             f"{suggest(sc_arg, SCENARIOS)} nor a file; names: "
-                             f"{', '.join(SCENARIOS)}")
-    strategies = [s.strip() for s in (args.strategy or "pid,classical,intelligent").split(",")]
-    unc = load_uncertainty(args.uncertainty)
-    seed = 0 if args.seed is None else args.seed
-    spec = _new_spec(sc, strategies, seed, unc, args.noise or "ideal", not args.no_linear)
+    from . import study_spec
+    spec = study_spec(args, args.noise or "ideal", not args.no_linear)
     kw.update(n=n, scenario=spec.scenario, strategies=spec.strategies, seed=spec.seed,
               uncertainty=spec.uncertainty, noise=spec.noise, linear=spec.linear)
     return _workers(kw, args)

@@ -62,13 +62,9 @@ def prepare(args) -> dict:
     """
     import importlib.util
     import math
-    from pathlib import Path
 
-    from ..errors import ParameterError, check_int, suggest
+    from ..errors import ParameterError, check_int
     from ..fs import check_folder_target
-    from ..montecarlo.study import _new_spec
-    from ..montecarlo.uncertainty import load_uncertainty
-    from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario
     from ..simulation.workers import local_workers
     out = check_folder_target(args.out)
     if args.n is None:
@@ -82,25 +78,15 @@ def prepare(args) -> dict:
     if importlib.util.find_spec("SALib") is None:
         raise ParameterError("hasctl sensitivity needs SALib: pip install "
                              "'hasctl[sensitivity]'")
-    sc_arg = args.scenario or "step"
-    if sc_arg in SCENARIOS:
-        sc = get_scenario(sc_arg)
-    elif sc_arg.endswith(".toml") or Path(sc_arg).exists():
-        sc = load_scenario(sc_arg)
-    else:
-        raise ParameterError(f"--scenario {sc_arg!r} is neither a known name"
-                             f"{suggest(sc_arg, SCENARIOS)} nor a file; names: "
-                             f"{', '.join(SCENARIOS)}")
-    strategies = [s.strip() for s in (args.strategy or "pid,classical,intelligent").split(",")]
-    unc = load_uncertainty(args.uncertainty)
-    seed = 0 if args.seed is None else args.seed
-    spec = _new_spec(sc, strategies, seed, unc, "ideal", False)
+    from . import study_spec
+    spec = study_spec(args, "ideal", False)
     if spec.scenario.sensors != type(spec.scenario.sensors)():
         raise ParameterError("--scenario has noisy sensors; allowed ideal sensors (noise adds "
                              "variance that no parameter explains)")
     workers = local_workers(args.workers, "--workers")
-    return {"scenario": spec.scenario, "strategies": spec.strategies, "uncertainty": unc,
-            "n": n, "seed": check_int("--seed", seed, low=0, high=2**32 - 1),
+    return {"scenario": spec.scenario, "strategies": spec.strategies,
+            "uncertainty": spec.uncertainty, "n": n,
+            "seed": check_int("--seed", spec.seed, low=0, high=2**32 - 1),
             "workers": workers, "out": out}
 
 

@@ -189,9 +189,11 @@ def sobol_study(model, uncertainty, n: int, seed: int = 0, workers: int = 1,
             if not np.all(np.isfinite(y)) or np.ptp(y) == 0.0:
                 indices[m] = None       # not finite everywhere, or no variance to split
                 continue
+            # SALib seeds its bootstrap only for a truthy seed (``if seed:``): seed 0
+            # would leave the intervals to the global random state, so pass seed + 1
             si = sobol_analyze.analyze(problem, y, calc_second_order=False,
                                        num_resamples=num_resamples, conf_level=0.95,
-                                       seed=seed)
+                                       seed=seed + 1)
             indices[m] = {k: {p: float(v) for p, v in zip(names, si[k], strict=True)}
                           for k in ("S1", "S1_conf", "ST", "ST_conf")}
     return SobolResult(names, n, len(u), indices, failed)
