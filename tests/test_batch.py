@@ -37,3 +37,14 @@ def test_other_executors():
         simulate_many(_jobs(), returns="all")
     with pytest.raises(ParameterError, match="jobs\\[0\\]"):
         simulate_many([SC])
+
+
+def test_log_every_per_job():
+    jobs = _jobs()[:2]
+    got = simulate_many(jobs, workers=1, log_every=[1, 7])
+    for (sc, st, *rest), res, d in zip(jobs, got, (1, 7), strict=True):
+        ref = simulate(sc, st, *rest, log_every=d)
+        assert res.log_every == d
+        np.testing.assert_array_equal(res.log, ref.log)   # deterministic: bit-identical
+    with pytest.raises(ParameterError, match="log_every has 1 entries for 2 jobs"):
+        simulate_many(jobs, log_every=[1])

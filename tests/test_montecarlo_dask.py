@@ -42,3 +42,18 @@ def test_local_cluster_matches_local_pool(tmp_path):
 def test_dask_arguments():
     with pytest.raises(ParameterError, match="exclude each other"):
         monte_carlo(2, SHORT, ("pid",), uncertainty=UNC, dask="tcp://x:1", dask_local=2)
+
+
+def test_sweep_on_a_local_cluster_matches_serial():
+    """Each frequency of a sine-stream sweep is one job of simulate_many: the Dask
+    executor gives the same points, bit for bit, as the serial run."""
+    from hasctl.analysis.sweep import sine_stream
+    from hasctl.simulation.cluster import dask_client
+    freqs = [5.0, 50.0, 400.0]
+    ser = sine_stream("ema", 0.5, freqs, workers=1)
+    client, close = dask_client(n_local=2)
+    try:
+        got = sine_stream("ema", 0.5, freqs, executor=client.get_executor(pure=False))
+    finally:
+        close()
+    assert got.points == ser.points        # dataclass equality: every float identical

@@ -189,6 +189,8 @@ def test_cli_sweep_results_json(tmp_path, capsys):
     (["--frequencies", "6000"], "Nyquist"),
     (["--strategy", "pdi"], "did you mean"),
     (["--points", "1"], "--points = 1"),
+    (["--dask", "tcp://a:1", "--dask-local", "2"], "--dask and --dask-local exclude"),
+    (["--dask-local", "0"], "--dask-local = 0"),
 ])
 def test_cli_sweep_bad_input_one_line(argv, message, capsys):
     from hasctl.cli import main

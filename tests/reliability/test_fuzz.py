@@ -260,7 +260,8 @@ COMMAND_FLAGS = {
                                                                        "-1", ""]),
               "--strategy": st.sampled_from(["pid", "intelligent", "pdi"]),
               "--frequencies": st.sampled_from(["1,10", "6000", "0", "a"]),
-              "--points": INT, "--workers": INT, "--out": PATHS, "--params": PATHS},
+              "--points": INT, "--workers": INT, "--out": PATHS, "--params": PATHS,
+              "--dask": st.sampled_from(["tcp://127.0.0.1:1", ""]), "--dask-local": INT},
     "montecarlo": {"--n": INT, "--scenario": st.one_of(PATHS, st.sampled_from(
                        ["step", "dynamic", "stp"])),
                    "--strategy": st.sampled_from(["pid", "pid,classical,intelligent",
@@ -278,9 +279,11 @@ COMMAND_FLAGS = {
              "--weight": st.sampled_from(["default", "low", "high", "x"]), "--all": None,
              "--particles": INT, "--iterations": INT, "--seed": INT, "--workers": INT,
              "--out": PATHS, "--out-dir": PATHS, "--quick": None, "--checkpoint": PATHS,
-             "--resume": None, "--params": PATHS},
+             "--resume": None, "--params": PATHS,
+             "--protocol": st.sampled_from(["fair", "step-only", "x"]),
+             "--gain-margin": FLOAT, "--phase-margin": FLOAT},
     "report": {"--out": PATHS, "--quick": None, "--retune": None, "--workers": INT,
-               "--params": PATHS},
+               "--params": PATHS, "--montecarlo": None},
 }
 POSITIONAL = {"fuzzy": st.sampled_from(["position", "force", "pos"])}
 
@@ -348,6 +351,23 @@ def _assert_clean_exit(argv, rc, err):
 def _leftovers(d: Path) -> list:
     return [p for p in d.rglob("*") if "-stage-" in p.name or p.name.endswith(".tmp")
             or p.name == ".hasctl.lock"]
+
+
+def test_fuzz_covers_every_option_of_every_subcommand():
+    """A new subcommand or option joins the campaign: the parser's own list is the spec."""
+    import argparse
+
+    from hasctl.cli import build_parser
+    sub = next(a for a in build_parser()._actions
+               if isinstance(a, argparse._SubParsersAction))
+    missing = {}
+    for name, parser in sub.choices.items():
+        opts = {o for a in parser._actions for o in a.option_strings
+                if o.startswith("--") and o != "--help"}
+        left = opts - set(COMMAND_FLAGS.get(name, {}))
+        if left:
+            missing[name] = sorted(left)
+    assert not missing, f"options the fuzz campaign does not draw: {missing}"
 
 
 @pytest.mark.parametrize("command", sorted(COMMAND_FLAGS))

@@ -18,6 +18,10 @@ Method (docs/frequency_response.md, 'Validation against the nonlinear loop'):
   injection, before the actuator's saturation); ``distortion`` = RMS of the harmonics 2..
   of ``u`` over its fundamental; ``settling residue`` = relative change of ``L`` between
   the last two periods.
+- **Jobs**: each frequency is one independent run of
+  :func:`~hasctl.simulation.simulate_many` (its own log decimation; the analysis runs in
+  the worker as the batch's ``reduce``, so only the point travels back), on the local pool
+  or any executor (``hasctl sweep --dask``).
 - **Closed loop** (``loop = "command"``): a command sine of amplitude ``A`` [rad] and the
   estimate ``T(j omega) = Theta_c,1 / Theta_ref,1``.
 
@@ -32,6 +36,7 @@ prediction uses ``C(s)`` and ``P(s)``.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -368,16 +373,31 @@ _LIMITS = ("lim_isv", "lim_xsv", "lim_um", "lim_im", "aw_sha", "aw_ema")
 "limited" (the loop is then not the linear one, whichever lane it is in)."""
 
 
-def _one_point(args):
-    """Simulate and analyse one frequency (module docstring); picklable for pools."""
-    (loop, amplitude, f_hz, strategy, params, options, sample_rate, design) = args
-    from ..simulation.engine import simulate
+def point_scenario(loop: str, amplitude: float, f_hz: float, sample_rate: float):
+    """The run of one frequency: scenario and log decimation (module docstring).
+
+    Parameters
+    ----------
+    loop : {"sha", "ema", "command"}
+        Break point.
+    amplitude : float
+        Injected amplitude: [A], [V] or [rad].
+    f_hz : float
+        Wanted frequency [Hz] (snapped, :func:`snap_frequency`).
+    sample_rate : float
+        Loop rate [Hz].
+
+    Returns
+    -------
+    tuple
+        ``(scenario, log_every)``: the settling plus averaging periods of the snapped
+        frequency, logged at ``log_every`` samples [-].
+    """
     from ..simulation.injection import Injection
     from ..simulation.scenarios import Command, JerkLoad, Scenario
     f, n_p, d = snap_frequency(f_hz, sample_rate)
     settle = max(3, math.ceil(SETTLE_TIME_S * f))
-    periods = settle + AVERAGE_PERIODS
-    duration = periods * n_p / sample_rate
+    duration = (settle + AVERAGE_PERIODS) * n_p / sample_rate
     if loop == "command":
         sc = Scenario("sweep", Command("sine", amplitude=amplitude, frequency=f),
                       JerkLoad(enabled=False), duration=duration, sample_rate=sample_rate)
@@ -385,7 +405,31 @@ def _one_point(args):
         sc = Scenario("sweep", Command("step", amplitude=0.0), JerkLoad(enabled=False),
                       duration=duration, sample_rate=sample_rate,
                       injection=Injection(LOOPS[loop][0], amplitude, f))
-    r = simulate(sc, strategy, params, options, log_every=d, design=design)
+    return sc, d
+
+
+def analyse_point(loop: str, r) -> SweepPoint:
+    """First harmonics, distortion, residue and limits of one frequency's run.
+
+    Runs in the worker (the ``reduce`` of :func:`~hasctl.simulation.simulate_many`): only
+    the point travels back.
+
+    Parameters
+    ----------
+    loop : {"sha", "ema", "command"}
+        Break point.
+    r : SimulationResult
+        The run of :func:`point_scenario`'s scenario.
+
+    Returns
+    -------
+    SweepPoint
+    """
+    sc = r.scenario
+    sample_rate = sc.sample_rate
+    f_hz = sc.command.frequency if loop == "command" else sc.injection.frequency
+    f, n_p, d = snap_frequency(f_hz, sample_rate)
+    settle = max(3, math.ceil(SETTLE_TIME_S * f))
     m = n_p // d
     k = np.arange(r.log.shape[0]) * d
     if loop == "command":
@@ -417,7 +461,7 @@ def _one_point(args):
 
 def sine_stream(loop: str, amplitude: float, frequencies=None, strategy=None,
                 params=TABLE5, options=None, sample_rate: float = 10_000.0,
-                workers: int = 1, design=None) -> Sweep:
+                workers: int = 1, design=None, executor=None) -> Sweep:
     """Sine-stream estimate at one break point (module docstring).
 
     Parameters
@@ -438,10 +482,14 @@ def sine_stream(loop: str, amplitude: float, frequencies=None, strategy=None,
     sample_rate : float
         Loop rate [Hz].
     workers : int
-        Worker processes (1: in this process).
+        Worker processes of the local pool (1: in this process).
     design : DesignModel, optional
-        The controller's design model (default: the simulated plant, as in
-        :func:`hasctl.simulation.simulate`).
+        The controller's design model (default the strategy's, else the simulated plant,
+        as in :func:`hasctl.simulation.simulate`).
+    executor : object with ``map``, optional
+        Where the frequencies run (one independent job each, through
+        :func:`~hasctl.simulation.simulate_many`): e.g. a Dask client's
+        ``get_executor()``; default the local pool of ``workers``.
 
     Returns
     -------
@@ -459,14 +507,14 @@ def sine_stream(loop: str, amplitude: float, frequencies=None, strategy=None,
              else np.asarray(frequencies, dtype=float))
     for f in freqs:
         check_real("frequency", f, "Hz", low=0.0, high=0.5 * sample_rate)
-    jobs = [(loop, amplitude, float(f), strategy, params, options, sample_rate, design)
-            for f in freqs]
-    if workers > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(workers) as ex:
-            points = list(ex.map(_one_point, jobs))
-    else:
-        points = [_one_point(j) for j in jobs]
+    if design is not None:
+        strategy = strategy.replace(design=design)
+    runs = [point_scenario(loop, amplitude, float(f), sample_rate) for f in freqs]
+    from ..simulation.batch import simulate_many
+    points = simulate_many([(sc, strategy, params, options) for sc, _ in runs],
+                           executor=executor, workers=workers,
+                           log_every=[d for _, d in runs],
+                           reduce=functools.partial(analyse_point, loop))
     return Sweep(loop=loop, amplitude=float(amplitude), strategy=strategy.name,
                  points=points)
 

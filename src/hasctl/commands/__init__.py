@@ -6,7 +6,8 @@ import argparse
 
 from ..parameters import TABLE5, load_parameters
 
-__all__ = ["add_params_option", "params_from_args", "gains_from_arg"]
+__all__ = ["add_params_option", "params_from_args", "gains_from_arg", "add_dask_options",
+           "check_dask_options"]
 
 
 def add_params_option(parser: argparse.ArgumentParser) -> None:
@@ -20,6 +21,58 @@ def add_params_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE",
                         help="TOML parameter file ([sha], [ema], [surface]; SI units) "
                              "overriding Table 5")
+
+
+def add_dask_options(parser: argparse.ArgumentParser, what: str) -> None:
+    """Add ``--dask ADDRESS`` and ``--dask-local N`` to a subcommand.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    what : str
+        What runs on the cluster, for the help text (e.g. ``"the runs"``).
+    """
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help=f"run {what} on an existing Dask scheduler (tcp://host:8786)")
+    parser.add_argument("--dask-local", type=int, default=None, metavar="N",
+                        help=f"run {what} on a local Dask cluster of N worker processes")
+
+
+def check_dask_options(args) -> bool:
+    """Check ``--dask`` / ``--dask-local`` (:func:`add_dask_options`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    bool
+        Whether a Dask cluster is asked for.
+
+    Raises
+    ------
+    ParameterError
+        Both given, an empty address, a worker count outside [1, 256], or
+        dask.distributed not installed.
+    """
+    from ..errors import ParameterError, check_int
+    if args.dask is not None and args.dask_local is not None:
+        raise ParameterError("--dask and --dask-local exclude each other; allowed one")
+    if args.dask_local is not None:
+        check_int("--dask-local", args.dask_local, low=1, high=256)
+    if args.dask is not None and not args.dask.strip():
+        raise ParameterError("--dask '' is empty; allowed a scheduler address such as "
+                             "tcp://host:8786")
+    if args.dask is None and args.dask_local is None:
+        return False
+    import importlib.util
+    if importlib.util.find_spec("distributed") is None:
+        raise ParameterError("--dask/--dask-local need dask.distributed: pip install "
+                             "'hasctl[dask]'")
+    return True
 
 
 def params_from_args(args):

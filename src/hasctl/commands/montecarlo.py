@@ -10,6 +10,8 @@ folder's state.json). ``--dask ADDRESS`` / ``--dask-local N`` run the chunks on 
 
 from __future__ import annotations
 
+from . import add_dask_options, check_dask_options
+
 __all__ = ["register", "prepare", "run"]
 
 _DEFINITION = ("n", "scenario", "strategy", "seed", "uncertainty", "noise", "no_linear")
@@ -47,10 +49,7 @@ def register(sub) -> None:
                    help="local worker processes (default: the CPUs available; 1 = serial)")
     p.add_argument("--chunk", type=int, default=None, metavar="RUNS",
                    help="runs per task (default: about 8 tasks per worker, at most 16)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None,
-                   help="run on an existing Dask scheduler (tcp://host:8786)")
-    p.add_argument("--dask-local", type=int, default=None, metavar="N",
-                   help="run on a local Dask cluster of N worker processes")
+    add_dask_options(p, "the runs")
     p.add_argument("--out", metavar="DIR", default="mc", help="output folder (default mc/)")
     p.add_argument("--resume", action="store_true",
                    help="continue the interrupted study in --out")
@@ -79,18 +78,7 @@ def prepare(args) -> dict:
     from ..errors import ParameterError, check_int
     from ..fs import check_folder_target
     out = check_folder_target(args.out)
-    if args.dask is not None and args.dask_local is not None:
-        raise ParameterError("--dask and --dask-local exclude each other; allowed one")
-    if args.dask_local is not None:
-        check_int("--dask-local", args.dask_local, low=1, high=256)
-    if args.dask is not None and not args.dask.strip():
-        raise ParameterError("--dask '' is empty; allowed a scheduler address such as "
-                             "tcp://host:8786")
-    if args.dask is not None or args.dask_local is not None:
-        import importlib.util
-        if importlib.util.find_spec("distributed") is None:
-            raise ParameterError("--dask/--dask-local need dask.distributed: pip install "
-                                 "'hasctl[dask]'")
+    check_dask_options(args)
     chunk = None if args.chunk is None else check_int("--chunk", args.chunk, low=1,
                                                       high=10**6)
     kw = {"out": out, "workers": None, "chunk": chunk, "dask": args.dask,

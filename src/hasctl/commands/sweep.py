@@ -7,12 +7,14 @@ response ``theta_c / theta_ref`` of a whole strategy. ``--amplitude`` (or a list
 [mrad] for ``--closed``. The linear prediction beside each estimate is the discrete-time
 loop as implemented, for a fixed-gain strategy (``pid``, or the PIDs of ``classical`` for a
 broken loop); a scheduled strategy has none (its estimate is amplitude-dependent by
-nature). Writes ``DIR/results.json``, ``DIR/README.md``, ``DIR/sweep.png`` atomically.
+nature). Each frequency is one run through :func:`~hasctl.simulation.simulate_many`: the
+local pool (``--workers``) or a Dask cluster (``--dask ADDRESS``, ``--dask-local N``;
+the same numbers). Writes ``DIR/results.json``, ``DIR/README.md``, ``DIR/sweep.png`` atomically.
 """
 
 from __future__ import annotations
 
-from . import add_params_option, params_from_args
+from . import add_dask_options, add_params_option, check_dask_options, params_from_args
 
 __all__ = ["register", "prepare", "run"]
 
@@ -52,7 +54,8 @@ def register(sub) -> None:
     p.add_argument("--points", type=int, default=16, metavar="N",
                    help="points of the default grid (default 16)")
     p.add_argument("--workers", type=int, default=2, metavar="N",
-                   help="worker processes (default 2; 1 = serial)")
+                   help="local worker processes (default 2; 1 = serial)")
+    add_dask_options(p, "the frequencies (one run each)")
     p.add_argument("--out", default="sweep", metavar="DIR", help="output folder")
     add_params_option(p)
     p.set_defaults(func=run, prepare=prepare)
@@ -111,8 +114,22 @@ def prepare(args):
         raise ParameterError(f"--points = {args.points} is not allowed; allowed an integer "
                              "in [2, 200]")
     check_folder_target(args.out)
+    check_dask_options(args)
     return loop, amps, strategy, freqs, params_from_args(args), \
         local_workers(args.workers, "--workers")
+
+
+def _record(loop, sw, strategy, params) -> dict:
+    """The sweep's record with its discrete-time linear prediction where one exists."""
+    from ..analysis.sweep import command_response_linear, loop_response, sweep_record
+    fixed = not strategy.fuzzy and not strategy.force_loop
+    pure_pid = fixed and not strategy.trajectory and not strategy.feedforward
+    lin = None
+    if loop == "command" and pure_pid:
+        lin = command_response_linear(sw.omega, strategy.gains, params, dt=1e-4)
+    elif loop != "command" and fixed:
+        lin = loop_response(loop, sw.omega, strategy.gains, params, dt=1e-4)
+    return sweep_record(sw, lin)
 
 
 def run(args) -> int:
@@ -128,31 +145,26 @@ def run(args) -> int:
     int
         Exit status (0).
     """
-    from ..analysis.sweep import (
-        AVERAGE_PERIODS,
-        SETTLE_TIME_S,
-        command_response_linear,
-        frequency_grid,
-        loop_response,
-        sine_stream,
-        sweep_record,
-    )
+    from ..analysis.sweep import AVERAGE_PERIODS, SETTLE_TIME_S, frequency_grid, sine_stream
     from ..report.sweep import write_sweep
     loop, amps, strategy, freqs, params, workers = prepare(args)
     if freqs is None:
         freqs = frequency_grid(10_000.0, args.points)
-    fixed = not strategy.fuzzy and not strategy.force_loop
-    pure_pid = fixed and not strategy.trajectory and not strategy.feedforward
     records = []
-    for a in amps:
-        print(f"sweep {loop}, amplitude {a:g}, {len(freqs)} frequencies, {workers} workers")
-        sw = sine_stream(loop, a, freqs, strategy, params, workers=workers)
-        lin = None
-        if loop == "command" and pure_pid:
-            lin = command_response_linear(sw.omega, strategy.gains, params, dt=1e-4)
-        elif loop != "command" and fixed:
-            lin = loop_response(loop, sw.omega, strategy.gains, params, dt=1e-4)
-        records.append(sweep_record(sw, lin))
+    executor, close, where_run = None, (lambda: None), f"{workers} workers"
+    if args.dask is not None or args.dask_local is not None:
+        from ..simulation.cluster import dask_client
+        sine_stream(loop, amps[0], [freqs[-1]], strategy, params)   # warm the cache
+        client, close = dask_client(args.dask, args.dask_local)
+        executor, where_run = client.get_executor(pure=False), "Dask"
+    try:
+        for a in amps:
+            print(f"sweep {loop}, amplitude {a:g}, {len(freqs)} frequencies, {where_run}")
+            sw = sine_stream(loop, a, freqs, strategy, params, workers=workers,
+                             executor=executor)
+            records.append(_record(loop, sw, strategy, params))
+    finally:
+        close()
     where = {"sha": "the SHA's valve current u_sv (other loop closed)",
              "ema": "the EMA's motor voltage u_m (other loop closed)",
              "command": "the pilot command theta_ref (closed loop)"}[loop]

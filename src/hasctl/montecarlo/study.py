@@ -274,7 +274,7 @@ def _write_state(out: Path, state: dict) -> None:
 def _executor(workers: int, dask_address, dask_local):
     """``(submit, wait_first, close, n_workers)`` of the chosen executor."""
     if dask_address is not None or dask_local is not None:
-        from .dask import dask_executor
+        from ..simulation.cluster import dask_executor
         return dask_executor(dask_address, dask_local)
     if workers == 1:
         return None

@@ -125,8 +125,9 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     workers : int, optional
         Worker processes of the default executor (default :func:`default_workers`,
         the CPUs available to this process); 1 runs the jobs in this process.
-    log_every : int
-        Logging decimation of every run.
+    log_every : int or sequence of int
+        Logging decimation of every run, or one per job (e.g. a frequency sweep logs
+        each frequency's run at its own rate) [samples].
     returns : {"result", "metrics"}
         Return full :class:`SimulationResult` objects, or only their metrics dicts
         (much less data to send back from worker processes: a 5-s run logs ~20 MB).
@@ -161,6 +162,14 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
     check_choice("errors =", errors, _ERRORS)
     if reduce is not None and not callable(reduce):
         raise ParameterError(f"reduce = {shorten(reduce)} must be a callable of one result")
+    jobs = list(jobs)
+    if isinstance(log_every, (list, tuple)):
+        if len(log_every) != len(jobs):
+            raise ParameterError(f"log_every has {len(log_every)} entries for {len(jobs)} "
+                                 "jobs; allowed one integer, or one per job")
+        every = list(log_every)
+    else:
+        every = [log_every] * len(jobs)
     packed = []
     for i, job in enumerate(jobs):
         if not isinstance(job, (tuple, list)) or not 2 <= len(job) <= 4:
@@ -168,7 +177,7 @@ def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
         sc, st = job[0], job[1]
         params = job[2] if len(job) > 2 and job[2] is not None else TABLE5
         opts = job[3] if len(job) > 3 and job[3] is not None else DEFAULT_OPTIONS
-        packed.append((sc, st, params, opts, log_every, returns, reduce, errors))
+        packed.append((sc, st, params, opts, every[i], returns, reduce, errors))
     if progress is not None and not callable(progress):
         raise ParameterError(f"progress = {shorten(progress)} must be a callable "
                              "progress(done, total)")
