@@ -40,14 +40,25 @@ def test_points_cover_all_corners():
     assert np.all((pts >= 0.1) & (pts <= 1.15))
 
 
-def test_envelope_worst_case_consistent_with_full_path():
-    e = gain_envelope(n_interior=4, quick=True)
+def _reference_margins(g, loop, dt):
+    """Independent paths: control.interconnect (continuous) or the discrete loop
+    assembled from P_d(z) and C(z) by transfer-function algebra (hasctl.analysis.sweep)."""
+    if dt is None:
+        return loop_margins(gains=g, loop=loop)        # interconnect path, 4000 points
+    from hasctl.analysis.sweep import discrete_margins
+    return discrete_margins(loop, g, dt=dt)
+
+
+@pytest.mark.parametrize("dt", [None, 1e-4])
+def test_envelope_worst_case_consistent_with_full_path(dt):
+    from hasctl.analysis.requirements import Requirements
+    e = gain_envelope(n_interior=4, quick=True, requirements=Requirements(sample_time_s=dt))
     w = e.worst()
     for loop in ("sha", "ema"):
         kp = w[loop]["gain_margin_db_at_kprime"]
         g = DEFAULT_RANGES.gains_at([kp[f"sha_{k}"] for k in ("kp", "ki", "kd")],
                                     [kp[f"ema_{k}"] for k in ("kp", "ki", "kd")])
-        ref = loop_margins(gains=g, loop=loop)  # interconnect path, 4000-point grid
+        ref = _reference_margins(g, loop, dt)
         # same brentq-refined crossing on different grids: 1e-6 relative
         assert w[loop]["gain_margin_db"] == pytest.approx(ref.gain_margin_db, rel=1e-6)
     assert e.to_dict()["all_frozen_stable"]
@@ -61,7 +72,7 @@ def test_uniform_scaling_shifts_gain_margin_and_detects_instability():
     d = {f"sha_{k}": (getattr(base.sha, k),) * 2 for k in ("kp", "ki", "kd")}
     d.update({f"ema_{k}": (0.0, c * getattr(base.ema, k)) for k in ("kp", "ki", "kd")})
     e = gain_envelope(ranges=GainRanges(**d), n_interior=0, quick=True)
-    nominal = loop_margins(gains=base, loop="ema").gain_margin_db
+    nominal = _reference_margins(base, "ema", e.requirements.sample_time_s).gain_margin_db
     for a_kp in (0.1, 1.15):
         sel = np.all(np.isclose(e.points[:, 3:], a_kp), axis=1)
         expect = nominal - 20 * math.log10(a_kp * c)

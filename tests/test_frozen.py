@@ -16,10 +16,10 @@ import pytest
 
 from hasctl.analysis.frozen import (
     FrozenGains,
-    _response,
     frozen_gains,
     frozen_loop,
     frozen_margins,
+    loop_frequency_function,
     reachable_gain_sets,
     robustness,
 )
@@ -46,36 +46,47 @@ def test_position_loops_match_loop_margins(loop):
         assert a == pytest.approx(b, rel=1e-9)
 
 
-def _tf_pid(kp, ki, kd, wd):
-    s = control.tf("s")
-    return kp + ki / s + kd * s / (1 + s / wd)
+def _tf_pid(kp, ki, kd, wd, dt=None):
+    if dt is None:
+        s = control.tf("s")
+        return kp + ki / s + kd * s / (1 + s / wd)
+    # the kernel's PID by hand (docs of hasctl.controllers.kernels.pid): forward-Euler
+    # integral after the output, Tustin filter d_k = a d_{k-1} + b (e_k - e_{k-1})
+    a, b = (2 - wd * dt) / (2 + wd * dt), 2 * wd / (2 + wd * dt)
+    z = control.tf([1.0, 0.0], [1.0], dt)
+    return kp + ki * dt / (z - 1) + kd * b * (z - 1) / (z - a)
 
 
-def _interconnect_loop(fg: FrozenGains, loop: str):
-    """L at the broken input, assembled by control.interconnect from tf PIDs."""
+def _interconnect_loop(fg: FrozenGains, loop: str, dt=None):
+    """L at the broken input, assembled by control.interconnect from tf PIDs (with ``dt``:
+    the plant sampled by control.c2d with a zero-order hold, the PIDs in z)."""
     P = Plant(TABLE5).linear()
+    if dt is not None:
+        P = control.c2d(P, dt, method="zoh", name="P", copy_names=True)
     g = fg.gains
     (fs, fm, wf) = fg.force
+    ts = 0 if dt is None else dt
     blocks = [P,
-              control.tf2ss(_tf_pid(g.sha.kp, g.sha.ki, g.sha.kd, g.sha.omega_d),
+              control.tf2ss(_tf_pid(g.sha.kp, g.sha.ki, g.sha.kd, g.sha.omega_d, dt),
                             inputs="e_s", outputs="c_s", name="ps"),
-              control.tf2ss(_tf_pid(g.ema.kp, g.ema.ki, g.ema.kd, g.ema.omega_d),
+              control.tf2ss(_tf_pid(g.ema.kp, g.ema.ki, g.ema.kd, g.ema.omega_d, dt),
                             inputs="e_m", outputs="c_m", name="pm"),
-              control.tf2ss(_tf_pid(*fs, wf), inputs="e_fs", outputs="c_fs", name="fs"),
-              control.tf2ss(_tf_pid(*fm, wf), inputs="e_fm", outputs="c_fm", name="fm"),
-              control.summing_junction(["-x_s"], "e_s", name="se_s"),
-              control.summing_junction(["-x_m"], "e_m", name="se_m"),
+              control.tf2ss(_tf_pid(*fs, wf, dt), inputs="e_fs", outputs="c_fs", name="fs"),
+              control.tf2ss(_tf_pid(*fm, wf, dt), inputs="e_fm", outputs="c_fm", name="fm"),
+              control.summing_junction(["-x_s"], "e_s", name="se_s", dt=ts),
+              control.summing_junction(["-x_m"], "e_m", name="se_m", dt=ts),
               control.ss([], [], [], [[-0.5, 0.5]], inputs=["F_s", "F_m"], outputs=["e_fs"],
-                         name="sfs"),
+                         name="sfs", dt=ts),
               control.ss([], [], [], [[0.5, -0.5]], inputs=["F_s", "F_m"], outputs=["e_fm"],
-                         name="sfm")]
+                         name="sfm", dt=ts)]
     if loop == "sha":
-        blocks.append(control.summing_junction(["c_m", "c_fm"], "u_m", name="sum_um"))
-        blocks.append(control.summing_junction(["-c_s", "-c_fs"], "L", name="L"))
+        blocks.append(control.summing_junction(["c_m", "c_fm"], "u_m", name="sum_um", dt=ts))
+        blocks.append(control.summing_junction(["-c_s", "-c_fs"], "L", name="L", dt=ts))
         inp = "u_sv"
     else:
-        blocks.append(control.summing_junction(["c_s", "c_fs"], "u_sv", name="sum_usv"))
-        blocks.append(control.summing_junction(["-c_m", "-c_fm"], "L", name="L"))
+        blocks.append(control.summing_junction(["c_s", "c_fs"], "u_sv", name="sum_usv",
+                                               dt=ts))
+        blocks.append(control.summing_junction(["-c_m", "-c_fm"], "L", name="L", dt=ts))
         inp = "u_m"
     return control.interconnect(blocks, inplist=[inp], outlist=["L"], inputs=[inp],
                                 outputs=["L"], check_unused=False)
@@ -89,7 +100,7 @@ def test_force_loops_match_an_interconnect_assembly(loop, which):
     A, b, c, d, _ = frozen_loop(LIN, TABLE5, fg, loop)
     ref = _interconnect_loop(fg, loop)
     w = np.logspace(-1, 4, 40)
-    mine = _response(A, b, c, d)(w)
+    mine = loop_frequency_function(A, b, c, d)(w)
     theirs = np.array([complex(np.squeeze(ref(1j * x))) for x in w])
     # two realisations of the same loop: the relative error is rounding of the SI-scaled
     # matrices (entries over 15 decades). The interconnect side (tf PIDs converted to
@@ -98,6 +109,74 @@ def test_force_loops_match_an_interconnect_assembly(loop, which):
     # while frozen_loop agrees with a balanced direct solve c (jwI - A)^-1 b to 5e-10
     # (measured); 1e-6 leaves room for the reference, a wrong sign or gain is O(1)
     assert np.allclose(mine, theirs, rtol=1e-6, atol=0.0)
+
+
+@pytest.mark.parametrize("loop", ["sha", "ema"])
+@pytest.mark.parametrize("which", [0, 70, -1])
+def test_discrete_force_loops_match_an_interconnect_assembly(loop, which):
+    """The discrete-time frozen loop (the robustness standard) against python-control:
+    the plant sampled by control.c2d, the PIDs written in z by hand."""
+    dt = 1e-4
+    fg = reachable_gain_sets(STRATEGIES["intelligent"], n_interior=2)[which]
+    A, b, c, d, _ = frozen_loop(LIN, TABLE5, fg, loop, dt)
+    ref = _interconnect_loop(fg, loop, dt)
+    w = np.logspace(-1, np.log10(0.99 * np.pi / dt), 40)
+    mine = loop_frequency_function(A, b, c, d, dt)(w)
+    theirs = np.array([complex(np.squeeze(ref(np.exp(1j * x * dt)))) for x in w])
+    # as the continuous test (rounding of SI-scaled matrices, most of it in the
+    # reference's tf -> ss conversion), plus the z - 1 ~ j w dt cancellation of the
+    # integrators at 0.1 rad/s (1e-5 of unity: a digit more of rounding); measured
+    # below 1e-6; a wrong sign, gain or missing sample of delay is O(1e-2) or more
+    assert np.allclose(mine, theirs, rtol=1e-5, atol=0.0)
+
+
+def test_discrete_standard_of_the_pid_equals_the_transfer_function_assembly():
+    """frozen_loop(dt) for the pid against hasctl.analysis.sweep.loop_response(dt), which
+    builds the same discrete loop from P_d(z) and C(z) by transfer-function algebra."""
+    from hasctl.analysis.sweep import loop_response
+    st = STRATEGIES["pid"]
+    w = np.geomspace(0.1, 3e4, 60)
+    for loop in ("sha", "ema"):
+        A, b, c, d, _ = frozen_loop(LIN, TABLE5, frozen_gains(st), loop, 1e-4)
+        mine = loop_frequency_function(A, b, c, d, 1e-4)(w)
+        ref = loop_response(loop, w, st.gains, TABLE5, dt=1e-4)
+        # two assemblies of one loop; rounding as above (measured 1.4e-7 at 0.1 rad/s)
+        assert np.allclose(mine, ref, rtol=1e-6, atol=0.0)
+
+
+@pytest.mark.parametrize("name", ["pid", "classical", "intelligent"])
+def test_no_phase_crossover_hides_at_nyquist(name):
+    """The discrete grid stops at 0.999 of Nyquist, where L is real: if L(-1) were
+    negative with |L| > 10^(-GM/20) the gain margin would be set there and missed."""
+    dt = 1e-4
+    rob = robustness(STRATEGIES[name], TABLE5)
+    for fg in reachable_gain_sets(STRATEGIES[name], n_interior=4):
+        for loop in ("sha", "ema"):
+            A, b, c, d, _ = frozen_loop(LIN, TABLE5, fg, loop, dt)
+            L = complex(loop_frequency_function(A, b, c, d, dt)(np.array([np.pi / dt]))[0])
+            assert abs(L.imag) < 1e-9 * max(1.0, abs(L))          # real at z = -1
+            gm = rob.worst[loop]["gain_margin_db"]
+            assert L.real > 0 or abs(L) < 10 ** (-gm / 20), (fg.label, loop, L)
+
+
+def test_discrete_and_continuous_standards_side_by_side():
+    """The sampled loop loses phase (zero-order hold ~ w dt/2) and so gain margin: each
+    loop's discrete GM is below its continuous one, by about the hold's phase at the
+    phase crossover turned into gain through the loop's slope (a few tenths of a dB at
+    w_pc ~ 1e3 rad/s, dt = 1e-4 s); the PM moves less (lower crossover)."""
+    from hasctl.analysis.requirements import Requirements
+    for name in ("pid", "classical", "intelligent"):
+        st = STRATEGIES[name]
+        cont = robustness(st, TABLE5, requirements=Requirements(sample_time_s=None))
+        disc = robustness(st, TABLE5)
+        for loop in ("sha", "ema"):
+            gc, gd = cont.worst[loop]["gain_margin_db"], disc.worst[loop]["gain_margin_db"]
+            pc, pd = (cont.worst[loop]["phase_margin_deg"],
+                      disc.worst[loop]["phase_margin_deg"])
+            # bounds: a hold at 1e4 Hz costs 0.05-2 dB here; 1 deg bounds the PM change at
+            # crossovers below 300 rad/s (w dt/2 = 0.86 deg)
+            assert 0.05 < gc - gd < 2.0, (name, loop, gc, gd)
+            assert 0.0 <= pc - pd < 1.0, (name, loop, pc, pd)
 
 
 def test_reachable_sets_of_a_scheduled_strategy():
@@ -123,6 +202,7 @@ def test_reachable_sets_of_a_scheduled_strategy():
 def test_robustness_flags_a_loop_below_the_requirement():
     st = STRATEGIES["pid"]
     ok = robustness(st, TABLE5)
+    # the stored pid is tuned under this standard (the tuning constraint): it meets it
     assert ok.meets and ok.all_stable and ok.n_sets == 1
     # 2.5x the EMA gains: the loop-at-a-time EMA margin falls (13.4 dB -> about 5.5 dB)
     g = st.gains

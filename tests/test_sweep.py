@@ -124,6 +124,26 @@ def test_small_amplitude_estimate_matches_the_discrete_loop(loop, amp):
         assert abs(db) < 0.1 and abs(deg) < 0.5, (p.frequency_hz, db, deg)
 
 
+@pytest.mark.parametrize("loop, amp", [("sha", 0.005), ("ema", 0.5)])
+def test_force_loop_strategy_estimate_matches_the_discrete_frozen_loop(loop, amp):
+    """The robustness standard's discrete loop with the force loops closed (classical:
+    fixed PIDs, trajectory and feed-forward outside the loop at zero command, force
+    loops at mid-range K' = 0.5) against the nonlinear loop; tolerances as above."""
+    from hasctl.analysis.sweep import strategy_loop_response
+    from hasctl.controllers.strategies import STRATEGIES
+    st = STRATEGIES["classical"].replace(force_loop=True)
+    sw = sine_stream(loop, amp, frequencies=[2.0, 20.0, 200.0], strategy=st, workers=2)
+    Ld = strategy_loop_response(loop, sw.omega, st, dt=DT)
+    Lp = loop_response(loop, sw.omega, st.gains, dt=DT)       # without the force loops
+    # the force loops matter here: leaving them out is off by more than the tolerance
+    assert np.any(np.abs(20 * np.log10(np.abs(Ld / Lp))) > 0.1)
+    for p, ld in zip(sw.points, Ld, strict=True):
+        assert p.limited_fraction == 0.0 and p.residue < 1e-3
+        db = 20 * np.log10(abs(p.response) / abs(ld))
+        deg = np.degrees(np.angle(p.response / ld))
+        assert abs(db) < 0.1 and abs(deg) < 0.5, (p.frequency_hz, db, deg)
+
+
 def _saturation_df(r):
     """Describing function of a unit-slope saturation at input amplitude r = A / limit."""
     if r <= 1.0:

@@ -23,6 +23,13 @@ import numpy as np
 from ..controllers.ranges import DEFAULT_RANGES, KPRIME_UNIVERSE, GainRanges
 from ..plant import Plant
 from .frequency import log_grid, response_function
+from .frozen import (
+    MARGIN_GRID_NYQUIST_FRACTION,
+    FrozenGains,
+    frozen_loop,
+    loop_frequency_function,
+    plant_visible_poles,
+)
 from .interconnect import broken_loop_direct, is_stable
 from .margins import closed_loop_from_broken, json_float, margins_from_response
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
@@ -112,7 +119,8 @@ class GainEnvelope:
                 "all_frozen_stable": bool(np.all(self.stable)),
                 "n_unstable": int(np.sum(~self.stable)),
                 "worst": self.worst(), "ranges": self.ranges.to_dict(),
-                "kprime_universe": list(KPRIME_UNIVERSE), "statement": STATEMENT}
+                "kprime_universe": list(KPRIME_UNIVERSE), "statement": STATEMENT,
+                "sample_time_s": self.requirements.sample_time_s}
 
     def plot(self, fig=None):
         """PM vs GM of every frozen point for both loops (corners marked); returns the figure."""
@@ -153,7 +161,10 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
     quick : bool
         Coarser frequency grid (1e-3 .. 1e5 rad/s, 1000 points instead of 2000).
     requirements : Requirements
-        Limits used for ``meets_requirement_everywhere``.
+        Limits used for ``meets_requirement_everywhere``, and the loop the margins are
+        read on (``sample_time_s``: the discrete-time loop as implemented at that period
+        [s], the default, on a grid from 1e-3 rad/s to just below Nyquist; None: the
+        continuous-time loop).
 
     Returns
     -------
@@ -162,7 +173,9 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
     plant = Plant() if plant is None else plant
     lin = plant.linear()
     points, is_corner = envelope_points(n_interior)
-    w = log_grid(1e-3, 1e5, 1000 if quick else 2000)
+    dt = requirements.sample_time_s
+    top = 1e5 if dt is None else min(1e5, MARGIN_GRID_NYQUIST_FRACTION * math.pi / dt)
+    w = log_grid(1e-3, top, 1000 if quick else 2000)
     gm = {k: np.empty(len(points)) for k in ("sha", "ema")}
     pm = {k: np.empty(len(points)) for k in ("sha", "ema")}
     ms = {k: np.empty(len(points)) for k in ("sha", "ema")}
@@ -170,13 +183,20 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
     for j, kp in enumerate(points):
         gains = ranges.gains_at(kp[:3], kp[3:])
         for loop in ("sha", "ema"):
-            sys = broken_loop_direct(lin, gains, loop)
-            m = margins_from_response(response_function(sys, 0, "L"), w)
+            if dt is not None:
+                fg = FrozenGains(gains, None, "envelope")
+                A, b, c, d, A_cl = frozen_loop(lin, plant.params, fg, loop, dt)
+                m = margins_from_response(loop_frequency_function(A, b, c, d, dt), w)
+                if loop == "sha":
+                    stable[j] = is_stable(plant_visible_poles(A_cl, fg, dt))
+            else:
+                sys = broken_loop_direct(lin, gains, loop)
+                m = margins_from_response(response_function(sys, 0, "L"), w)
+                if loop == "sha":
+                    stable[j] = is_stable(np.linalg.eigvals(closed_loop_from_broken(sys)))
             gm[loop][j] = m.gain_margin_db
             pm[loop][j] = m.phase_margin_deg
             ms[loop][j] = m.sensitivity_peak
-            if loop == "sha":
-                stable[j] = is_stable(np.linalg.eigvals(closed_loop_from_broken(sys)))
     for d in (gm, pm):
         for v in d.values():
             v[~np.isfinite(v)] = math.inf

@@ -35,14 +35,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..controllers.gains import GainSet, pid_matrices
+from ..controllers.gains import GainSet, discrete_pid_matrices, pid_matrices
 from ..controllers.ranges import KPRIME_UNIVERSE
 from .interconnect import is_stable
 from .margins import margins_from_response
 
 __all__ = ["FrozenGains", "frozen_gains", "frozen_loop", "frozen_margins",
            "neutral_controller_modes", "plant_visible_poles",
-           "reachable_gain_sets", "robustness", "Robustness", "is_robust"]
+           "reachable_gain_sets", "robustness", "Robustness", "is_robust",
+           "loop_frequency_function", "margin_grid", "equivalent_poles"]
 
 _LOOPS = ("sha", "ema")
 
@@ -167,7 +168,7 @@ def _with_corners(g: GainSet, base: GainSet) -> GainSet:
         ema=dataclasses.replace(g.ema, omega_d=base.ema.omega_d))
 
 
-def _controller(fg: FrozenGains):
+def _controller(fg: FrozenGains, dt: float | None = None):
     """State-space matrices of the frozen controller: y = [x_s, x_m, F_s, F_m] -> [u_sv, u_m].
 
     Position loops act on ``e = 0 - x`` (zero reference: loop analysis), force loops on
@@ -176,17 +177,25 @@ def _controller(fg: FrozenGains):
     state (the minimal realisation of the same transfer functions): two integrators of
     ``e_fs`` and ``-e_fs`` would add a mode at s = 0 (their sum) that no input reaches
     and no gain moves, and would make every frozen loop look marginally unstable.
+
+    ``dt`` [s]: the discrete controller as the kernel runs it
+    (:func:`~hasctl.controllers.gains.discrete_pid_matrices`, the integral state without
+    its gain, so the shared force block works the same way); None: ``C(s)``.
     """
+    def block(kp, ki, kd, wd):
+        if dt is None:
+            return pid_matrices(kp, ki, kd, wd)
+        return discrete_pid_matrices(kp, ki, kd, wd, dt)
     blocks = []   # (A, B row-combination of y, [(output index, C, D)])
     for k, (act, row) in enumerate(((fg.gains.sha, [-1.0, 0.0, 0.0, 0.0]),
                                     (fg.gains.ema, [0.0, -1.0, 0.0, 0.0]))):
-        A, B, C, D = pid_matrices(act.kp, act.ki, act.kd, act.omega_d)
+        A, B, C, D = block(act.kp, act.ki, act.kd, act.omega_d)
         blocks.append((A, B @ np.array([row]), [(k, C[0], D[0] @ np.array([row]))]))
     if fg.force is not None:
         (s_kp, s_ki, s_kd), (m_kp, m_ki, m_kd), wf = fg.force
         row = np.array([[0.0, 0.0, -0.5, 0.5]])                  # e_fs; e_fm = -e_fs
-        A, B, Cs, Ds = pid_matrices(s_kp, s_ki, s_kd, wf)
-        _A, _B, Cm, Dm = pid_matrices(m_kp, m_ki, m_kd, wf)    # same A, B (gain-free)
+        A, B, Cs, Ds = block(s_kp, s_ki, s_kd, wf)
+        _A, _B, Cm, Dm = block(m_kp, m_ki, m_kd, wf)    # same A, B (gain-free)
         blocks.append((A, B @ row, [(0, Cs[0], Ds[0] @ row), (1, -Cm[0], -(Dm[0] @ row))]))
     n = sum(b[0].shape[0] for b in blocks)
     Ak, Bk, Ck, Dk = np.zeros((n, n)), np.zeros((n, 4)), np.zeros((2, n)), np.zeros((2, 4))
@@ -202,8 +211,10 @@ def _controller(fg: FrozenGains):
     return Ak, Bk, Ck, Dk
 
 
-def _plant(lin, params):
-    """Plant matrices with outputs y = [x_s, x_m, F_s, F_m] and inputs [u_sv, u_m]."""
+def _plant(lin, params, dt: float | None = None):
+    """Plant matrices with outputs y = [x_s, x_m, F_s, F_m] and inputs [u_sv, u_m];
+    with ``dt`` [s] discretised with a zero-order hold (``control.c2d``, ``"zoh"``: the
+    engine holds each command over the sample)."""
     A = np.asarray(lin.A, dtype=float)
     B = np.asarray(lin.B, dtype=float)
     labels = list(lin.state_labels)
@@ -216,10 +227,14 @@ def _plant(lin, params):
     Cy[2, ixs], Cy[2, ixc] = params.sha.connection_stiffness, -params.sha.connection_stiffness
     Cy[3, ixm], Cy[3, ixc] = params.ema.connection_stiffness, -params.ema.connection_stiffness
     Bu = B[:, [ins.index("u_sv"), ins.index("u_m")]]
+    if dt is not None:
+        import control
+        Pd = control.c2d(control.ss(A, Bu, Cy, np.zeros((4, 2))), dt, method="zoh")
+        A, Bu = np.asarray(Pd.A, dtype=float), np.asarray(Pd.B, dtype=float)
     return A, Bu, Cy
 
 
-def frozen_loop(lin, params, fg: FrozenGains, loop: str = "sha"):
+def frozen_loop(lin, params, fg: FrozenGains, loop: str = "sha", dt: float | None = None):
     """The loop broken at one plant input with everything else closed.
 
     Parameters
@@ -232,19 +247,25 @@ def frozen_loop(lin, params, fg: FrozenGains, loop: str = "sha"):
         The frozen controller.
     loop : {"sha", "ema"}
         Where the loop is broken (``u_sv`` [A] or ``u_m`` [V]).
+    dt : float, optional
+        Sample period [s]: the discrete-time loop as implemented (the plant with a
+        zero-order hold, the controller as the kernel computes it, the command of sample
+        k from the measurement of sample k); None: the continuous-time loop.
 
     Returns
     -------
     A, b, c, d : ndarray
-        ``L(s) = c (sI - A)^-1 b + d``: from the broken input to minus the controller's
-        output in that channel (negative-feedback convention, ``S = 1/(1 + L)``).
+        ``L(s) = c (sI - A)^-1 b + d`` (``L(z)`` with ``z`` for ``s`` when ``dt`` is
+        given): from the broken input to minus the controller's output in that channel
+        (negative-feedback convention, ``S = 1/(1 + L)``).
     A_cl : ndarray
-        Closed-loop state matrix (loop closed again) [1/s].
+        Closed-loop state matrix (loop closed again) [1/s] (the transition matrix [-]
+        when ``dt`` is given).
     """
     j = _LOOPS.index(loop)
     o = 1 - j
-    Ap, Bu, Cy = _plant(lin, params)
-    Ak, Bk, Ck, Dk = _controller(fg)
+    Ap, Bu, Cy = _plant(lin, params, dt)
+    Ak, Bk, Ck, Dk = _controller(fg, dt)
     n, m = Ap.shape[0], Ak.shape[0]
     # u_o = Ck[o] z + Dk[o] Cy x (closed), u_j = w (broken); z' = Ak z + Bk Cy x
     A = np.zeros((n + m, n + m))
@@ -260,7 +281,7 @@ def frozen_loop(lin, params, fg: FrozenGains, loop: str = "sha"):
     return A, b, c, d, A_cl
 
 
-def neutral_controller_modes(fg: FrozenGains) -> np.ndarray:
+def neutral_controller_modes(fg: FrozenGains, dt: float | None = None) -> np.ndarray:
     """Controller state directions that neither move nor act: ``Ak z = 0``, ``Ck z = 0``.
 
     With the force loops on, the controller has three integrators (SHA and EMA position,
@@ -270,10 +291,15 @@ def neutral_controller_modes(fg: FrozenGains) -> np.ndarray:
     moves) and it cannot grow (it is a drift of internal states left by a transient), so
     the stability test of the robustness standard leaves it out; every other mode counts.
 
+    In discrete time (``dt``) the same directions hold still, ``(A_k - I) z = 0``, and
+    give an exact eigenvalue ``z = 1``.
+
     Parameters
     ----------
     fg : FrozenGains
         The frozen controller.
+    dt : float, optional
+        Sample period [s] of the discrete controller (None: continuous).
 
     Returns
     -------
@@ -283,7 +309,9 @@ def neutral_controller_modes(fg: FrozenGains) -> np.ndarray:
         normalisation; r = 0 without force loops).
     """
     from scipy.linalg import null_space
-    Ak, _Bk, Ck, _Dk = _controller(fg)
+    Ak, _Bk, Ck, _Dk = _controller(fg, dt)
+    if dt is not None:
+        Ak = Ak - np.eye(Ak.shape[0])
     M = np.vstack([Ak, Ck])
     scale = np.maximum(np.abs(M).max(axis=1, keepdims=True), 1e-300)
     # rows scaled to one: the gains span 15 decades; 1e-10 of the largest singular value
@@ -291,15 +319,20 @@ def neutral_controller_modes(fg: FrozenGains) -> np.ndarray:
     return null_space(M / scale, rcond=1e-10)
 
 
-def plant_visible_poles(A_cl, fg: FrozenGains) -> np.ndarray:
+def plant_visible_poles(A_cl, fg: FrozenGains, dt: float | None = None) -> np.ndarray:
     """Closed-loop poles without the controller's neutral modes [rad/s].
 
     Parameters
     ----------
     A_cl : ndarray
-        Closed-loop state matrix of :func:`frozen_loop` (plant states first) [1/s].
+        Closed-loop state matrix of :func:`frozen_loop` (plant states first) [1/s], or
+        its transition matrix [-] with ``dt``.
     fg : FrozenGains
         The frozen controller.
+    dt : float, optional
+        Sample period [s] of a discrete loop: its poles ``z`` are returned as the
+        equivalent continuous poles ``log(z)/dt`` [rad/s] (:func:`equivalent_poles`), so
+        that one stability test serves both.
 
     Returns
     -------
@@ -308,7 +341,37 @@ def plant_visible_poles(A_cl, fg: FrozenGains) -> np.ndarray:
         eigenvalues of ``A_cl`` when there are none, or when ``A_cl`` does not map them to
         zero to rounding, entry by entry: then nothing is dropped).
     """
-    N = neutral_controller_modes(fg)
+    if dt is not None:      # z = 1 + (eigenvalue of A_cl - I): the same deflation at 0
+        m = _visible(A_cl - np.eye(A_cl.shape[0]), neutral_controller_modes(fg, dt))
+        return equivalent_poles(m + 1.0, dt)
+    return _visible(A_cl, neutral_controller_modes(fg))
+
+
+def equivalent_poles(z, dt: float) -> np.ndarray:
+    """Continuous poles ``log(z)/dt`` of discrete poles ``z`` [rad/s].
+
+    Stable ``|z| < 1`` maps to ``Re < 0``. A pole at ``z = 0`` exactly (a state that one
+    sample forgets, e.g. a previous error that no gain reads) has no logarithm: it is
+    returned with ``Re = log(1e-300)/dt``, an arbitrarily fast stable pole.
+
+    Parameters
+    ----------
+    z : array_like of complex
+        Discrete poles [-].
+    dt : float
+        Sample period [s].
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    z = np.asarray(z, dtype=complex)
+    r = np.abs(z)
+    return (np.log(np.where(r > 0.0, r, 1e-300)) + 1j * np.angle(z)) / dt
+
+
+def _visible(A_cl, N) -> np.ndarray:
+    """Eigenvalues of ``A_cl`` without the exactly invariant null directions ``N``."""
     if N.shape[1] == 0:
         return np.linalg.eigvals(A_cl)
     n = A_cl.shape[0]
@@ -332,11 +395,25 @@ def plant_visible_poles(A_cl, fg: FrozenGains) -> np.ndarray:
     return np.linalg.eigvals(Bm[r:, r:])
 
 
-def _response(A, b, c, d):
-    """``w -> L(jw)``: balanced (diagonal similarity, SI entries span 15 decades), then
-    through an eigen-decomposition (one O(n^3) step, then O(n) per frequency); a
-    near-defective A (eigenvector condition > 1e8) falls back to one LU solve per
-    frequency."""
+def loop_frequency_function(A, b, c, d, dt: float | None = None):
+    """``w -> L(jw)`` (``L(e^{j w dt})`` with ``dt`` [s]) of ``L = c (xI - A)^-1 b + d``.
+
+    Balanced (diagonal similarity, SI entries span 15 decades), then through an
+    eigen-decomposition (one O(n^3) step, then O(n) per frequency); a near-defective A
+    (eigenvector condition > 1e8) falls back to one LU solve per frequency.
+
+    Parameters
+    ----------
+    A, b, c, d : ndarray
+        The loop of :func:`frozen_loop` (continuous [1/s], or discrete [-] with ``dt``).
+    dt : float, optional
+        Sample period [s] of a discrete loop.
+
+    Returns
+    -------
+    callable
+        ``f(w)`` for an array of frequencies [rad/s] -> ``L`` [-].
+    """
     from scipy.linalg import matrix_balance
     _, (scale, _) = matrix_balance(A, permute=False, separate=True)
     Ab = A * (1.0 / scale)[:, None] * scale[None, :]
@@ -346,20 +423,26 @@ def _response(A, b, c, d):
         eye = np.eye(A.shape[0])
 
         def f(w):
-            w = np.atleast_1d(np.asarray(w, float))
-            M = 1j * w[:, None, None] * eye[None] - Ab[None]
+            x = _variable(w, dt)
+            M = x[:, None, None] * eye[None] - Ab[None]
             rhs = np.broadcast_to(bb[None, :, None], (w.size, A.shape[0], 1))
             return np.linalg.solve(M, rhs)[:, :, 0] @ cb + d
         return f
     r = (cb @ V) * np.linalg.solve(V, bb)
 
     def g(w):
-        w = np.atleast_1d(np.asarray(w, float))
-        return (r[None, :] / (1j * w[:, None] - ev[None, :])).sum(axis=1) + d
+        return (r[None, :] / (_variable(w, dt)[:, None] - ev[None, :])).sum(axis=1) + d
     return g
 
 
-def frozen_margins(lin, params, fg: FrozenGains, loop: str = "sha", w=None, quick=True):
+def _variable(w, dt):
+    """``s = j w`` or ``z = e^{j w dt}`` on a grid ``w`` [rad/s]."""
+    w = np.atleast_1d(np.asarray(w, float))
+    return 1j * w if dt is None else np.exp(1j * w * dt)
+
+
+def frozen_margins(lin, params, fg: FrozenGains, loop: str = "sha", w=None, quick=True,
+                   dt: float | None = None):
     """Loop-at-a-time margins of one frozen gain set.
 
     Parameters
@@ -376,15 +459,47 @@ def frozen_margins(lin, params, fg: FrozenGains, loop: str = "sha", w=None, quic
         Frequency grid [rad/s].
     quick : bool
         Coarser default grid.
+    dt : float, optional
+        Sample period [s]: margins of the discrete-time loop as implemented (default
+        grid up to the Nyquist frequency, :func:`margin_grid`); None: continuous.
 
     Returns
     -------
     LoopMargins
         With ``stable`` from the closed-loop poles.
     """
-    A, b, c, d, A_cl = frozen_loop(lin, params, fg, loop)
-    return margins_from_response(_response(A, b, c, d), w, name=f"{loop} ({fg.label})",
-                                 quick=quick, poles=plant_visible_poles(A_cl, fg))
+    A, b, c, d, A_cl = frozen_loop(lin, params, fg, loop, dt)
+    w = margin_grid(dt, quick) if w is None else w
+    return margins_from_response(loop_frequency_function(A, b, c, d, dt), w,
+                                 name=f"{loop} ({fg.label})", quick=quick,
+                                 poles=plant_visible_poles(A_cl, fg, dt))
+
+
+def margin_grid(dt: float | None, quick: bool = True) -> np.ndarray:
+    """The margin search grid [rad/s]: the margins' log grid, ending just below the
+    Nyquist frequency ``pi/dt`` for a discrete loop (its response repeats beyond).
+
+    Parameters
+    ----------
+    dt : float or None
+        Sample period [s] (None: continuous, the full grid to ``W_MAX``).
+    quick : bool
+        ``N_QUICK`` instead of ``N_FULL`` points.
+
+    Returns
+    -------
+    ndarray
+    """
+    from .frequency import log_grid
+    from .margins import N_FULL, N_QUICK, W_MAX, W_MIN
+    top = W_MAX if dt is None else MARGIN_GRID_NYQUIST_FRACTION * math.pi / dt
+    return log_grid(W_MIN, top, N_QUICK if quick else N_FULL)
+
+
+MARGIN_GRID_NYQUIST_FRACTION = 0.999
+"""Top of a discrete loop's margin grid as a fraction of the Nyquist frequency [-]: at
+``pi/dt`` itself ``L`` is real, where the sign test of a phase crossover has no side to
+change to; a crossing there would show as ``|L(-1)|`` (checked in tests/test_frozen.py)."""
 
 
 @dataclass(frozen=True)
@@ -404,19 +519,23 @@ class Robustness:
         Every closed loop strictly stable.
     meets : bool
         Every loop of every set meets the requirement (and is stable).
+    sample_time_s : float or None
+        The loop the margins are of: discrete-time at this period [s], or None for
+        continuous-time.
     """
 
     worst: dict
     n_sets: int
     all_stable: bool
     meets: bool
+    sample_time_s: float | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready (infinite margins as None)."""
         def clean(v):
             return None if isinstance(v, float) and not math.isfinite(v) else v
         return {"n_gain_sets": self.n_sets, "all_stable": self.all_stable,
-                "meets_requirement": self.meets,
+                "meets_requirement": self.meets, "sample_time_s": self.sample_time_s,
                 **{k: {q: clean(v) for q, v in d.items()} for k, d in self.worst.items()}}
 
 
@@ -438,15 +557,19 @@ def robustness(strategy, params, options=None, requirements=None, n_interior: in
     n_interior : int
         Interior points of a scheduled strategy.
     w : ndarray, optional
-        Frequency grid [rad/s] (default the quick margin grid).
+        Frequency grid [rad/s] (default the quick margin grid, :func:`margin_grid`).
 
     Returns
     -------
     Robustness
+        Of the loop the requirements name (``requirements.sample_time_s``: the
+        discrete-time loop as implemented at that period, by default the 10 kHz loop;
+        None: the continuous-time loop).
     """
     from ..plant import Plant
     from .requirements import DEFAULT_REQUIREMENTS
     req = DEFAULT_REQUIREMENTS if requirements is None else requirements
+    dt = req.sample_time_s
     lin = (Plant(params) if options is None else Plant(params, options)).linear()
     sets = reachable_gain_sets(strategy, n_interior)
     worst = {k: {"gain_margin_db": math.inf, "phase_margin_deg": math.inf,
@@ -456,7 +579,7 @@ def robustness(strategy, params, options=None, requirements=None, n_interior: in
     meets = True
     for fg in sets:
         for loop in _LOOPS:
-            m = frozen_margins(lin, params, fg, loop, w=w)
+            m = frozen_margins(lin, params, fg, loop, w=w, dt=dt)
             wk = worst[loop]
             gm = m.gain_margin_db if math.isfinite(m.gain_margin_db) else math.inf
             if gm < wk["gain_margin_db"]:
@@ -469,7 +592,7 @@ def robustness(strategy, params, options=None, requirements=None, n_interior: in
             all_stable &= stable
             meets &= stable and gm >= req.gain_margin_db and \
                 m.phase_margin_deg >= req.phase_margin_deg
-    return Robustness(worst, len(sets), all_stable, meets)
+    return Robustness(worst, len(sets), all_stable, meets, dt)
 
 
 def is_robust(strategy, lin, params, requirements, n_interior: int = 0, w=None) -> bool:
@@ -485,22 +608,25 @@ def is_robust(strategy, lin, params, requirements, n_interior: int = 0, w=None) 
     params : HASParameters
         Its parameters.
     requirements : Requirements
-        GM [dB] and PM [deg] limits.
+        GM [dB] and PM [deg] limits, and the loop they are read on
+        (``sample_time_s``: discrete at that period [s], or None: continuous).
     n_interior : int
         Interior points (corners and centre always).
     w : ndarray, optional
-        Frequency grid [rad/s].
+        Frequency grid [rad/s] (default :func:`margin_grid`, quick).
 
     Returns
     -------
     bool
     """
+    dt = requirements.sample_time_s
+    w = margin_grid(dt, True) if w is None else w
     for fg in reachable_gain_sets(strategy, n_interior):
         for loop in _LOOPS:
-            A, b, c, d, A_cl = frozen_loop(lin, params, fg, loop)
-            if not is_stable(plant_visible_poles(A_cl, fg)):
+            A, b, c, d, A_cl = frozen_loop(lin, params, fg, loop, dt)
+            if not is_stable(plant_visible_poles(A_cl, fg, dt)):
                 return False
-            m = margins_from_response(_response(A, b, c, d), w, quick=True)
+            m = margins_from_response(loop_frequency_function(A, b, c, d, dt), w, quick=True)
             if not (m.gain_margin_db >= requirements.gain_margin_db
                     and m.phase_margin_deg >= requirements.phase_margin_deg):
                 return False

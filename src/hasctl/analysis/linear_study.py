@@ -119,8 +119,10 @@ class LinearStudy:
         out["envelope"] = {**self.envelope.to_dict(), "ranges_source": self.ranges_source,
                            "with_force_loops": self.robustness.to_dict()}
         out["sensitivity"] = self.sensitivity.to_dict()
+        from .requirements import check_requirements
         for k, m in self.discrete.items():
-            out["loops"][k]["discrete"] = m.to_dict()
+            out["loops"][k]["discrete"] = {
+                **m.to_dict(), "requirement": check_requirements(m, self.requirements).to_dict()}
         if self.validation is not None:
             out["validation"] = self.validation
         return out

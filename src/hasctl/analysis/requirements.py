@@ -31,11 +31,20 @@ class Requirements:
         Minimum phase margin [deg] (default 45).
     source : str
         Where the limits come from (shown in the report).
+    sample_time_s : float or None
+        The loop the robustness standard reads the margins on
+        (:func:`hasctl.analysis.frozen.robustness`, the tuning constraint): the
+        discrete-time loop as implemented at this sample period [s] (default 1e-4 s, the
+        10 kHz loop: zero-order hold, the kernel's PID discretisation; validated against
+        the sine-stream estimate of the nonlinear loop, docs/frequency_response.md), or
+        None for the continuous-time loop (the standard until the discrete one was
+        validated; docs/tuning.md).
     """
 
     gain_margin_db: float = 6.0
     phase_margin_deg: float = 45.0
     source: str = "MIL-F-9490D / SAE AS94900 guidance (configurable)"
+    sample_time_s: float | None = 1e-4
 
     def __post_init__(self):
         object.__setattr__(self, "gain_margin_db", check_real(
@@ -43,6 +52,9 @@ class Requirements:
         object.__setattr__(self, "phase_margin_deg", check_real(
             "requirements.phase_margin_deg", self.phase_margin_deg, "deg", low=0.0,
             low_open=False, high=180.0))
+        if self.sample_time_s is not None:
+            object.__setattr__(self, "sample_time_s", check_real(
+                "requirements.sample_time_s", self.sample_time_s, "s", low=0.0))
 
 
 DEFAULT_REQUIREMENTS = Requirements()

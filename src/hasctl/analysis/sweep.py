@@ -47,7 +47,8 @@ from ..parameters import TABLE5
 
 __all__ = ["F_MIN_HZ", "NYQUIST_FRACTION", "SETTLE_TIME_S", "AVERAGE_PERIODS",
            "MIN_LOG_PER_PERIOD", "LOOPS", "snap_frequency", "frequency_grid", "harmonics",
-           "discrete_pid_response", "loop_response", "first_harmonic_ratio",
+           "discrete_pid_response", "loop_response", "strategy_loop_response",
+           "first_harmonic_ratio",
            "command_response_linear", "SweepPoint", "Sweep", "sine_stream", "TOL_DB",
            "TOL_DEG", "VALIDATION_AMPLITUDE", "nyquist_grid", "discrete_margins",
            "sampled_margins", "sweep_record", "validation_study",
@@ -237,6 +238,45 @@ def loop_response(loop: str, w, gains, params=TABLE5, options=None, dt=None):
     # the other loop closed with zero reference: u_o = -C_o x_o
     eff = p_ii - p_io * c_other * p_oi / (1.0 + p_oo * c_other)
     return c_own * eff
+
+
+def strategy_loop_response(loop: str, w, strategy, params=TABLE5, options=None,
+                           dt: float | None = None):
+    """The loop of a fixed-gain strategy broken at one plant input, force loops included.
+
+    The frozen loop of :func:`hasctl.analysis.frozen.frozen_loop` (the other position
+    loop and, when on, both force loops closed); for a ``pid`` strategy the same response
+    as :func:`loop_response`, which assembles it independently from transfer functions.
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Break point.
+    w : array_like
+        Frequencies [rad/s].
+    strategy : Strategy
+        A strategy that does not schedule (``strategy.fuzzy`` False).
+    params : HASParameters
+        Plant (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float, optional
+        Sample period [s] (the discrete-time loop as implemented); None: continuous.
+
+    Returns
+    -------
+    ndarray of complex
+        ``L`` [-] (negative-feedback convention).
+    """
+    from ..plant import Plant
+    from ..plant.options import PlantOptions
+    from .frozen import frozen_gains, frozen_loop, loop_frequency_function
+    if strategy.fuzzy:
+        raise ParameterError(f"strategy {strategy.name!r} schedules its gains: it has no "
+                             "single loop; allowed a fixed-gain strategy")
+    lin = Plant(params, PlantOptions() if options is None else options).linear()
+    A, b, c, d, _ = frozen_loop(lin, params, frozen_gains(strategy), loop, dt)
+    return loop_frequency_function(A, b, c, d, dt)(w)
 
 
 def command_response_linear(w, gains, params=TABLE5, options=None, dt=None):
@@ -545,7 +585,8 @@ def nyquist_grid(dt: float, n: int) -> np.ndarray:
     -------
     ndarray
     """
-    return np.geomspace(1e-2, 0.999 * np.pi / dt, n)
+    from .frozen import MARGIN_GRID_NYQUIST_FRACTION
+    return np.geomspace(1e-2, MARGIN_GRID_NYQUIST_FRACTION * np.pi / dt, n)
 
 
 def discrete_margins(loop: str, gains, params=TABLE5, options=None, dt: float = 1e-4,

@@ -5,8 +5,9 @@
 response ``theta_c / theta_ref`` of a whole strategy. ``--amplitude`` (or a list,
 ``--amplitudes``) is in the injected signal's unit: [A] for ``sha``, [V] for ``ema``,
 [mrad] for ``--closed``. The linear prediction beside each estimate is the discrete-time
-loop as implemented, for a fixed-gain strategy (``pid``, or the PIDs of ``classical`` for a
-broken loop); a scheduled strategy has none (its estimate is amplitude-dependent by
+loop as implemented, for a fixed-gain strategy (a broken loop of ``pid`` or ``classical``,
+the force loops of a fixed-gain strategy included; the command response of ``pid``); a
+scheduled strategy has none (its estimate is amplitude-dependent by
 nature). Each frequency is one run through :func:`~hasctl.simulation.simulate_many`: the
 local pool (``--workers``) or a Dask cluster (``--dask ADDRESS``, ``--dask-local N``;
 the same numbers). Writes ``DIR/results.json``, ``DIR/README.md``, ``DIR/sweep.png`` atomically.
@@ -121,14 +122,14 @@ def prepare(args):
 
 def _record(loop, sw, strategy, params) -> dict:
     """The sweep's record with its discrete-time linear prediction where one exists."""
-    from ..analysis.sweep import command_response_linear, loop_response, sweep_record
-    fixed = not strategy.fuzzy and not strategy.force_loop
-    pure_pid = fixed and not strategy.trajectory and not strategy.feedforward
+    from ..analysis.sweep import command_response_linear, strategy_loop_response, sweep_record
+    pure_pid = not (strategy.fuzzy or strategy.force_loop or strategy.trajectory
+                    or strategy.feedforward)
     lin = None
     if loop == "command" and pure_pid:
         lin = command_response_linear(sw.omega, strategy.gains, params, dt=1e-4)
-    elif loop != "command" and fixed:
-        lin = loop_response(loop, sw.omega, strategy.gains, params, dt=1e-4)
+    elif loop != "command" and not strategy.fuzzy:
+        lin = strategy_loop_response(loop, sw.omega, strategy, params, dt=1e-4)
     return sweep_record(sw, lin)
 
 

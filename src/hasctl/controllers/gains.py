@@ -33,7 +33,7 @@ from ..errors import ParameterError, check_real, shorten, suggest, with_source
 from ..fs import display_path
 
 __all__ = ["PIDGains", "GainSet", "HAND_TUNED", "load_gains", "gains_from_dict", "gain_unit",
-           "with_file_source", "pid_matrices",
+           "with_file_source", "pid_matrices", "discrete_pid_matrices",
            "COMMAND_UNITS"]
 
 COMMAND_UNITS = {"sha": "A", "ema": "V"}
@@ -220,6 +220,40 @@ def pid_matrices(kp: float, ki: float, kd: float, omega_d: float):
     wd = omega_d
     return (np.array([[0.0, 0.0], [0.0, -wd]]), np.array([[1.0], [1.0]]),
             np.array([[ki, -kd * wd * wd]]), np.array([[kp + kd * wd]]))
+
+
+def discrete_pid_matrices(kp: float, ki: float, kd: float, omega_d: float, dt: float):
+    """Discrete state-space matrices of the PID exactly as the compiled kernel runs it.
+
+    ``u_k = kp e_k + I_k + kd d_k`` with ``d_k = a d_{k-1} + b (e_k - e_{k-1})`` (Tustin
+    filter of ``omega_d s/(s + omega_d)``) and ``I_{k+1} = I_k + ki dt e_k`` (forward Euler,
+    after the output), :mod:`hasctl.controllers.kernels.pid`; no limit active. As a transfer
+    function ``C(z) = kp + ki dt/(z - 1) + kd b (z - 1)/(z - a)``.
+
+    Parameters
+    ----------
+    kp, ki, kd : float
+        Gains [u/e], [u/(e s)], [u s/e] (as :func:`pid_matrices`).
+    omega_d : float
+        Derivative-filter corner [rad/s].
+    dt : float
+        Sample period [s].
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        ``(3, 3), (3, 1), (1, 3), (1, 1)``; states ``S_k = dt sum_{i<k} e_i`` [e s] (the
+        integral without its gain, so that two PIDs driven by one error share it),
+        ``e_{k-1}`` and ``d_{k-1}`` [e/s]: ``z_{k+1} = A z_k + B e_k``,
+        ``u_k = C z_k + D e_k``.
+    """
+    import numpy as np
+
+    from .kernels.pid import tustin_coefficients
+    a, b = tustin_coefficients(omega_d, dt)
+    return (np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, -b, a]]),
+            np.array([[dt], [1.0], [b]]),
+            np.array([[ki, -kd * b, kd * a]]), np.array([[kp + kd * b]]))
 
 
 HAND_TUNED = GainSet(name="hand-tuned",

@@ -74,7 +74,9 @@ def _loops_section(la, lines):
     slow = d["closed_loop"]["slowest_pole_rad_s"]
     lines += ["", f"Requirement: GM >= {req.gain_margin_db:g} dB and PM >= "
               f"{req.phase_margin_deg:g} deg ({req.source}); the thresholds are configurable "
-              "(`Requirements` in `hasctl.analysis`).", ""]
+              "(`Requirements` in `hasctl.analysis`). This table is of the continuous-time "
+              "loops; the robustness standard reads the discrete-time loop as implemented "
+              "(section 'Validation against the nonlinear loop').", ""]
     failed = [c for c in la.checks.values() if not c.passed]
     if failed:
         for c in failed:

@@ -118,9 +118,16 @@ def validation_lines(validation: dict, discrete: dict, continuous: dict, fig: st
                      f"{d['gain_margin_db'] - c['gain_margin_db']:+.2f} dB and the phase "
                      f"margin by {d['phase_margin_deg'] - c['phase_margin_deg']:+.2f} deg "
                      "(the zero-order hold's half-sample delay and the discretised PID).")
-    L += ["", "The robustness standard of the fair comparison (the tuning constraint and the "
-          "worst-case margins) still uses the continuous-time loops; the discrete margins "
-          "are reported beside them (`loops.<loop>.discrete` in `results.json`).", "",
+    verdict = []
+    for k in validation:
+        rq = discrete[k].get("requirement")
+        if rq is not None:
+            verdict.append(f"{k} {'PASS' if rq['passed'] else 'FAIL: ' + '; '.join(rq['reasons'])}")
+    L += ["", "Validated within tolerance, the discrete-time loop is the default robustness "
+          "standard: the fair comparison's tuning constraint and worst-case margins "
+          "(`envelope`, `envelope.with_force_loops`) are read on it "
+          "(`Requirements.sample_time_s` = 1e-4 s; None restores the continuous standard). "
+          "These gains against it: " + ("; ".join(verdict) or "not checked") + ".", "",
           f"![validation]({fig})", ""]
     return L
 

@@ -26,7 +26,7 @@ def dask_client(address=None, n_local=None):
     address : str, optional
         Scheduler address (``tcp://host:8786``).
     n_local : int, optional
-        Worker processes of a local cluster (one thread each, no dashboard).
+        Worker processes of a local cluster (one thread each, no dashboard) [-].
 
     Returns
     -------

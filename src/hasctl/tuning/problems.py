@@ -326,20 +326,25 @@ def robust_feasible(strategy: Strategy, lin, params, requirements=None,
     Returns
     -------
     bool
-        :func:`closed_loop_stable` at the fixed gains (or the four range corners) and
-        :func:`hasctl.analysis.frozen.is_robust`.
+        :func:`hasctl.analysis.frozen.is_robust` on the loop the requirements name
+        (``sample_time_s``: the discrete-time loop as implemented, by default); for the
+        continuous standard (``sample_time_s = None``) :func:`closed_loop_stable` at the
+        fixed gains (or the four range corners) first, a cheap filter of the same test.
     """
     req = DEFAULT_REQUIREMENTS if requirements is None else requirements
-    cheap = corner_gains(strategy) if strategy.fuzzy else [strategy.gains]
-    if not all(closed_loop_stable(lin, g) for g in cheap):
-        return False
+    if req.sample_time_s is None:
+        cheap = corner_gains(strategy) if strategy.fuzzy else [strategy.gains]
+        if not all(closed_loop_stable(lin, g) for g in cheap):
+            return False
     return is_robust(strategy, lin, params, req, n_interior=n_interior)
 
 
 def _constraint_text(req):
+    where = ("continuous-time loop" if req.sample_time_s is None else
+             f"discrete-time loop at dt = {req.sample_time_s:g} s")
     return (f"is_robust: stable, GM >= {req.gain_margin_db:g} dB, PM >= "
-            f"{req.phase_margin_deg:g} deg at u_sv and u_m, every reachable frozen gain set "
-            f"(n_interior = {N_INTERIOR})")
+            f"{req.phase_margin_deg:g} deg at u_sv and u_m ({where}), every reachable "
+            f"frozen gain set (n_interior = {N_INTERIOR})")
 
 
 def pid_problem(lin, params=TABLE5, requirements=None) -> Problem:
