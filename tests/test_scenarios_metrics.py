@@ -75,8 +75,8 @@ def test_result_csv_dict_plot(tmp_path):
                                rtol=1e-8)    # 9 significant digits in the CSV
     d = r.to_dict(series=False)
     assert "initial_force_fight_peak_kN" in d["metrics"]
-    fig = r.plot()
-    line = fig.axes[0].lines[-1]
+    cplt = r.plot()
+    line = cplt.axes[0, 0].lines[-1]
     np.testing.assert_allclose(line.get_ydata(), r.signal("theta_c"))
 
 

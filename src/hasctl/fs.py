@@ -25,8 +25,9 @@ from pathlib import Path
 
 from .errors import ParameterError
 
-__all__ = ["atomic_directory", "atomic_write_text", "display_path", "output_folder",
-           "check_file_target", "check_folder_target", "new_file_mode", "LOCK_NAME"]
+__all__ = ["atomic_directory", "atomic_open", "atomic_write_text", "display_path",
+           "output_folder", "check_file_target", "check_folder_target", "new_file_mode",
+           "LOCK_NAME"]
 
 LOCK_NAME = ".hasctl.lock"
 """Lock file every writing command holds (``flock``, exclusive) inside its output folder
@@ -285,12 +286,39 @@ def atomic_write_text(path, text: str) -> None:
     text : str
         Content, written as UTF-8.
     """
+    with atomic_open(path, "w") as f:
+        f.write(text)
+
+
+@contextlib.contextmanager
+def atomic_open(path, mode: str = "wb"):
+    """Context manager: an open temporary file that replaces ``path`` on success.
+
+    For writers that stream into a file object (``numpy.savez``, ``scipy.io.savemat``,
+    ``numpy.savetxt``): the temporary file beside ``path`` is flushed to disk (fsync)
+    and renamed over ``path`` (``os.replace``) when the block ends normally; on any
+    exception it is removed and ``path`` is left as it was.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Target file (its folder is created if missing).
+    mode : {"wb", "w"}
+        Binary, or text written as UTF-8 (newlines written as given).
+
+    Yields
+    ------
+    file object
+    """
+    if mode not in ("wb", "w"):
+        raise ValueError(f"atomic_open mode {mode!r}; allowed 'wb' or 'w'")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+        kw = {} if mode == "wb" else {"encoding": "utf-8", "newline": ""}
+        with os.fdopen(fd, mode, **kw) as f:
+            yield f
             f.flush()
             os.fsync(f.fileno())
         os.chmod(tmp, new_file_mode())

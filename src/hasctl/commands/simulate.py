@@ -18,6 +18,11 @@ Run configuration (``--config run.toml``; command-line options override it)::
 Without ``[design]`` (and ``--design-params``) the controller's design model is the
 simulated plant itself (a perfect model).
 
+Time series (docs/results.md): ``--format csv|npz|mat`` chooses the file written into
+``--out`` (``timeseries.csv``, the default, 9 significant digits; ``timeseries.npz`` or
+``timeseries.mat``, exact float64); ``--log-every N`` keeps every N-th sample and
+``--log-rate HZ`` the samples at HZ (the loop rate divided by an integer); one or the other.
+
 Faults (docs/model.md, section 'Faults'): ``--fault KIND`` puts one fault into the
 scenario (``--fault-time`` [s], default 0; ``--fault-size`` in the kind's SI unit, for the
 kinds with a size; ``--no-monitor``: no fault monitors, docs/model.md 'Monitoring and
@@ -32,6 +37,7 @@ run's own, and listed apart under ``"fault_metrics"``; the monitors' actions und
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 from .._toml import read_toml
@@ -39,10 +45,11 @@ from ..controllers.strategies import STRATEGIES, get_strategy, load_strategy, st
 from ..errors import ParameterError, shorten, suggest
 from ..parameters import TABLE5, load_parameters
 from ..plant.options import PlantOptions
+from ..simulation.export import FORMATS
 from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario, scenario_from_dict
 from . import add_params_option
 
-__all__ = ["register", "prepare", "run", "run_config"]
+__all__ = ["register", "prepare", "run", "run_config", "log_every_for_rate"]
 
 _CONFIG_KEYS = ("scenario", "strategy", "params", "log_every", "options", "design")
 
@@ -58,8 +65,9 @@ def register(sub) -> None:
     p = sub.add_parser(
         "simulate", help="simulate a scenario with a control strategy",
         description="Simulate the nonlinear plant with a sampled-data controller; print the "
-                    "metrics and optionally write metrics.json, timeseries.csv, "
-                    "figure.png and the exact scenario.toml/strategy.toml into --out.")
+                    "metrics and optionally write metrics.json, timeseries.csv (or .npz, "
+                    ".mat: --format), figure.png and the exact scenario.toml/strategy.toml "
+                    "into --out.")
     p.add_argument("--scenario", metavar="NAME|FILE",
                    help=f"scenario name ({', '.join(SCENARIOS)}) or TOML file "
                         "(default: step)")
@@ -73,8 +81,16 @@ def register(sub) -> None:
                    help="parameter TOML of the controller's design model (default: the "
                         "simulated plant's parameters, a perfect model)")
     p.add_argument("--out", metavar="DIR", help="write metrics.json, timeseries.csv, figure.png")
-    p.add_argument("--log-every", type=int, default=None, metavar="N",
-                   help="keep every N-th sample in the time series (default 1)")
+    p.add_argument("--format", default=None, choices=FORMATS,
+                   help="file format of the time series in --out: csv (default; 9 "
+                        "significant digits), npz (NumPy) or mat (MATLAB), both exact "
+                        "(docs/results.md)")
+    rate = p.add_mutually_exclusive_group()
+    rate.add_argument("--log-every", type=int, default=None, metavar="N",
+                      help="keep every N-th sample in the time series (default 1)")
+    rate.add_argument("--log-rate", type=float, default=None, metavar="HZ",
+                      help="keep the time series at HZ [Hz]: the loop rate (10 kHz) divided "
+                           "by an integer, e.g. 1000")
     p.add_argument("--force", action="store_true",
                    help="run even when the linear pre-check finds the frozen-gain closed loop "
                         "unstable (the divergence envelope still stops a diverging run)")
@@ -240,6 +256,14 @@ def prepare(args):
                                        or args.log_every < 1):
         raise ParameterError(f"log_every = {args.log_every} (--log-every) must be an integer "
                              ">= 1 (the time series keeps every N-th sample)")
+    log_rate = getattr(args, "log_rate", None)
+    if log_rate is not None and args.log_every is not None:
+        raise ParameterError("--log-rate and --log-every both set the time series' sampling; "
+                             "allowed one of them")
+    fmt = getattr(args, "format", None)
+    if fmt is not None and not args.out:
+        raise ParameterError(f"--format {fmt} chooses the file format of the time series "
+                             "written into --out DIR; give --out DIR (or drop --format)")
     if args.out:
         from ..fs import check_folder_target
         check_folder_target(args.out)
@@ -249,6 +273,8 @@ def prepare(args):
     sc, st, params, opts, le, design = run_config(args.scenario, args.strategy, args.params,
                                                   args.config, args.log_every,
                                                   args.design_params)
+    if log_rate is not None:
+        le = log_every_for_rate(sc.sample_rate, log_rate, sc.n_samples)
     if le is not None and not isinstance(le, bool) and isinstance(le, int) \
             and le > sc.n_samples:
         raise ParameterError(f"log_every = {le} is larger than the run's {sc.n_samples} "
@@ -294,10 +320,52 @@ def _from_montecarlo(args):
     sc, st, values, _seed = run_inputs(spec, k, args.strategy)
     params = spec.uncertainty.params(values)
     le = 1 if args.log_every is None else args.log_every
+    if getattr(args, "log_rate", None) is not None:
+        le = log_every_for_rate(sc.sample_rate, args.log_rate, sc.n_samples)
     if le > sc.n_samples:
         raise ParameterError(f"log_every = {le} is larger than the run's {sc.n_samples} "
                              "samples; allowed an integer in [1, number of samples]")
     return sc, st, params, PlantOptions(), le, None
+
+
+def log_every_for_rate(sample_rate: float, log_rate, n_samples: int) -> int:
+    """The logging decimation that keeps the time series at ``log_rate``.
+
+    Parameters
+    ----------
+    sample_rate : float
+        The loop's sample rate [Hz] (e.g. 10 000).
+    log_rate : float
+        The rate asked for (``--log-rate``) [Hz].
+    n_samples : int
+        Samples of the run [-] (the decimation cannot exceed them).
+
+    Returns
+    -------
+    int
+        ``N = sample_rate / log_rate``, an integer in [1, n_samples].
+
+    Raises
+    ------
+    ParameterError
+        ``log_rate`` not positive and finite, or ``sample_rate / log_rate`` not an integer
+        (to 1e-9 relative: a rate typed with 10 significant digits, e.g. 3333.333333 Hz,
+        is accepted) in [1, n_samples]; the message lists the whole-number rates allowed.
+    """
+    from ..errors import check_real
+    rate = check_real("--log-rate", log_rate, "Hz", low=0.0)
+    ratio = sample_rate / rate
+    n = round(ratio) if math.isfinite(ratio) else 0
+    # 1e-9 relative: far above float rounding (1e-16), far below any other integer ratio
+    if 1 <= n <= n_samples and abs(ratio - n) <= 1e-9 * ratio:
+        return int(n)
+    allowed = [sample_rate / k for k in range(1, n_samples + 1)
+               if sample_rate % k == 0] if float(sample_rate).is_integer() else []
+    shown = ", ".join(f"{r:g}" for r in allowed[:40]) if allowed else "none whole"
+    raise ParameterError(f"--log-rate {rate:g} Hz does not divide the loop rate "
+                         f"{sample_rate:g} Hz to an integer decimation in [1, {n_samples}]; "
+                         f"allowed {sample_rate:g} Hz / N for an integer N, whole-number "
+                         f"rates: {shown}")
 
 
 def _with_fault(sc, args):
@@ -368,6 +436,7 @@ def run(args) -> int:
 
     from ..fs import output_folder
     from ..simulation.engine import simulate
+    from ..simulation.export import write as write_series
     from ..study.paper import PAPER_METRICS
     folder = output_folder(args.out, "simulate") if args.out else contextlib.nullcontext()
     with folder as out:
@@ -377,12 +446,13 @@ def run(args) -> int:
         if args.out:
             (out / "metrics.json").write_text(json.dumps(met, indent=2) + "\n",
                                               encoding="utf-8")
-            res.to_csv(out / "timeseries.csv")
+            fmt = getattr(args, "format", None) or "csv"
+            write_series(res.series(), out / f"timeseries.{fmt}", fmt)
             (out / "scenario.toml").write_text(sc.to_toml(), encoding="utf-8")
             (out / "strategy.toml").write_text(st.to_toml(), encoding="utf-8")
             import matplotlib
             matplotlib.use("Agg")
-            fig = res.plot()
+            fig = res.plot().figure
             fig.savefig(out / "figure.png", dpi=110)
             import matplotlib.pyplot as plt
             plt.close(fig)
@@ -415,7 +485,8 @@ def run(args) -> int:
         print("monitors: " + ", ".join(f"{k} = {'n/a' if v is None else v}"
                                        for k, v in ev.items()))
     if args.out:
-        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.csv, figure.png, "
+        fmt = getattr(args, "format", None) or "csv"
+        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.{fmt}, figure.png, "
               "scenario.toml, strategy.toml")
     return 0
 

@@ -1,4 +1,13 @@
-"""Result of one simulation: logged time series, metrics, CSV, dict, plot."""
+"""Result of one simulation: logged time series, metrics, exports, dict, plot.
+
+The time series follow python-control's :class:`control.TimeResponseData` conventions:
+:attr:`~SimulationResult.time` [s], :attr:`~SimulationResult.outputs`,
+:attr:`~SimulationResult.states`, :attr:`~SimulationResult.inputs` (arrays of shape
+(number of signals, number of samples)) with their ``*_labels``, indexing by name
+(``res["theta_c"]``), :meth:`~SimulationResult.to_pandas` and a
+:meth:`~SimulationResult.plot` returning a :class:`control.ControlPlot`. Every name and
+unit is one row of :data:`SIGNALS` (docs/results.md).
+"""
 
 from __future__ import annotations
 
@@ -9,11 +18,11 @@ import numpy as np
 
 from ..controllers.kernels.layout import OUTPUT_NAMES, OUTPUT_UNITS
 from ..errors import ParameterError, shorten, suggest
-from ..plant.layout import P_IM_MAX, P_ISV_MAX, P_UM_MAX
+from ..plant.layout import P_IM_MAX, P_ISV_MAX, P_UM_MAX, STATE_NAMES
 from .layout import COUNT_NAMES, LOG_COLUMNS, STAT_NAMES
 from .metrics import compute_metrics, finish_metrics
 
-__all__ = ["SimulationResult", "SIGNALS"]
+__all__ = ["SimulationResult", "SIGNALS", "STATE_LABELS", "INPUT_LABELS", "OUTPUT_LABELS"]
 
 _IDX = {name: i for i, name in enumerate(LOG_COLUMNS)}
 
@@ -34,7 +43,18 @@ SIGNALS = (
      _sig("lim_isv", "-"), _sig("lim_xsv", "-"), _sig("lim_um", "-"), _sig("lim_im", "-")]
     + [_sig(n, u) for n, u in zip(OUTPUT_NAMES, OUTPUT_UNITS, strict=True)
        if n not in ("x_ref", "x_tr", "v_tr", "a_tr", "j_tr")])
-"""(name, display unit, source, scale) of every CSV/dict column."""
+"""(name, display unit, source, scale) of every CSV/dict column and exported signal."""
+
+STATE_LABELS = STATE_NAMES
+"""The plant's states among :data:`SIGNALS` (:attr:`SimulationResult.states`)."""
+INPUT_LABELS = ("u_sv", "u_m", "F_load")
+"""The plant's inputs among :data:`SIGNALS` (:attr:`SimulationResult.inputs`): valve
+current [A], motor voltage [V] and the external load ``F_air`` [kN] (logged as ``F_load``)."""
+OUTPUT_LABELS = tuple(n for n, _u, _s, _c in SIGNALS[1:]
+                      if n not in STATE_LABELS and n not in INPUT_LABELS)
+"""Every other signal of :data:`SIGNALS` but ``t`` (:attr:`SimulationResult.outputs`)."""
+UNITS = {n: u for n, u, _s, _c in SIGNALS}
+"""Signal name -> display unit, from :data:`SIGNALS`."""
 
 
 class SimulationResult:
@@ -119,6 +139,119 @@ class SimulationResult:
             out["passivated"] = "sha" if ms[MS_ACTION] == ACT_SHA else "ema"
             out["isolated"] = bool(ms[MS_ISOLATED])
         return out
+
+    # ------------------------------------------- python-control conventions
+
+    @property
+    def time(self) -> np.ndarray:
+        """Logged times [s] (python-control's ``time``; the same as :attr:`t`)."""
+        return self.t
+
+    state_labels = STATE_LABELS
+    input_labels = INPUT_LABELS
+    output_labels = OUTPUT_LABELS
+    units = UNITS
+
+    @property
+    def states(self) -> np.ndarray:
+        """The plant's states, shape (8, number of samples), rows :attr:`state_labels`,
+        units :attr:`units` (e.g. ``p_f`` [MPa])."""
+        return np.vstack([self[n] for n in self.state_labels])
+
+    @property
+    def inputs(self) -> np.ndarray:
+        """The plant's inputs, shape (3, number of samples), rows :attr:`input_labels`
+        (``u_sv`` [A], ``u_m`` [V], ``F_load`` [kN])."""
+        return np.vstack([self[n] for n in self.input_labels])
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """Every other logged signal, rows :attr:`output_labels`, units :attr:`units`
+        (e.g. ``theta_c`` [mrad], ``F_fight`` [kN])."""
+        return np.vstack([self[n] for n in self.output_labels])
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """The signal ``name`` of :data:`SIGNALS` in its unit, e.g. ``res["theta_c"]`` [mrad].
+
+        Raises
+        ------
+        ParameterError
+            An unknown name (one line: the closest name and every allowed one), or a run
+            that kept no time series.
+        """
+        if not isinstance(name, str) or name not in UNITS:
+            from .timeseries import unknown_signal_message
+            raise ParameterError(unknown_signal_message(name, tuple(UNITS)))
+        return self.signal(name)
+
+    def __contains__(self, name) -> bool:
+        return isinstance(name, str) and name in UNITS
+
+    def series(self):
+        """The logged signals as a :class:`~hasctl.simulation.timeseries.TimeSeries`
+        (every row of :data:`SIGNALS`, in its unit) with the run's facts in ``meta``
+        (scenario, strategy, loop and log rates [Hz], decimation, provenance)."""
+        from .timeseries import TimeSeries
+        names = tuple(UNITS)
+        fs = float(self.scenario.sample_rate)
+        meta = {"scenario": self.scenario.name, "strategy": self.strategy.name,
+                "loop_rate_hz": fs, "log_every": int(self.log_every),
+                "log_rate_hz": fs / self.log_every if self.log_every else 0.0,
+                "provenance": self.provenance_line()}
+        return TimeSeries(names, [UNITS[n] for n in names],
+                          np.vstack([self.signal(n) for n in names]), meta)
+
+    def to_pandas(self):
+        """The signals as a :class:`pandas.DataFrame` (python-control's ``to_pandas``): one
+        column per row of :data:`SIGNALS` (time is column ``t`` [s]), units in
+        ``df.attrs["units"]``, the run's facts in ``df.attrs["meta"]``.
+
+        Raises
+        ------
+        ParameterError
+            pandas is not installed (``pip install pandas``).
+        """
+        return self.series().to_pandas()
+
+    def to_npz(self, path) -> Path:
+        """Write the signals to a NumPy ``.npz`` file, atomically (exact float64;
+        layout in :mod:`hasctl.simulation.export`; read back with
+        :func:`~hasctl.simulation.export.load_result`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Output file.
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from .export import write_npz
+        return write_npz(self.series(), path)
+
+    def to_mat(self, path) -> Path:
+        """Write the signals to a MATLAB ``.mat`` file, atomically: one column vector per
+        signal named as in :data:`SIGNALS` (``t``, ``theta_c``, ...), a struct ``units``
+        and a struct ``meta`` (layout in :mod:`hasctl.simulation.export`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Output file.
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from .export import write_mat
+        return write_mat(self.series(), path)
+
+    def _repr_html_(self) -> str:
+        from ..display import result_html
+        return result_html(self)
+
+    # ------------------------------------------------------------ raw log
 
     def raw(self, name: str) -> np.ndarray:
         """A raw logged column in SI units (name from ``LOG_COLUMNS``)."""
@@ -222,7 +355,8 @@ class SimulationResult:
 
     def to_csv(self, path) -> Path:
         """Write one column per signal, header ``name [unit]`` (e.g. ``theta_c [mrad]``),
-        then one comment line (``# ...``) naming what was run (:meth:`provenance`).
+        then one comment line (``# ...``) naming what was run (:meth:`provenance`);
+        written atomically (:mod:`hasctl.simulation.export`).
 
         Parameters
         ----------
@@ -233,12 +367,8 @@ class SimulationResult:
         -------
         pathlib.Path
         """
-        path = Path(path)
-        cols = self.columns()
-        data = np.column_stack(list(cols.values()))
-        header = ",".join(cols) + "\n# " + self.provenance_line()
-        np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9g")
-        return path
+        from .export import write_csv
+        return write_csv(self.series(), path)
 
     def provenance(self) -> dict:
         """What was run, by name: scenario, strategy, gain set (with its source file),
@@ -281,7 +411,20 @@ class SimulationResult:
         return d
 
     def plot(self, fig=None):
-        """Surface angle, tracking error, force fight and commands; returns the Figure."""
+        """Surface angle, tracking error, force fight and commands against time.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (default: a new 9 x 9 in figure).
+
+        Returns
+        -------
+        control.ControlPlot
+            As python-control's plots: ``.figure``, ``.axes`` (shape (4, 1)), ``.lines``
+            (the Line2D objects of each axes), ``.legend``.
+        """
+        import control
         import matplotlib.pyplot as plt
         if fig is None:
             fig = plt.figure(figsize=(9, 9))
@@ -292,17 +435,23 @@ class SimulationResult:
             ax[0].plot(t, self.signal("theta_tr"), ":", label="theta_tr")
         ax[0].plot(t, self.signal("theta_c"), label="theta_c")
         ax[0].set_ylabel("angle [mrad]")
-        ax[0].legend(loc="best")
         ax[1].plot(t, self.signal("theta_ref") - self.signal("theta_c"))
         ax[1].set_ylabel("tracking error [mrad]")
         ax[2].plot(t, self.signal("F_fight"), label="F_fight")
         ax[2].plot(t, self.signal("F_load"), "--", label="F_load")
         ax[2].set_ylabel("force [kN]")
-        ax[2].legend(loc="best")
         ax[3].plot(t, self.signal("u_sv") * 1e3, label="u_sv [mA]")
         ax[3].plot(t, self.signal("u_m"), label="u_m [V]")
         ax[3].set_ylabel("commands")
         ax[3].set_xlabel("t [s]")
-        ax[3].legend(loc="best")
+        legends = np.empty((4, 1), dtype=object)
+        for k in (0, 2, 3):
+            legends[k, 0] = ax[k].legend(loc="best")
         fig.suptitle(f"{self.scenario.name} / {self.strategy.name}")
-        return fig
+        lines = np.empty((4, 1), dtype=object)
+        for k, a in enumerate(ax):
+            lines[k, 0] = list(a.get_lines())
+        return control.ControlPlot(lines, np.asarray(ax).reshape(4, 1), fig, legend=legends)
+
+
+assert set(STATE_LABELS) <= set(UNITS) and set(INPUT_LABELS) <= set(UNITS)
