@@ -461,6 +461,11 @@ class HASParameters:
         """Return ``{"sha": {...}, "ema": {...}, "surface": {...}}`` in SI units."""
         return {k: getattr(self, k).to_dict() for k in _SECTIONS}
 
+    def _repr_html_(self) -> str:
+        """Notebook display: every field with its symbol, value and unit."""
+        from .display import parameters_html
+        return parameters_html(self)
+
     @property
     def load_shares(self) -> tuple[float, float]:
         """``(k_s, k_ms) / (k_s + k_ms)`` [-]: how a surface load divides between the

@@ -204,6 +204,11 @@ class LoopMargins:
         d.update(self.gains)
         return d
 
+    def _repr_html_(self) -> str:
+        """Notebook display: the margins with their units."""
+        from ..display import margins_html
+        return margins_html(self)
+
     def plot(self, fig=None):
         """Bode (magnitude, phase) and Nyquist plot of ``L`` with the margins marked.
 

@@ -199,6 +199,11 @@ class Strategy:
         """Return a copy with fields replaced (validated again; unknown names refused)."""
         return checked_replace(self, changes)
 
+    def _repr_html_(self) -> str:
+        """Notebook display: components, rates, gains with their units."""
+        from ..display import strategy_html
+        return strategy_html(self)
+
     def to_toml(self) -> str:
         """TOML text that :func:`load_strategy` reads back to an equal strategy."""
         from .._toml import dumps

@@ -65,6 +65,11 @@ class Plant:
     def __repr__(self):
         return f"Plant({self.params.name!r}, {self.options})"
 
+    def _repr_html_(self) -> str:
+        """Notebook display: parameter set, options and the linear plant's modes."""
+        from ..display import plant_html
+        return plant_html(self)
+
     # ------------------------------------------------------------------ linear
     def _ss(self, *, sha=True, ema=True, surface="free", name="has", load_pressure=0.0):
         A, B, C, D, states, inputs, outputs = linear_model(

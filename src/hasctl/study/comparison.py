@@ -104,6 +104,11 @@ class ComparisonResult:
     mismatch_verdicts: dict = dataclasses.field(default_factory=dict)
     scheduler_noise: dict = dataclasses.field(default_factory=dict)
 
+    def _repr_html_(self) -> str:
+        """Notebook display: the headline metrics and the paper's claims."""
+        from ..display import comparison_html
+        return comparison_html(self)
+
 
 def comparison_scenarios(quick: bool = False) -> dict:
     """The step and dynamic scenarios of the comparison (paper Section 5).
