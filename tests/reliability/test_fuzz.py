@@ -254,7 +254,10 @@ COMMAND_FLAGS = {
                  "--fault-time": FLOAT, "--fault-size": FLOAT, "--no-monitor": None,
                  "--operation": st.sampled_from(["active-active", "sha-active", "ema-active",
                                                  "standby", "x"]),
-                 "--from-montecarlo": PATHS, "--run": INT},
+                 "--from-montecarlo": PATHS, "--run": INT,
+                 "--format": st.sampled_from(["csv", "npz", "mat", "xlsx"]),
+                 "--log-rate": st.one_of(FLOAT, st.sampled_from(
+                     ["1000", "10000", "3000", "50", "0.1", "3333.333333"]))},
     "sweep": {"--loop": st.sampled_from(["sha", "ema", "x"]), "--closed": None,
               "--amplitude": FLOAT, "--amplitudes": st.sampled_from(["1,10", "0.05", "x,1",
                                                                        "-1", ""]),
@@ -400,7 +403,9 @@ def test_fuzz_cli_simulate_runs(data, workdir):
     assert not _leftovers(workdir), _leftovers(workdir)
     if rc == 0 and "--list" not in argv:
         names = {p.name for p in out_dir.iterdir()}
-        assert {"metrics.json", "timeseries.csv", "figure.png", "scenario.toml",
+        fmts = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--format"]
+        fmt = fmts[-1] if fmts else "csv"          # argparse keeps the last one
+        assert {"metrics.json", f"timeseries.{fmt}", "figure.png", "scenario.toml",
                 "strategy.toml"} <= names
     elif out_dir.exists():
         assert not [p for p in out_dir.iterdir() if not p.name.startswith(".hasctl-")], argv
