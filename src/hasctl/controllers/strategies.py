@@ -40,6 +40,17 @@ Strategies are read from TOML with :func:`load_strategy`::
     [ranges]    sha_kp = [40.0, 120.0] ...
     [scaling]   g_e = 1e4, g_de = 500
     [force]     d_f1 = 2e-3 ...
+
+or ``gains = "file.toml"`` (a gain file in its own layout, ``[sha]``/``[ema]`` as
+``hasctl tune`` writes it; relative to the strategy file) instead of a ``[gains]``
+table, and a loop's own LTI position controller (:mod:`hasctl.controllers.lti`,
+docs/controllers.md)::
+
+    [controllers.sha]
+    num = [0.05, 40.0, 2000.0]     # descending powers of s: error [m] -> [A]
+    den = [0.001, 1.0, 0.0]        # dt = 1e-4 for a discrete controller (powers of z)
+    [controllers.ema]
+    ss = "ema.npz"                 # arrays A, B, C, D (relative to the strategy file)
 """
 
 from __future__ import annotations
@@ -64,6 +75,7 @@ from ..plant.options import PlantOptions
 from .design import DesignModel
 from .force import DEFAULT_FORCE, DEFAULT_SCALING, ForceLoopParams, PositionScaling
 from .gains import HAND_TUNED, GainSet, gains_from_dict
+from .lti import LTIController, controller_from_table
 from .ranges import DEFAULT_RANGES, GainRanges
 from .trajectory import TrajectoryParams
 
@@ -115,6 +127,10 @@ class Strategy:
         The plant the controller is designed for (its feed-forward model, anti-windup
         limits, load share). None (default): the simulated plant's own parameters and
         options, i.e. a perfect model (:mod:`hasctl.controllers.design`).
+    sha_controller, ema_controller : LTIController or None
+        A user's LTI position controller replacing that loop's PID (fixed or scheduled:
+        the loop is then no longer scheduled), run as a discrete state-space block in the
+        compiled loop (:mod:`hasctl.controllers.lti`, docs/controllers.md). None: the PID.
     """
 
     name: str = "custom"
@@ -130,6 +146,8 @@ class Strategy:
     ff_load: str = "predicted"
     schedule_rate: float = 1000.0
     design: DesignModel | None = None
+    sha_controller: LTIController | None = None
+    ema_controller: LTIController | None = None
 
     def __post_init__(self):
         check_text("strategy.name", self.name)
@@ -156,6 +174,12 @@ class Strategy:
                 raise ParameterError(f"strategy.{key} must be a {cls.__name__}")
         if self.design is not None and not isinstance(self.design, DesignModel):
             raise ParameterError("strategy.design must be a DesignModel or None")
+        for loop in ("sha", "ema"):
+            c = getattr(self, f"{loop}_controller")
+            if c is not None and (not isinstance(c, LTIController) or c.loop != loop):
+                raise ParameterError(f"strategy.{loop}_controller must be an LTIController "
+                                     f"of loop '{loop}' (hasctl.controllers.lti_controller) "
+                                     "or None")
 
     def check_rates(self, sample_rate: float) -> None:
         """Refuse settings that contradict the controller's sample rate.
@@ -213,7 +237,19 @@ class Strategy:
                 "gains": self.gains.to_dict(), "ranges": self.ranges.to_dict(),
                 "trajectory_params": self.trajectory_params.to_dict(),
                 "scaling": self.scaling.to_dict(), "force": self.force.to_dict(),
-                **({"design": self.design.to_dict()} if self.design is not None else {})}
+                **({"design": self.design.to_dict()} if self.design is not None else {}),
+                **({"controllers": self.controllers_dict()} if self.has_lti else {})}
+
+    @property
+    def has_lti(self) -> bool:
+        """True when a loop runs a user's LTI controller instead of its PID."""
+        return self.sha_controller is not None or self.ema_controller is not None
+
+    def controllers_dict(self) -> dict:
+        """The ``[controllers]`` table: ``{loop: LTIController.to_dict()}`` of the LTI loops."""
+        return {loop: c.to_dict() for loop, c in (("sha", self.sha_controller),
+                                                   ("ema", self.ema_controller))
+                if c is not None}
 
 
 def _structures() -> dict[str, Strategy]:
@@ -325,7 +361,8 @@ def get_strategy(name: str) -> Strategy:
 
 
 _KEYS = ("base", "name", "trajectory", "feedforward", "fuzzy", "force_loop", "ff_load",
-         "schedule_rate", "gains", "ranges", "trajectory_params", "scaling", "force", "design")
+         "schedule_rate", "gains", "ranges", "trajectory_params", "scaling", "force", "design",
+         "controllers")
 _DESIGN_KEYS = ("name", "params", "options")
 
 
@@ -368,7 +405,38 @@ def design_from_dict(data, source: str = "design") -> DesignModel:
 
 
 
-def strategy_from_dict(data: dict, source: str = "strategy", bases=None) -> Strategy:
+def _gains_file(name, base, source, base_dir) -> GainSet:
+    """The gain set of ``gains = "file.toml"`` (relative to ``base_dir``)."""
+    from .gains import load_gains
+    from .tuned import read_tuned_gains
+    if not name:
+        raise ParameterError(f"{source}: gains = {shorten(name)} must be a [gains] table or "
+                             "the name of a gain file (\"file.toml\")")
+    path = Path(name) if base_dir is None else Path(base_dir) / name
+    if not path.is_file():
+        raise ParameterError(f"{source}: gains file {shorten(str(path))} not found; allowed: "
+                             "a gain file ([sha], [ema] as hasctl tune writes it)")
+    data = read_toml(path, "gain")
+    if isinstance(data.get("tuning"), dict):
+        return read_tuned_gains(path)[0]
+    return load_gains(path, base=base)
+
+
+def _controllers(table, source, base_dir) -> dict:
+    if not isinstance(table, dict):
+        raise ParameterError(f"{source}: [controllers] must be a table with [controllers.sha] "
+                             f"and/or [controllers.ema], got {type(table).__name__}")
+    out = {}
+    for loop, t in table.items():
+        if loop not in ("sha", "ema"):
+            raise ParameterError(f"{source}: unknown table [controllers.{shorten(loop)}]"
+                                 f"{suggest(str(loop), ('sha', 'ema'))}; allowed: sha, ema")
+        out[f"{loop}_controller"] = controller_from_table(t, loop, source, base_dir)
+    return out
+
+
+def strategy_from_dict(data: dict, source: str = "strategy", bases=None,
+                       base_dir=None) -> Strategy:
     """Build a strategy from a dict (the TOML layout of the module docstring).
 
     Parameters
@@ -379,6 +447,9 @@ def strategy_from_dict(data: dict, source: str = "strategy", bases=None) -> Stra
         Origin used in error messages.
     bases : dict, optional
         Where ``base`` names are looked up (default :data:`STRATEGIES`).
+    base_dir : str or pathlib.Path, optional
+        Folder that file names (``gains = "file.toml"``, ``[controllers.<loop>] ss``) are
+        relative to (the strategy file's folder; default the working directory).
 
     Returns
     -------
@@ -407,8 +478,12 @@ def strategy_from_dict(data: dict, source: str = "strategy", bases=None) -> Stra
                              f"{suggest(str(base_name), bases)}; allowed: {', '.join(bases)}")
     kw = {k: data[k] for k in ("name", "trajectory", "feedforward", "fuzzy", "force_loop",
                                "ff_load", "schedule_rate") if k in data}
-    if "gains" in data:
+    if isinstance(data.get("gains"), str):
+        kw["gains"] = _gains_file(data["gains"], base.gains, source, base_dir)
+    elif "gains" in data:
         kw["gains"] = gains_from_dict(data["gains"], base=base.gains, source=source)
+    if "controllers" in data:
+        kw.update(_controllers(data["controllers"], source, base_dir))
     for key, cls in (("ranges", GainRanges), ("trajectory_params", TrajectoryParams),
                      ("scaling", PositionScaling), ("force", ForceLoopParams)):
         if key in data:
@@ -436,7 +511,7 @@ def load_strategy(path) -> Strategy:
     data = read_toml(p, "strategy", f"is empty; expected at least one of {', '.join(_KEYS)} "
                                     "(an empty or truncated file is rejected)")
     try:
-        return strategy_from_dict(data, source=str(p))
+        return strategy_from_dict(data, source=str(p), base_dir=p.parent)
     except ParameterError as exc:
         raise with_source(exc, p) from None
 

@@ -295,6 +295,11 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     mp = pack_monitor(monitor, scenario.operation, dt, scenario.monitoring)
     mp.setflags(write=False)
     cp_solo = cp
+    if (standby or scenario.monitoring) and strategy.has_lti:
+        raise ParameterError(
+            f"strategy '{strategy.name}' has its own LTI controller(s), which the survivor's "
+            "reconfiguration does not cover; allowed: operation = 'active-active' without "
+            "monitoring (docs/controllers.md)")
     if standby or scenario.monitoring:
         cp_solo = pack_controller(solo_strategy(strategy), dt)[0]
         cp_solo.setflags(write=False)

@@ -17,6 +17,7 @@ from ...errors import ParameterError
 
 __all__ = ["CP_BLOCKS", "CS_BLOCKS", "OUTPUT_NAMES", "OUTPUT_UNITS", "N_CP", "N_CSTATE",
            "N_OUT", "OUT_GAINS", "OUT_AW", "OUT_FZLIM", "FZ_BLOCKS", "pack_controller",
+           "C_LTI_S", "C_LTI_M",
            "fuzzy_tables"]
 
 
@@ -42,6 +43,9 @@ CP_BLOCKS = (
     ("fz_limits", 8),     # complete input ranges: pos e lo/hi, de lo/hi, force e lo/hi, de lo/hi
     ("tustin", 6),        # derivative filters (a, b): SHA, EMA position, force
     ("sched_every", 1),   # the schedulers update every n-th sample
+    ("lti", 12),          # user LTI position controllers, SHA then EMA (6 each): inputs m
+                          # (0: none, the PID runs), states n, offset of A, B, C, D in cp,
+                          # offset of x (and n scratch entries) in cs, input selectors 2, 3
 )
 """(name, size) of the blocks of ``cp``, in order."""
 _CP, N_CP = _offsets(CP_BLOCKS)
@@ -57,6 +61,12 @@ C_LIM_FORCE = C_LIM0 + 4
 C_TUS = _CP["tustin"]
 C_TUS_S, C_TUS_M, C_TUS_F = C_TUS, C_TUS + 2, C_TUS + 4
 C_SCHED = _CP["sched_every"]
+C_LTI_S = _CP["lti"]
+C_LTI_M = C_LTI_S + 6
+L_M, L_N, L_CP, L_CS, L_SEL = range(5)
+"""Offsets in a 6-entry LTI header: inputs, states, cp offset, cs offset, selectors (2)."""
+SEL_F, SEL_V = 1.0, 2.0
+"""Selector codes of the extra LTI inputs: own measured force [N], own velocity [m/s]."""
 
 CS_BLOCKS = (
     ("traj", 2),          # x_tr [m], v_tr [m/s]
@@ -172,10 +182,12 @@ def pack_controller(strategy, dt: float):
 
     Returns
     -------
-    cp : ndarray, shape (N_CP,)
-        Controller parameter vector (:data:`CP_BLOCKS`).
-    cs : ndarray, shape (N_CSTATE,)
-        Initial controller state (at rest, zero command; :data:`CS_BLOCKS`).
+    cp : ndarray, shape (N_CP + tail,)
+        Controller parameter vector (:data:`CP_BLOCKS`; the discrete matrices of the
+        strategy's LTI controllers appended, :func:`_pack_lti`).
+    cs : ndarray, shape (N_CSTATE + 2 n_lti,)
+        Initial controller state (at rest, zero command; :data:`CS_BLOCKS`, then each LTI
+        controller's state and scratch).
     tables : tuple of ndarray
         ``(fz_in, fz_rules, fz_out, fz_same)`` (:func:`fuzzy_tables`; read-only arrays
         shared by every packed strategy).
@@ -214,5 +226,31 @@ def pack_controller(strategy, dt: float):
             f"strategy.schedule_rate = {strategy.schedule_rate:g} Hz must divide the "
             f"controller sample rate {fs:g} Hz (the schedulers update every n-th sample)")
     cp[C_SCHED] = float(n_every)
-    cs = np.zeros(N_CSTATE)
+    tail, n_cs = _pack_lti(strategy, dt, cp)
+    cs = np.zeros(N_CSTATE + n_cs)
+    if tail:
+        cp = np.concatenate([cp, *tail])
     return cp, cs, (fz_in, fz_rules, fz_out, fz_same)
+
+
+def _pack_lti(strategy, dt, cp):
+    """Write the LTI headers into ``cp``; return the blocks to append and the extra state size.
+
+    Each controller's discrete ``(A, B, C, D)`` (:meth:`LTIController.discrete`) is appended
+    to ``cp`` row-major; its state (n entries) and a scratch copy (n entries) follow the fixed
+    controller state. No controller: header all zero, nothing appended (the packed arrays of
+    every other strategy are unchanged but for the 12 zero header entries).
+    """
+    tail, off, n_cs = [], N_CP, 0
+    for h, ctrl in ((C_LTI_S, strategy.sha_controller), (C_LTI_M, strategy.ema_controller)):
+        if ctrl is None:
+            continue
+        A, B, C, D = ctrl.discrete(dt)
+        n, m = A.shape[0], B.shape[1] if B.size else len(ctrl.inputs)
+        sel = [SEL_F if i == "F" else SEL_V for i in ctrl.inputs[1:]] + [0.0, 0.0]
+        cp[h:h + 6] = (float(m), float(n), float(off), float(N_CSTATE + n_cs), sel[0], sel[1])
+        block = np.concatenate([A.ravel(), B.ravel(), C.ravel(), D.ravel()])
+        tail.append(block)
+        off += block.size
+        n_cs += 2 * n
+    return tail, n_cs

@@ -16,6 +16,7 @@ Signal flow (flags from the strategy)::
     u_ff  = Eq. 18 / 19 along (v_tr, a_tr, j_tr)    (feed-forward on)
     u_11  = PID_fs(e_fs), u_21 = PID_fm(e_fm)        (force loop on), e_f = F_ref - F_own
     u_sv  = u_1 + u_ff_s + u_11,   u_m = u_2 + u_ff_m + u_21
+    (u_1 or u_2 from a user's LTI block instead of the PID: :mod:`.lti`)
 
 Layouts of ``cp``, ``cs`` and ``out``, and the packing: :mod:`.layout`.
 
@@ -32,7 +33,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..._jit import njit
-from ...plant.layout import IY_FM, IY_FS, IY_XM, IY_XS, P_ISV_MAX, P_LIMITS, P_UM_MAX
+from ...plant.layout import (
+    IY_FM,
+    IY_FS,
+    IY_VM,
+    IY_VS,
+    IY_XM,
+    IY_XS,
+    P_ISV_MAX,
+    P_LIMITS,
+    P_UM_MAX,
+)
 from ..fuzzy.core import centroid_at, limit, rule_strengths
 from .inversion import ff_ema, ff_sha, predicted_share
 from .layout import (
@@ -48,6 +59,8 @@ from .layout import (
     C_GE,
     C_LIM0,
     C_LIM_FORCE,
+    C_LTI_M,
+    C_LTI_S,
     C_MG,
     C_R0,
     C_SCHED,
@@ -85,6 +98,7 @@ from .layout import (
     S_TR,
     S_XRP,
 )
+from .lti import lti_output, lti_update
 from .pid import filtered_rate, pid_integrate, pid_output
 from .trajectory import sample_jerk, trajectory_step
 
@@ -219,6 +233,21 @@ def controller_step(x_r, y, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
         g_mp, g_mi, g_md = cp[C_MG], cp[C_MG + 1], cp[C_MG + 2]
     u1 = pid_output(e_s, ps_i, d_s, g_sp, g_sd)
     u2 = pid_output(e_m, pm_i, d_m, g_mp, g_md)
+    # a user's LTI block replaces a loop's PID (its gains logged as 0, not scheduled)
+    lti_s = cp[C_LTI_S] != 0.0
+    lti_m = cp[C_LTI_M] != 0.0
+    if lti_s:
+        u1 = lti_output(cp, C_LTI_S, cs, e_s, y[IY_FS], y[IY_VS])
+        g_sp = g_si = g_sd = 0.0
+        if fuzzy:
+            out[O_FZ0] = 0.0
+            out[O_FZ0 + 1] = 0.0
+    if lti_m:
+        u2 = lti_output(cp, C_LTI_M, cs, e_m, y[IY_FM], y[IY_VM])
+        g_mp = g_mi = g_md = 0.0
+        if fuzzy:
+            out[O_FZ0 + 2] = 0.0
+            out[O_FZ0 + 3] = 0.0
     out[O_GAIN0] = g_sp
     out[O_GAIN0 + 1] = g_si
     out[O_GAIN0 + 2] = g_sd
@@ -306,6 +335,10 @@ def controller_step(x_r, y, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
     pm_i, hm = pid_integrate(pm_i, e_m, g_mi, dt, u_m, d[P_UM_MAX], lim_on)
     cs[S_PS], cs[S_PS + 1], cs[S_PS + 2] = ps_i, e_s, d_s
     cs[S_PM], cs[S_PM + 1], cs[S_PM + 2] = pm_i, e_m, d_m
+    if lti_s:
+        hs = lti_update(cp, C_LTI_S, cs, e_s, y[IY_FS], y[IY_VS], u_sv, d[P_ISV_MAX], lim_on)
+    if lti_m:
+        hm = lti_update(cp, C_LTI_M, cs, e_m, y[IY_FM], y[IY_VM], u_m, d[P_UM_MAX], lim_on)
     if force:
         fs_i, hfs = pid_integrate(cs[S_FS], e_fs, gf1, dt, u_sv, d[P_ISV_MAX], lim_on)
         fm_i, hfm = pid_integrate(cs[S_FM], e_fm, gf4, dt, u_m, d[P_UM_MAX], lim_on)
