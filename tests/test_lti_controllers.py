@@ -56,7 +56,7 @@ def _kernel_pid_z(g, dt=DT):
     kernel's zero state (e_{-1} = 0).
     """
     a, b = tustin_coefficients(g.omega_d, dt)
-    z = control.tf("z", dt=dt)
+    z = control.tf([1, 0], [1], dt)
     return g.kp + g.ki * dt / (z - 1) + g.kd * b * (z - 1) / (z - a)
 
 
@@ -151,7 +151,7 @@ def test_lead_lag_small_step_matches_discrete_linear_closed_loop():
 
 
 def test_discrete_controller_with_another_dt_is_refused():
-    z = control.tf("z", dt=2 * DT)
+    z = control.tf([1, 0], [1], 2 * DT)
     st = PID.replace(sha_controller=lti_controller(0.5 * (z - 0.5) / (z - 0.9), "sha"))
     with pytest.raises(ParameterError, match="differs from the loop's sample period"):
         simulate(SMALL, st)

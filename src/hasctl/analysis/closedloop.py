@@ -15,6 +15,7 @@ import numpy as np
 
 from ..controllers.gains import GainSet
 from ..controllers.tuned import DEFAULT_GAINS
+from ..errors import ParameterError
 from ..plant import Plant
 from .frequency import bandwidth, freqresp, log_grid, phase_bandwidth
 from .interconnect import broken_loop, closed_loop, closed_loop_poles, is_stable, loop_label
@@ -119,7 +120,12 @@ def gang_of_four(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
     sys = broken_loop(plant, gains, loop, other)
     x = "x_s" if loop == "sha" else "x_m"
     P = freqresp(sys, w, 0, x)
-    C = getattr(gains, loop).freqresp(w)
+    ctrl = getattr(gains, loop)
+    if len(getattr(ctrl, "inputs", ("e",))) > 1:
+        raise ParameterError(f"gang_of_four: the {loop} controller has inputs "
+                             f"{list(ctrl.inputs)}; allowed: the error only (C P is then the "
+                             "loop transfer)")
+    C = ctrl.freqresp(w)
     name = loop_label(loop, other)
     return GangOfFour(name, w, P, C, _UNITS[loop])
 

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from ..controllers.lti import LoopControllers
 from ..controllers.ranges import DEFAULT_RANGES, KPRIME_UNIVERSE, GainRanges
 from ..plant import Plant
 from .frequency import log_grid, response_function
@@ -139,7 +140,8 @@ class GainEnvelope:
 
 def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGES, *,
                   n_interior: int = 64, quick: bool = False,
-                  requirements: Requirements = DEFAULT_REQUIREMENTS) -> GainEnvelope:
+                  requirements: Requirements = DEFAULT_REQUIREMENTS,
+                  controllers: dict | None = None) -> GainEnvelope:
     """Frozen-gain margins and closed-loop stability over the fuzzy gain envelope.
 
     Parameters
@@ -154,6 +156,10 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
         Coarser frequency grid (1e-3 .. 1e5 rad/s, 1000 points instead of 2000).
     requirements : Requirements
         Limits used for ``meets_requirement_everywhere``.
+    controllers : dict, optional
+        ``{"sha": ..., "ema": ...}``: a loop's own LTI controller (or control LTI object,
+        error -> command) replacing its frozen PID at every point (that loop is then not
+        scheduled; :class:`hasctl.controllers.lti.LoopControllers`).
 
     Returns
     -------
@@ -169,6 +175,8 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
     stable = np.empty(len(points), bool)
     for j, kp in enumerate(points):
         gains = ranges.gains_at(kp[:3], kp[3:])
+        if controllers:
+            gains = LoopControllers.of(gains, **controllers)
         for loop in ("sha", "ema"):
             sys = broken_loop_direct(lin, gains, loop)
             m = margins_from_response(response_function(sys, 0, "L"), w)

@@ -9,6 +9,10 @@ with ``x_ref = r_c theta_ref`` [m]. The functions here build, from the
 analytic linear plant (:meth:`hasctl.plant.Plant.linear`, Eq. 4-15 corrected),
 
 - :func:`pid_ss` - the controller as a 2-state ``StateSpace``;
+
+Wherever ``gains`` is taken, a :class:`hasctl.controllers.lti.LoopControllers` may stand
+for the :class:`GainSet`: a loop then runs a user's LTI controller (its ``ss()``, with
+the same signal names; extra inputs ``F_s``/``v_s`` connect to the plant's outputs).
 - :func:`closed_loop` - both loops closed (inputs: the two position
   references, additive input injections for feed-forward, the air load);
 - :func:`broken_loop` - one loop broken at its plant input (``u_sv`` or
@@ -77,9 +81,11 @@ _SIG = {"sha": ("x_s", "u_sv", "e_s", "c_sv", "x_ref_s", "d_sv"),
 def pid_ss(gains: PIDGains, name: str | None = None) -> control.StateSpace:
     """The PID as a 2-state ``StateSpace``: :meth:`PIDGains.ss` (kept for the analyses' API).
 
+    An :class:`~hasctl.controllers.lti.LTIController` gives its own ``ss()`` (same names).
+
     Parameters
     ----------
-    gains : PIDGains
+    gains : PIDGains or LTIController
         ``kp`` [A/m or V/m], ``ki`` [A/(m s) or V/(m s)], ``kd`` [A s/m or V s/m],
         ``omega_d`` [rad/s].
     name : str, optional
@@ -295,15 +301,16 @@ def broken_loop_direct(lin: control.StateSpace, gains: GainSet, loop: str = "sha
     ----------
     lin : control.StateSpace
         Coupled linear plant (:meth:`Plant.linear`).
-    gains : GainSet
-        PID gains.
+    gains : GainSet or LoopControllers
+        PID gains (or per loop an error-input LTI controller,
+        :class:`hasctl.controllers.lti.LoopControllers`).
     loop : {"sha", "ema"}
         Loop broken at its plant input.
 
     Returns
     -------
     control.StateSpace
-        States ``[plant (8), PID SHA (2), PID EMA (2)]``; input the broken plant
+        States ``[plant (8), controller SHA (2 for a PID), controller EMA]``; input the broken plant
         input; outputs ``x`` (actuator position, m) and ``L``.
 
     Notes
@@ -321,24 +328,29 @@ def broken_loop_direct(lin: control.StateSpace, gains: GainSet, loop: str = "sha
     ks = {"sha": labels.index("x_s"), "ema": labels.index("x_m")}
     bu = {"sha": Bp[:, ins.index("u_sv")], "ema": Bp[:, ins.index("u_m")]}
     pid = {k: pid_ss(getattr(gains, k)) for k in LOOPS}
-    N = n + 4
+    for k in LOOPS:
+        if pid[k].ninputs != 1:
+            raise ParameterError(f"broken_loop_direct: the {k} controller has {pid[k].ninputs} "
+                                 "inputs; allowed: error only (use broken_loop)")
+    nk = {k: pid[k].nstates for k in LOOPS}
+    N = n + nk["sha"] + nk["ema"]
     Af = np.zeros((N, N))
     Af[:n, :n] = A
-    off = {"sha": n, "ema": n + 2}
+    off = {"sha": n, "ema": n + nk["sha"]}
     for k in LOOPS:
         P = pid[k]
-        o = off[k]
-        Af[o:o + 2, o:o + 2] = np.asarray(P.A)
-        Af[o:o + 2, ks[k]] -= np.asarray(P.B)[:, 0]
+        o, m = off[k], nk[k]
+        Af[o:o + m, o:o + m] = np.asarray(P.A)
+        Af[o:o + m, ks[k]] -= np.asarray(P.B)[:, 0]
     other = "ema" if loop == "sha" else "sha"
-    Po, oo = pid[other], off[other]
-    Af[:n, oo:oo + 2] += np.outer(bu[other], np.asarray(Po.C)[0])
+    Po, oo, mo = pid[other], off[other], nk[other]
+    Af[:n, oo:oo + mo] += np.outer(bu[other], np.asarray(Po.C)[0])
     Af[:n, ks[other]] -= bu[other] * float(np.asarray(Po.D)[0, 0])
     Bf = np.zeros((N, 1))
     Bf[:n, 0] = bu[loop]
-    Pl, ol = pid[loop], off[loop]
+    Pl, ol, ml = pid[loop], off[loop], nk[loop]
     cL = np.zeros(N)
-    cL[ol:ol + 2] = -np.asarray(Pl.C)[0]
+    cL[ol:ol + ml] = -np.asarray(Pl.C)[0]
     cL[ks[loop]] = float(np.asarray(Pl.D)[0, 0])
     cx = np.zeros(N)
     cx[ks[loop]] = 1.0

@@ -32,8 +32,8 @@ import numpy as np
 
 from ..errors import HasctlWarning, ParameterError, shorten
 
-__all__ = ["LTIController", "lti_controller", "controller_from_table", "minimal_realisation",
-           "INPUTS", "LOOP_SIGNALS", "CONTROLLER_KEYS"]
+__all__ = ["LTIController", "LoopControllers", "lti_controller", "controller_from_table",
+           "minimal_realisation", "INPUTS", "LOOP_SIGNALS", "CONTROLLER_KEYS"]
 
 INPUTS = ("e", "F", "v")
 """Allowed controller inputs, in this order: the loop's position error [m], the loop's own
@@ -596,3 +596,64 @@ def _read_npz(name, loop, source, base_dir):
                              f"file ({type(exc).__name__}); allowed: numpy.savez output with "
                              "A, B, C, D") from None
     return arrays
+
+
+@dataclass(frozen=True)
+class LoopControllers:
+    """The two position controllers for the linear analyses: a PID or an LTI controller each.
+
+    Accepted wherever the analyses take a :class:`~hasctl.controllers.gains.GainSet`
+    (:func:`hasctl.analysis.interconnect.closed_loop`, ``broken_loop``,
+    :func:`hasctl.analysis.margins.loop_margins`, :func:`hasctl.analysis.closedloop.gang_of_four`,
+    :func:`hasctl.analysis.envelope.gain_envelope` ``controllers=``).
+
+    Attributes
+    ----------
+    sha, ema : PIDGains or LTIController
+        Per loop; a ``control.StateSpace``/``TransferFunction`` is converted by
+        :func:`lti_controller` (SISO, error [m] -> [A] or [V]).
+    name : str
+        Label.
+    """
+
+    sha: object
+    ema: object
+    name: str = "custom"
+
+    def __post_init__(self):
+        from .gains import PIDGains
+        for loop in ("sha", "ema"):
+            c = getattr(self, loop)
+            if not isinstance(c, (PIDGains, LTIController)):
+                c = lti_controller(c, loop, source=f"LoopControllers.{loop}")
+                object.__setattr__(self, loop, c)
+            if isinstance(c, PIDGains) and c.actuator != loop or \
+                    isinstance(c, LTIController) and c.loop != loop:
+                raise ParameterError(f"LoopControllers.{loop} is a controller of the other "
+                                     "loop; allowed: one for this loop")
+
+    @classmethod
+    def of(cls, gains, sha=None, ema=None, name: str | None = None) -> LoopControllers:
+        """``gains``' PIDs with the loops given replaced (a strategy's: :meth:`from_strategy`).
+
+        Parameters
+        ----------
+        gains : GainSet or LoopControllers
+            The loops not replaced.
+        sha, ema : LTIController or control LTI, optional
+            Replacements.
+        name : str, optional
+            Label (default ``gains.name``).
+        """
+        return cls(sha if sha is not None else gains.sha, ema if ema is not None else gains.ema,
+                   name or getattr(gains, "name", "custom"))
+
+    @classmethod
+    def from_strategy(cls, strategy) -> LoopControllers:
+        """The position controllers a (fixed-gain) strategy runs: its LTI blocks or PIDs."""
+        return cls.of(strategy.gains, strategy.sha_controller, strategy.ema_controller,
+                      strategy.name)
+
+    def to_dict(self) -> dict:
+        """``{"sha": ..., "ema": ..., "name": ...}`` (each controller's own ``to_dict``)."""
+        return {"sha": self.sha.to_dict(), "ema": self.ema.to_dict(), "name": self.name}
