@@ -1,0 +1,48 @@
+"""analyses/lead_lag_ema.py (the sphinx-gallery example of docs/controllers.md): runs,
+writes its .mat file where --out says, and without --out nothing in the working folder."""
+
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import scipy.io
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "analyses" / "lead_lag_ema.py"
+
+
+def _run(args, cwd):
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    r = subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True,
+                       env=env, cwd=cwd, timeout=600)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def test_script_writes_the_three_runs(tmp_path):
+    out = _run(["--out", str(tmp_path / "ex")], cwd=tmp_path)
+    assert "EMA loop, lead-lag" in out
+    m = scipy.io.loadmat(tmp_path / "ex" / "lead_lag_ema.mat", squeeze_me=True)
+    runs = {k: m[k] for k in ("pid", "intelligent", "lead_lag")}
+    for d in runs.values():
+        t = d["t"].item()
+        # the step scenario: 5 s at 10 kHz, every sample kept
+        assert t.size == 50_000 and t[-1] == 4.9999
+        # a 30 mrad step (the scenario's amplitude), settled by the end: within 0.1 %
+        # (steady-state errors of the runs are below 0.02 mrad; 0.03 mrad bound)
+        assert abs(d["theta_c"].item()[-1] - 30.0) < 0.03
+    # the EMA command of the lead-lag run is not the PID's (its own controller ran)
+    assert not np.allclose(runs["lead_lag"]["u_m"].item(), runs["pid"]["u_m"].item())
+
+
+def test_script_default_writes_outside_the_working_folder(tmp_path):
+    out = _run([], cwd=tmp_path)
+    assert list(tmp_path.iterdir()) == []
+    written = Path(out.strip().splitlines()[-1].removeprefix("written: "))
+    assert written.is_file()
+    assert Path(tempfile.gettempdir()) in written.parents
+    written.unlink()
+    written.parent.rmdir()
