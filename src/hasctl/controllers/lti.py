@@ -102,6 +102,8 @@ def minimal_realisation(A, B, C, D, tol: float = MINREAL_TOL):
     Orthogonal projections onto the controllable subspace (block Arnoldi on ``(A, B)``)
     and then onto the observable subspace (on ``(A^T, C^T)``), after a diagonal balancing
     of ``A`` (:func:`scipy.linalg.matrix_balance`): the SI-scaled controllers span decades.
+    A reduction is kept only if the reduced transfer function equals the given one at test
+    points (relative 1e-6); otherwise the given realisation is returned with 0 removed.
     Unlike ``control.minreal`` it needs no slycot.
     """
     import scipy.linalg
@@ -121,9 +123,31 @@ def minimal_realisation(A, B, C, D, tol: float = MINREAL_TOL):
     W = _orth_krylov(Ab.T, Cb.T, tol)
     Ab, Bb, Cb = W.T @ Ab @ W, W.T @ Bb, Cb @ W
     removed = n - Ab.shape[0]
-    if removed == 0:
+    if removed == 0 or not _same_response((A, B, C, D), (Ab, Bb, Cb, D)):
         return A, B, C, D, 0
     return Ab, Bb, Cb, D, removed
+
+
+def _same_response(full, reduced, rtol=1e-6):
+    """True if two realisations give the same transfer function at test points.
+
+    The guard against a false reduction: a nearly defective ``A`` (a repeated pole, split
+    by rounding) can look rank-deficient to the Krylov test while it is minimal. Test
+    points ``rho (0.3 + 1j)`` for ``rho`` each pole magnitude and 1 (off every pole).
+    """
+    A, B, C, D = full
+    rho = np.abs(np.linalg.eigvals(A))
+    pts = [r * (0.3 + 1j) for r in np.unique(np.concatenate([rho[rho > 0], [1.0]]))]
+
+    def resp(real, z):
+        a, b, c, d = real
+        n = a.shape[0]
+        return c @ np.linalg.solve(z * np.eye(n) - a, b) + d if n else d
+    for z in pts:
+        g1, g2 = resp(full, z), resp(reduced, z)
+        if not np.all(np.abs(g1 - g2) <= rtol * max(np.max(np.abs(g1)), 1e-300)):
+            return False
+    return True
 
 
 @dataclass(frozen=True)
