@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from ..controllers.lti import LoopControllers
 from ..controllers.ranges import DEFAULT_RANGES, KPRIME_UNIVERSE, GainRanges
 from ..plant import Plant
 from .frequency import log_grid, response_function
@@ -147,7 +148,8 @@ class GainEnvelope:
 
 def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGES, *,
                   n_interior: int = 64, quick: bool = False,
-                  requirements: Requirements = DEFAULT_REQUIREMENTS) -> GainEnvelope:
+                  requirements: Requirements = DEFAULT_REQUIREMENTS,
+                  controllers: dict | None = None) -> GainEnvelope:
     """Frozen-gain margins and closed-loop stability over the fuzzy gain envelope.
 
     Parameters
@@ -165,6 +167,12 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
         read on (``sample_time_s``: the discrete-time loop as implemented at that period
         [s], the default, on a grid from 1e-3 rad/s to just below Nyquist; None: the
         continuous-time loop).
+    controllers : dict, optional
+        ``{"sha": ..., "ema": ...}``: a loop's own LTI controller (or control LTI object,
+        error -> command) replacing its frozen PID at every point (that loop is then not
+        scheduled; :class:`hasctl.controllers.lti.LoopControllers`); in the discrete
+        standard it runs as the compiled loop runs it (Tustin at the loop period, or its
+        own discrete form).
 
     Returns
     -------
@@ -182,6 +190,8 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
     stable = np.empty(len(points), bool)
     for j, kp in enumerate(points):
         gains = ranges.gains_at(kp[:3], kp[3:])
+        if controllers:
+            gains = LoopControllers.of(gains, **controllers)
         for loop in ("sha", "ema"):
             if dt is not None:
                 fg = FrozenGains(gains, None, "envelope")

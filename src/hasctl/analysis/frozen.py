@@ -85,7 +85,16 @@ def frozen_gains(strategy) -> FrozenGains:
     force = None
     if strategy.force_loop:
         force = _force_at(strategy.force, 0.5, 0.5)
-    return FrozenGains(strategy.gains, force, "fixed gains")
+    return FrozenGains(_own_controllers(strategy, strategy.gains), force, "fixed gains")
+
+
+def _own_controllers(strategy, gains):
+    """``gains`` with the loops that run the strategy's own LTI blocks replaced."""
+    if not getattr(strategy, "has_lti", False):
+        return gains
+    from ..controllers.lti import LoopControllers
+    return LoopControllers.of(gains, strategy.sha_controller, strategy.ema_controller,
+                              strategy.name)
 
 
 def _force_at(fp, k_sha: float, k_ema: float):
@@ -131,10 +140,13 @@ def reachable_gain_sets(strategy, n_interior: int = 16, seed: int = 20231576
             force = None if fc is None else _force_at(strategy.force, *fc)
             tag = "".join("+" if k == hi_k else "-" for k in ks)
             ftag = "" if fc is None else (" force " + ("max" if fc[0] == hi_k else "min"))
-            out.append(FrozenGains(_with_corners(position(ks), strategy.gains), force,
-                                   f"K' corner {tag}{ftag}"))
+            out.append(FrozenGains(_own_controllers(
+                strategy, _with_corners(position(ks), strategy.gains)), force,
+                f"K' corner {tag}{ftag}"))
     mid = 0.5 * (lo_k + hi_k)
-    out.append(FrozenGains(_with_corners(position((mid,) * 6), strategy.gains),
+    out.append(FrozenGains(_own_controllers(strategy,
+                                            _with_corners(position((mid,) * 6),
+                                                          strategy.gains)),
                            _force_at(strategy.force, mid, mid) if strategy.force_loop
                            else None, "centre"))
     rng = np.random.default_rng(seed)
@@ -151,8 +163,9 @@ def reachable_gain_sets(strategy, n_interior: int = 16, seed: int = 20231576
                                for i, z in enumerate(("kp", "ki", "kd"))),
                          tuple(_lerp(getattr(fp, f"ema_{z}"), ks[9 + i])
                                for i, z in enumerate(("kp", "ki", "kd"))), fp.omega_d)
-            out.append(FrozenGains(_with_corners(position(ks[:6]), strategy.gains), force,
-                                   f"interior {j}"))
+            out.append(FrozenGains(_own_controllers(
+                strategy, _with_corners(position(ks[:6]), strategy.gains)), force,
+                f"interior {j}"))
     return out
 
 
@@ -189,7 +202,10 @@ def _controller(fg: FrozenGains, dt: float | None = None):
     blocks = []   # (A, B row-combination of y, [(output index, C, D)])
     for k, (act, row) in enumerate(((fg.gains.sha, [-1.0, 0.0, 0.0, 0.0]),
                                     (fg.gains.ema, [0.0, -1.0, 0.0, 0.0]))):
-        A, B, C, D = block(act.kp, act.ki, act.kd, act.omega_d)
+        if hasattr(act, "kp"):
+            A, B, C, D = block(act.kp, act.ki, act.kd, act.omega_d)
+        else:                       # a user's LTI block (hasctl.controllers.lti)
+            A, B, C, D = _lti_block(act, dt)
         blocks.append((A, B @ np.array([row]), [(k, C[0], D[0] @ np.array([row]))]))
     if fg.force is not None:
         (s_kp, s_ki, s_kd), (m_kp, m_ki, m_kd), wf = fg.force
@@ -209,6 +225,23 @@ def _controller(fg: FrozenGains, dt: float | None = None):
             Dk[k, :] += D
         o += m
     return Ak, Bk, Ck, Dk
+
+
+def _lti_block(c, dt):
+    """``(A, B, C, D)`` of a user's SISO LTI controller: continuous, or as the compiled loop
+    runs it at ``dt`` (:meth:`hasctl.controllers.lti.LTIController.discrete`)."""
+    from ..errors import ParameterError
+    if tuple(c.inputs) != ("e",):
+        raise ParameterError(f"controllers.{c.loop}.inputs = {list(c.inputs)}: the frozen "
+                             "loop takes error-only controllers; allowed: ['e'] (use "
+                             "hasctl.analysis.margins.loop_margins for measured inputs)")
+    if dt is not None:
+        return c.discrete(dt)
+    if c.dt is not None:
+        raise ParameterError(f"controllers.{c.loop} is discrete (dt = {c.dt:g} s); the "
+                             "continuous-time loop needs a continuous controller; allowed: "
+                             "the discrete standard (Requirements.sample_time_s)")
+    return c.matrices()
 
 
 def _plant(lin, params, dt: float | None = None):
