@@ -5,7 +5,7 @@ Lead-lag controller for the EMA loop
 Design a lead-lag position controller for the EMA with python-control, check its
 loop-at-a-time margins with hasctl (the SHA loop closed with its stored PID), run it in
 the compiled 10 kHz nonlinear loop against the built-in ``pid`` and ``intelligent``
-strategies on the step scenario, and write the three runs to a MATLAB ``.mat`` file.
+strategies on the step scenario, and write the three runs to MATLAB ``.mat`` files.
 
 ``python analyses/lead_lag_ema.py [--out DIR]`` (default: a new temporary folder, so a
 documentation build writes nothing into the repository). docs/controllers.md.
@@ -21,9 +21,9 @@ import time
 from pathlib import Path
 
 import control
-import scipy.io
 
-from hasctl import simulate
+from hasctl import TABLE5, simulate
+from hasctl.analysis.frozen import robustness
 from hasctl.analysis.margins import loop_margins
 from hasctl.controllers import LoopControllers, get_strategy, lti_controller
 from hasctl.simulation.scenarios import get_scenario
@@ -46,13 +46,23 @@ for label, ctrl in (("pid", pid.gains), ("lead-lag", LoopControllers.of(pid.gain
     m = loop_margins(None, ctrl, "ema")
     print(f"EMA loop, {label:8s}: GM {m.gain_margin_db:5.2f} dB, PM "
           f"{m.phase_margin_deg:5.1f} deg, Ms {m.sensitivity_peak:.3f}, "
-          f"stable {m.stable}")
+          f"stable {m.stable} (continuous time)")
+
+# %%
+# The robustness standard of the comparison reads the discrete-time loop as the compiled
+# loop runs it (10 kHz, the lead-lag discretised by Tustin): margins of both loops.
+own = get_strategy("pid").replace(name="pid+lead-lag-ema", ema_controller=lead_lag)
+rob = robustness(own, TABLE5)
+for loop in ("sha", "ema"):
+    wk = rob.worst[loop]
+    print(f"{loop} loop, discrete: GM {wk['gain_margin_db']:5.2f} dB, PM "
+          f"{wk['phase_margin_deg']:5.1f} deg; meets 6 dB / 45 deg: {rob.meets}")
 
 # %%
 # The nonlinear loop: the lead-lag replaces the EMA PID of the ``pid`` strategy and runs
 # as a Tustin-discretised state-space block inside the compiled loop.
 strategies = {"pid": pid, "intelligent": get_strategy("intelligent"),
-              "lead_lag": pid.replace(name="pid+lead-lag-ema", ema_controller=lead_lag)}
+              "lead_lag": own}
 scenario = get_scenario("step")
 simulate(scenario, strategies["lead_lag"], log_every=0)   # compile once
 runs = {}
@@ -65,10 +75,9 @@ for name, st in strategies.items():
 print(f"three runs in {time.perf_counter() - t0:.2f} s")
 
 # %%
-# Write the runs: one struct per strategy, the signals in their display units.
+# Write the runs: one ``.mat`` file per strategy (``SimulationResult.to_mat``: a column
+# vector per signal, ``t``, ``theta_c``, ..., in display units, and a struct ``units``);
+# in MATLAB ``load('lead_lag.mat'); plot(t, theta_c)``.
 out.mkdir(parents=True, exist_ok=True)
-mat = {name: {k.split(" [")[0]: v for k, v in r.columns().items()}
-       for name, r in runs.items()}
-path = out / "lead_lag_ema.mat"
-scipy.io.savemat(path, mat, do_compression=True)
-print(f"written: {path}")
+for name, r in runs.items():
+    print(f"written: {r.to_mat(out / f'{name}.mat')}")
