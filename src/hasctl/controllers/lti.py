@@ -646,8 +646,14 @@ class LoopControllers:
 
     def __post_init__(self):
         from .gains import PIDGains
+        from .python_controller import PythonController
         for loop in ("sha", "ema"):
             c = getattr(self, loop)
+            if isinstance(c, PythonController):
+                raise ParameterError(
+                    f"LoopControllers.{loop} is a Python controller ({c.name}), which has no "
+                    "transfer function for the linear analyses; allowed: a PID or an LTI "
+                    "controller")
             if not isinstance(c, (PIDGains, LTIController)):
                 c = lti_controller(c, loop, source=f"LoopControllers.{loop}")
                 object.__setattr__(self, loop, c)

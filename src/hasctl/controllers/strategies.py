@@ -76,6 +76,7 @@ from .design import DesignModel
 from .force import DEFAULT_FORCE, DEFAULT_SCALING, ForceLoopParams, PositionScaling
 from .gains import HAND_TUNED, GainSet, gains_from_dict
 from .lti import LTIController, controller_from_table
+from .python_controller import PythonController
 from .ranges import DEFAULT_RANGES, GainRanges
 from .trajectory import TrajectoryParams
 
@@ -127,10 +128,12 @@ class Strategy:
         The plant the controller is designed for (its feed-forward model, anti-windup
         limits, load share). None (default): the simulated plant's own parameters and
         options, i.e. a perfect model (:mod:`hasctl.controllers.design`).
-    sha_controller, ema_controller : LTIController or None
-        A user's LTI position controller replacing that loop's PID (fixed or scheduled:
-        the loop is then no longer scheduled), run as a discrete state-space block in the
-        compiled loop (:mod:`hasctl.controllers.lti`, docs/controllers.md). None: the PID.
+    sha_controller, ema_controller : LTIController, PythonController or None
+        A user's position controller replacing that loop's PID (fixed or scheduled: the
+        loop is then no longer scheduled): an LTI controller, run as a discrete
+        state-space block in the compiled loop (:mod:`hasctl.controllers.lti`), or a
+        Python callable called every sample, slowly
+        (:mod:`hasctl.controllers.python_controller`); docs/controllers.md. None: the PID.
     """
 
     name: str = "custom"
@@ -146,8 +149,8 @@ class Strategy:
     ff_load: str = "predicted"
     schedule_rate: float = 1000.0
     design: DesignModel | None = None
-    sha_controller: LTIController | None = None
-    ema_controller: LTIController | None = None
+    sha_controller: LTIController | PythonController | None = None
+    ema_controller: LTIController | PythonController | None = None
 
     def __post_init__(self):
         check_text("strategy.name", self.name)
@@ -176,10 +179,11 @@ class Strategy:
             raise ParameterError("strategy.design must be a DesignModel or None")
         for loop in ("sha", "ema"):
             c = getattr(self, f"{loop}_controller")
-            if c is not None and (not isinstance(c, LTIController) or c.loop != loop):
+            if c is not None and (not isinstance(c, (LTIController, PythonController))
+                                  or c.loop != loop):
                 raise ParameterError(f"strategy.{loop}_controller must be an LTIController "
-                                     f"of loop '{loop}' (hasctl.controllers.lti_controller) "
-                                     "or None")
+                                     f"(hasctl.controllers.lti_controller) or a "
+                                     f"PythonController of loop '{loop}', or None")
 
     def check_rates(self, sample_rate: float) -> None:
         """Refuse settings that contradict the controller's sample rate.
@@ -224,8 +228,19 @@ class Strategy:
         return checked_replace(self, changes)
 
     def to_toml(self) -> str:
-        """TOML text that :func:`load_strategy` reads back to an equal strategy."""
+        """TOML text that :func:`load_strategy` reads back to an equal strategy.
+
+        Raises
+        ------
+        ParameterError
+            A loop runs a Python controller (a TOML file cannot hold a callable).
+        """
         from .._toml import dumps
+        if self.python_loops:
+            raise ParameterError(
+                f"strategy '{self.name}': loop '{self.python_loops[0]}' runs a Python "
+                "controller, which a "
+                "TOML file cannot hold; allowed in TOML: PIDs and LTI controllers")
         return dumps(self.to_dict())
 
     def to_dict(self) -> dict:
@@ -242,11 +257,17 @@ class Strategy:
 
     @property
     def has_lti(self) -> bool:
-        """True when a loop runs a user's LTI controller instead of its PID."""
+        """True when a loop runs a user's own controller (LTI or Python) instead of its PID."""
         return self.sha_controller is not None or self.ema_controller is not None
 
+    @property
+    def python_loops(self) -> tuple[str, ...]:
+        """The loops (``"sha"``, ``"ema"``) that run a :class:`PythonController`."""
+        return tuple(loop for loop in ("sha", "ema")
+                     if isinstance(getattr(self, f"{loop}_controller"), PythonController))
+
     def controllers_dict(self) -> dict:
-        """The ``[controllers]`` table: ``{loop: LTIController.to_dict()}`` of the LTI loops."""
+        """The ``[controllers]`` table: ``{loop: controller.to_dict()}`` of the own loops."""
         return {loop: c.to_dict() for loop, c in (("sha", self.sha_controller),
                                                    ("ema", self.ema_controller))
                 if c is not None}

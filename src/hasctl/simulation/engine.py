@@ -32,7 +32,7 @@ from numba.extending import intrinsic
 
 from .._jit import njit
 from ..controllers.design import DesignModel
-from ..controllers.kernels.layout import N_OUT, O_UM, O_USV, S_PM, S_PS
+from ..controllers.kernels.layout import C_LTI_M, C_LTI_S, N_OUT, O_UM, O_USV, S_PM, S_PS
 from ..controllers.kernels.monitor import (
     ACT_EMA,
     ACT_NONE,
@@ -42,10 +42,11 @@ from ..controllers.kernels.monitor import (
     monitor_step,
     new_monitor_state,
 )
-from ..controllers.kernels.step import controller_step
+from ..controllers.kernels.step import controller_step, position_errors
 from ..controllers.monitoring import MonitorSettings
+from ..controllers.python_controller import PREVIOUS, checked_command
 from ..controllers.strategies import Strategy
-from ..errors import ParameterError, SimulationError, check_real, shorten
+from ..errors import ParameterError, SimulationError, check_real, one_line, shorten
 from ..parameters import TABLE5, HASParameters
 from ..plant.faults import (
     F_K0,
@@ -67,7 +68,10 @@ from ..plant.layout import (
     IX_XC,
     IX_XM,
     IX_XS,
+    LIMIT_NAMES,
+    MEAS_NAMES,
     N_INPUTS,
+    N_LIMITS,
     N_MEAS,
     N_STATES,
     P_IM_MAX,
@@ -248,15 +252,7 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
     inv_l = p[P_INV_L]
     l0, l1, l2, l3, l4 = lp[0], lp[1], lp[2], lp[3], lp[4]
     t_on = l0
-    f_kind = int(fp[F_KIND])
-    k_fault = int(fp[F_K0]) if f_kind != 0 else k1 + 1
-    f_plant = False
-    f_sens = False
-    for q in PLANT_FAULTS:
-        f_plant = f_plant or f_kind == q
-    for q in SENSOR_FAULTS:
-        f_sens = f_sens or f_kind == q
-    f_bias = f_kind == VALVE_BIAS
+    k_fault, f_plant, f_sens, f_bias = _fault_flags(fp, k1 + 1)
     mon_on = mp[MP_ON] != 0.0
     cmd_modes = modes_commanded(fp)
     act_s = lane[0] != 0.0
@@ -276,15 +272,8 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
     for k in range(k0, k1):
         t = k * dt
         x_r = cmd[k]
-        f_on = k >= k_fault
-        if f_on and k == k_fault:
-            fault_onset(x, fp)
+        f_on = _sense(k, t, x, p, y, sens_on, noise, quanta, fp, f_sens, k_fault)
         f_s, f_m = connection_forces(x[IX_XS], x[IX_XM], x[IX_XC], k_s, k_ms)
-        measure(x, p, y)
-        if sens_on != 0:
-            corrupt(y, noise, k, quanta)
-        if f_on and f_sens:
-            sensor_fault(y, fp, k == k_fault, t)
         if mon_on and ms[MS_LATCH] == 0.0:
             a = monitor_step(k, y, ref[k, 0], ref[k, 1], act_s, act_m, mp, ms)
             if a != ACT_NONE:
@@ -432,11 +421,116 @@ def _run_chunk(k0, k1, x, p, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, cmd, l
 
 
 @njit(inline="always")
+def _fault_flags(fp, k_none):
+    """``(k_fault, plant fault, sensor fault, valve bias)`` of the packed fault ``fp``.
+
+    ``k_fault`` is the onset sample, or ``k_none`` (a sample the run never reaches) when
+    there is no fault.
+    """
+    f_kind = int(fp[F_KIND])
+    k_fault = int(fp[F_K0]) if f_kind != 0 else k_none
+    f_plant = False
+    f_sens = False
+    for q in PLANT_FAULTS:
+        f_plant = f_plant or f_kind == q
+    for q in SENSOR_FAULTS:
+        f_sens = f_sens or f_kind == q
+    return k_fault, f_plant, f_sens, f_kind == VALVE_BIAS
+
+
+@njit(inline="always")
+def _sense(k, t, x, p, y, sens_on, noise, quanta, fp, f_sens, k_fault):
+    """The measurements ``y`` of sample ``k`` (time ``t`` [s]); returns whether the fault is on.
+
+    At the fault's onset sample its state change is applied to ``x`` first (and a stuck
+    sensor's value stored in ``fp``); then the sensor layer, the noise and quantisation
+    (``sens_on``), and a sensor fault. The one home of this order: the compiled loop and
+    the Python-controller path (:func:`_run_python`, on copies of ``x`` and ``fp``) both
+    call it.
+    """
+    f_on = k >= k_fault
+    if f_on and k == k_fault:
+        fault_onset(x, fp)
+    measure(x, p, y)
+    if sens_on != 0:
+        corrupt(y, noise, k, quanta)
+    if f_on and f_sens:
+        sensor_fault(y, fp, k == k_fault, t)
+    return f_on
+
+
+@njit(inline="always")
 def _store_lanes(lane, act_s, act_m, switched):
     lane[0] = 1.0 if act_s else 0.0
     lane[1] = 1.0 if act_m else 0.0
     lane[2] = 1.0 if switched else 0.0
 
+
+class _PythonLoops:
+    """The Python-controller path (:mod:`hasctl.controllers.python_controller`).
+
+    Each sample: the measurements (:func:`_sense` on copies of the state and the fault,
+    so the compiled sample that follows starts from the same arrays), the position errors
+    (:func:`~hasctl.controllers.kernels.step.position_errors`), each Python loop's call,
+    its checked command written into its hold block's state; then the compiled loop
+    (:func:`_run_chunk`) runs that one sample, the same code as every other run. The
+    previous sample's commands and limit flags for ``y`` are read off the work space and
+    the counters after it.
+    """
+
+    def __init__(self, job, strategy, x, cs, fp, wk, counts, sensors):
+        self.job, self.x, self.cs, self.fp, self.wk, self.counts = job, x, cs, fp, wk, counts
+        self.sensors = sensors      # (sens_on, noise, quanta) as the compiled loop gets them
+        self.loops = []
+        for loop in strategy.python_loops:
+            ctrl = getattr(strategy, f"{loop}_controller")
+            h = C_LTI_S if loop == "sha" else C_LTI_M
+            self.loops.append((loop, ctrl, int(job.cp[h + 3])))   # the hold state's index
+        self.k_fault, _, self.f_sens, _ = _fault_flags(job.fault, job.scenario.n_samples + 1)
+        self.y = np.zeros(N_MEAS)
+        self.prev = dict.fromkeys(PREVIOUS, 0.0)
+        for loop, ctrl, _ in self.loops:
+            if ctrl.reset is not None:
+                try:
+                    ctrl.reset()
+                except Exception as exc:
+                    raise SimulationError(
+                        f"controllers.{loop}: the Python controller {ctrl.name}'s reset "
+                        f"raised {type(exc).__name__}: {one_line(str(exc), 200)} before "
+                        "t = 0 s") from exc
+
+    def run(self, k0, k1, args):
+        """Samples ``k0..k1-1``; returns what :func:`_run_chunk` returns."""
+        job, y, wk, counts = self.job, self.y, self.wk, self.counts
+        x, cs, fp = self.x, self.cs, self.fp
+        sens_on, noise, quanta = self.sensors
+        lim0 = K_LIM0
+        for k in range(k0, k1):
+            t = k * job.dt
+            _sense(k, t, x.copy(), job.p, y, sens_on, noise, quanta, fp.copy(), self.f_sens,
+                   self.k_fault)
+            e_s, e_m = position_errors(job.cmd[k], y, job.cp, cs)
+            seen = dict(zip(MEAS_NAMES, y.tolist(), strict=True))
+            seen.update(self.prev)
+            for loop, ctrl, slot in self.loops:
+                try:
+                    u = ctrl.fn(t, e_s if loop == "sha" else e_m, dict(seen))
+                except Exception as exc:
+                    raise SimulationError(
+                        f"controllers.{loop}: the Python controller {ctrl.name} raised "
+                        f"{type(exc).__name__}: {one_line(str(exc), 200)} at t = {t:.6g} s "
+                        f"(sample {k})") from exc
+                cs[slot] = checked_command(u, loop, ctrl.name, t)
+            before = counts[lim0:lim0 + N_LIMITS].copy()
+            status, kk, i = _run_chunk(k, k + 1, *args)
+            if status != 0:
+                return status, kk, i
+            prev = self.prev
+            prev["u_sv_prev"] = float(wk[_W_OUT + O_USV])
+            prev["u_m_prev"] = float(wk[_W_OUT + O_UM])
+            for j, name in enumerate(LIMIT_NAMES):
+                prev[f"{name}_prev"] = float(counts[lim0 + j] - before[j])
+        return 0, k1, -1
 
 
 def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TABLE5,
@@ -518,15 +612,20 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
     op = scenario.operation
     lane = np.array([0.0 if op == "ema-active" else 1.0, 0.0 if op == "sha-active" else 1.0,
                      0.0])
+    args = (x, job.p, job.d, job.cp, cs, *job.tables, job.cmd, job.lp, job.dt,
+            scenario.substeps, job.mode, dc.D, dc.DL, dc.M, dc.ML, dc.kbad, dc.corr, r_c,
+            log_every, log, counts, acc, stats, lim, wk, job.bounds, sens_on, noise, quanta,
+            fp, job.monitor, ms, job.reference, job.cp_solo, lane, job.injection,
+            job.inject_channel)
+    py = (_PythonLoops(job, strategy, x, cs, fp, wk, counts, (sens_on, noise, quanta))
+          if strategy.python_loops else None)
     t0 = time.perf_counter()
     for k0 in range(0, n, _CHUNK):
         k1 = min(n, k0 + _CHUNK)
-        status, k, i = _run_chunk(k0, k1, x, job.p, job.d, job.cp, cs, *job.tables,
-                                  job.cmd, job.lp, job.dt, scenario.substeps, job.mode,
-                                  dc.D, dc.DL, dc.M, dc.ML, dc.kbad, dc.corr, r_c,
-                                  log_every, log, counts, acc, stats, lim, wk, job.bounds,
-                                  sens_on, noise, quanta, fp, job.monitor, ms, job.reference,
-                                  job.cp_solo, lane, job.injection, job.inject_channel)
+        if py is None:
+            status, k, i = _run_chunk(k0, k1, *args)
+        else:
+            status, k, i = py.run(k0, k1, args)     # the same args, one sample at a time
         if status != 0:
             t_bad = (k + 1) * job.dt
             where = f"(scenario '{scenario.name}', strategy '{strategy.name}')"

@@ -102,7 +102,7 @@ from .lti import lti_output, lti_update
 from .pid import filtered_rate, pid_integrate, pid_output
 from .trajectory import sample_jerk, trajectory_step
 
-__all__ = ["controller_step"]
+__all__ = ["controller_step", "position_errors"]
 
 
 @njit
@@ -140,6 +140,19 @@ def _range(cp, i, kq):
     """Eq. 21: ``(K_max - K_min) K' + K_min`` of the range at ``cp[i], cp[i + 1]``."""
     lo = cp[i]
     return (cp[i + 1] - lo) * kq + lo
+
+
+@njit(inline="always")
+def position_errors(x_r, y, cp, cs):
+    """The position errors ``(e_s, e_m)`` [m] of the sample :func:`controller_step` is about
+    to run: ``x_ref - x_s``, ``x_ref - x_m`` with ``x_ref`` the trajectory state
+    ``cs[S_TR]`` (trajectory on) or the command ``x_r`` [m], ``y`` the measurements.
+
+    The one home of the rule, for the step and for the engine's Python-controller path
+    (:mod:`hasctl.controllers.python_controller`), which needs the errors before the step.
+    """
+    x_ref = cs[S_TR] if cp[C_TRAJ] != 0.0 else x_r
+    return x_ref - y[IY_XS], x_ref - y[IY_XM]
 
 
 @njit(inline="always")
@@ -195,8 +208,7 @@ def controller_step(x_r, y, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
     out[O_XREF] = x_ref
 
     # position loops (Eq. 20-21)
-    e_s = x_ref - y[IY_XS]
-    e_m = x_ref - y[IY_XM]
+    e_s, e_m = position_errors(x_r, y, cp, cs)
     ps_i = cs[S_PS]
     pm_i = cs[S_PM]
     d_s = filtered_rate(cs[S_PS + 2], e_s, cs[S_PS + 1], cp[C_TUS_S], cp[C_TUS_S + 1])
