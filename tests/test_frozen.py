@@ -208,10 +208,13 @@ def test_robustness_flags_a_loop_below_the_requirement():
     g = st.gains
     hot = dataclasses.replace(g, ema=dataclasses.replace(g.ema, kp=g.ema.kp * 2.5,
                                                          ki=g.ema.ki * 2.5, kd=g.ema.kd * 2.5))
+    from hasctl.analysis.sweep import discrete_margins
     bad = robustness(st.replace(gains=hot), TABLE5)
-    ref = loop_margins(Plant(TABLE5), hot, "ema").gain_margin_db
-    assert bad.worst["ema"]["gain_margin_db"] == pytest.approx(ref, rel=1e-9)
-    assert bad.meets == (ref >= 6.0)
+    # the standard's loop is the discrete one: the reference is its transfer-function
+    # assembly (hasctl.analysis.sweep); different grids, both root-refined: 1e-6
+    ref = discrete_margins("ema", hot, TABLE5).gain_margin_db
+    assert bad.worst["ema"]["gain_margin_db"] == pytest.approx(ref, rel=1e-6)
+    assert bad.meets == (ref >= 6.0) and not bad.meets
 
 
 def _force_set():
