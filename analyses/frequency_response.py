@@ -1,4 +1,5 @@
 """Frequency-response report of the PID loops (the library function behind ``hasctl frequency``).
+==============================================================================================
 
 Computes every linear analysis of the stored PSO-tuned gains on Table 5 and writes
 ``frequency_report/frequency_response.md``, its figures and ``results.json``.

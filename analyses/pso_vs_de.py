@@ -1,4 +1,5 @@
 """Cross-check of the PID tuning: scipy's differential evolution on the same cost and budget.
+==========================================================================================
 
 Minimises the cost of ``hasctl tune`` (same scenario, weight, log10 box and stability
 constraint; an unstable candidate costs +inf) with

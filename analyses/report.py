@@ -1,4 +1,5 @@
 """The full report: model summary, linear analyses, the paper's comparison (``hasctl report``).
+============================================================================================
 
 Writes ``reports/README.md``, ``frequency_response.md``, ``time_domain.md``, the figures,
 ``results.json`` and ``manifest.json`` atomically, and prints the verdict on each of the

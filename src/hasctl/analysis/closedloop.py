@@ -227,7 +227,7 @@ class CommandResponse:
                 "step_horizon_s": float(self.t[-1])}
 
     def plot(self, fig=None):
-        """Bode magnitude/phase of theta_c/theta_ref, |F_fight/theta_ref| and the step responses."""
+        """Bode magnitude/phase of theta_c/theta_ref, ``|F_fight/theta_ref|``, step responses."""
         import matplotlib.pyplot as plt
         fig = fig or plt.figure(figsize=(10, 6), layout="constrained")
         (a, b), (c, d) = fig.subplots(2, 2)

@@ -88,10 +88,10 @@ def tracking_cost(t, theta_ref, theta_c, f_fight, weight_ff, *, t_origin=None, w
 
     Notes
     -----
-    ITAE = int (t - t0) |e(t)| dt with ``e = 1e3 (theta_ref - theta_c)`` [mrad], in
-    [mrad s^2]; IAF = int |F_fight| dt / 1e3 in [kN s]. Both integrals use the
+    ``ITAE = int (t - t0) |e(t)| dt`` with ``e = 1e3 (theta_ref - theta_c)`` [mrad], in
+    [mrad s^2]; ``IAF = int |F_fight| dt / 1e3`` in [kN s]. Both integrals use the
     trapezoidal rule on the samples of the integrand (error O(h^2) for smooth signals;
-    sample finely enough that |e| and |F_fight| are resolved). The force-fight
+    sample finely enough that ``|e|`` and ``|F_fight|`` are resolved). The force-fight
     weight has to be chosen per scenario; state it (and the scenario) in the
     ``cost_definition`` metadata of a tuned gain file (:data:`COST_DEFINITION`).
     """
