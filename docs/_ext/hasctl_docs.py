@@ -240,6 +240,41 @@ def gallery_argv(gallery_conf, script_vars):
     return [str(out), "--quick"]
 
 
+def value_summary(obj) -> str:
+    """One line of reStructuredText describing a public constant's type and value."""
+    kind = type(obj).__name__
+    if isinstance(obj, str):
+        return f"``{kind}``: {_escape(obj)}"
+    if isinstance(obj, bool | int | float):
+        return f"``{kind}``: ``{obj!r}``"
+    if hasattr(obj, "keys"):
+        keys = [str(k) for k in obj.keys()]
+        shown = ", ".join(f"``{k}``" for k in keys[:30]) + (", ..." if len(keys) > 30 else "")
+        return f"``{kind}`` of {len(keys)} entries: {shown}"
+    if isinstance(obj, tuple | list | frozenset | set):
+        simple = all(isinstance(v, str | int | float) and ". " not in str(v) for v in obj)
+        text = repr(obj)
+        if simple and len(text) <= 300:  # (a ". " would end autosummary's summary inside)
+            return f"``{kind}`` of {len(obj)} items: ``{text}``"
+        return f"``{kind}`` of {len(obj)} items"
+    first = (inspect.getdoc(type(obj)) or "").split("\n\n")[0].replace("\n", " ")
+    return f"``{kind}``" + (f": {first}" if first else "")
+
+
+def _data_docstring(app, what, name, obj, options, lines):
+    """A public constant without its own doc comment gets its value, not its type's doc.
+
+    autodoc falls back to the docstring of the value's type (``str``, ``dict``, ...) for
+    data without a ``#:`` comment; that text describes Python, not hasctl.
+    """
+    if what != "data":
+        return
+    own = " ".join(" ".join(lines).split())
+    type_doc = " ".join((inspect.getdoc(type(obj)) or "").split())
+    if not own or own == type_doc:
+        lines[:] = [value_summary(obj), ""]
+
+
 def _on_config_inited(app, config):
     _write_api_pages(app)
     # the pages autosummary writes stubs for, named (not found_docs, which an incremental
@@ -251,4 +286,6 @@ def setup(app):
     app.add_directive("hasctl-cli", CLIReference)
     # at config-inited, before the source files are discovered and autosummary reads them
     app.connect("config-inited", _on_config_inited)
+    # before numpydoc's handler (priority 500) reformats the docstring
+    app.connect("autodoc-process-docstring", _data_docstring, priority=400)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
