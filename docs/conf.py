@@ -18,22 +18,19 @@ from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
-BUILD = DOCS / "_build"
 sys.path.insert(0, str(DOCS / "_ext"))
-sys.path.insert(0, str(DOCS / "tutorial"))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import hasctl  # noqa: E402
 
 project = "hasctl"
 author = "hasctl developers"
-copyright = "hasctl developers"  # noqa: A001
+copyright = "hasctl developers"
 release = version = hasctl.__version__
 
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
-    "sphinx.ext.mathjax",
     "numpydoc",
     "myst_parser",
     "sphinx_gallery.gen_gallery",
@@ -44,8 +41,7 @@ source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
 templates_path = ["_templates"]
 # generated/ is written by the build (gallery, API stubs); _ext and _templates are code
-exclude_patterns = ["_build", "_ext", "_templates", "tutorial/GALLERY_HEADER.rst",
-                    "**/*.ipynb", "generated/**/*.py", "generated/**/*.zip"]
+exclude_patterns = ["_build", "_ext", "_templates", "tutorial/GALLERY_HEADER.rst"]
 
 # MyST: the GitHub-style heading anchors the pages link to (model.md's "#e8-..." etc.)
 myst_heading_anchors = 4
@@ -77,9 +73,10 @@ sphinx_gallery_conf = {
     "write_computation_times": False,
     "download_all_examples": False,
     "remove_config_comments": True,
-    "within_subsection_order": "FileNameSortKey",
+    "within_subsection_order": "sphinx_gallery.sorting.FileNameSortKey",
     "matplotlib_animations": False,
     "plot_gallery": "True",
+    # a failing example fails the build (after all have run)
     "abort_on_example_error": False,
     "only_warn_on_example_error": False,
     "show_memory": False,
