@@ -84,7 +84,7 @@ def _arguments_rst(parser: argparse.ArgumentParser) -> list[str]:
             if isinstance(metavar, tuple):
                 metavar = " ".join(metavar)
             names += f" {metavar}"
-        help_text = formatter._expand_help(action) if action.help else ""
+        help_text = " ".join((formatter._expand_help(action) if action.help else "").split())
         extra = []
         if action.choices is not None and not isinstance(action.choices, dict):
             extra.append("choices: " + ", ".join(str(c) for c in action.choices))
