@@ -102,6 +102,7 @@ ax.set_xlabel("time [s]")
 ax.set_ylabel("force fight [kN]")
 ax.set_title("30 mrad step with the jerk load")
 ax.legend()
+fig.tight_layout()
 
 # %%
 # The report
@@ -116,3 +117,9 @@ out = work / "report"
 rc = main(["report", "--quick", "--out", str(out)])
 print("exit code", rc)
 print(sorted(f.name for f in out.iterdir())[:12], "...")
+
+# %%
+# The temporary folder of this page is removed again.
+import shutil
+
+shutil.rmtree(work)
