@@ -367,15 +367,20 @@ def test_cli_json_surface(capsys):
     d = json.loads(capsys.readouterr().out)
     for key in ("e", "de", "Kph", "Kih", "Kdh", "Kpm", "Kim", "Kdm"):
         assert key in d
-    assert d["e"] == [-15.0, -7.5, 0.0, 7.5, 15.0] and np.array(d["Kpm"]).shape == (5, 5)
-    # default force grid e in [-15, 15] x de in [-12, 12]: e = +-15 and de = +-12 are outside
-    # [-10, 10] x [-8, 8], so 25 - 3 * 3 points have a limited input
-    assert d["n_limited_points"] == 16
+    # default force grid: the inputs' limits, Table 4's outermost peaks e_f = +-10, de_f = +-8
+    assert d["e"] == [-10.0, -5.0, 0.0, 5.0, 10.0] and d["de"] == [-8.0, -4.0, 0.0, 4.0, 8.0]
+    assert np.array(d["Kpm"]).shape == (5, 5) and d["n_limited_points"] == 0
     # centre of the grid is (0, 0): Table 3 (ZE, ZE) -> M of the K'_pm set = (0.92+0.95+0.97)/3
     assert d["Kpm"][2][2] == pytest.approx(2.84 / 3, abs=1e-12)
+    # an explicit wider grid: e = +-15 and de = +-12 are outside [-10, 10] x [-8, 8], so
+    # 25 - 3 * 3 points have a limited input
+    assert main(["fuzzy", "force", "--grid", "5", "--json", "--e-range", "-15", "15",
+                 "--de-range", "-12", "12"]) == 0
+    assert json.loads(capsys.readouterr().out)["n_limited_points"] == 16
     assert main(["fuzzy", "position", "--grid", "3", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert {"e", "de", "Kp", "Ki", "Kd"} <= set(d) and d["de"] == [-75.0, 0.0, 75.0]
+    # Table 2's outermost peaks: e_p = +-10, de_p = +-50
+    assert {"e", "de", "Kp", "Ki", "Kd"} <= set(d) and d["de"] == [-50.0, 0.0, 50.0]
 
 
 def test_cli_at_and_errors(capsys, tmp_path):

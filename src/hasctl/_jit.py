@@ -10,13 +10,42 @@ everything as Python (slow, useful for debugging).
 
 from __future__ import annotations
 
-import numba
+import sys
 
+import numba
+from numba.core import event as _event
+
+from . import _numba_cache
 from ._numba_cache import refresh as _refresh_cache
 
 __all__ = ["njit"]
 
 _refresh_cache()  # drop caches made from other versions of the sources (see _numba_cache)
+
+
+class _CompileNotice(_event.Listener):
+    """Prints :func:`hasctl._numba_cache.compilation_notice` once, when numba starts
+    compiling a function of this package (numba's ``numba:compile`` event fires on a
+    cache miss only, never when the code is loaded from the cache)."""
+
+    def __init__(self) -> None:
+        self.shown = False
+
+    def on_start(self, event: _event.Event) -> None:
+        if self.shown:
+            return
+        dispatcher = (event.data or {}).get("dispatcher")
+        module = getattr(getattr(dispatcher, "py_func", None), "__module__", "") or ""
+        line = _numba_cache.compilation_notice()
+        if line is not None and module.split(".")[0] == "hasctl":
+            self.shown = True
+            print(line, file=sys.stderr, flush=True)
+
+    def on_end(self, event: _event.Event) -> None:
+        pass
+
+
+_event.register("numba:compile", _CompileNotice())
 
 
 def njit(func=None, **kwargs):

@@ -17,9 +17,42 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-__all__ = ["refresh", "STAMP_NAME"]
+__all__ = ["refresh", "STAMP_NAME", "announce_compilation", "compilation_notice"]
 
 STAMP_NAME = "numba_sources.sha256"
+
+_notice_prefix: str | None = None
+"""Prefix of the compilation notice (the running command), or None: no notice."""
+
+
+def announce_compilation(prefix: str | None) -> None:
+    """Ask for (or, with None, stop) a one-line notice on stderr when numba compiles.
+
+    :mod:`hasctl._jit` prints it at the first compilation of the package's code (a
+    cache miss: first run after installation or after the sources changed, or a fresh
+    ``NUMBA_CACHE_DIR``), so that ~20 s of compiling are not silent. The command line
+    sets it; the library stays quiet.
+
+    Parameters
+    ----------
+    prefix : str or None
+        Start of the line, e.g. ``"hasctl simulate"``; None switches the notice off.
+    """
+    global _notice_prefix
+    _notice_prefix = prefix
+
+
+def compilation_notice() -> str | None:
+    """The notice line to print at the first compilation, or None (not asked for).
+
+    Returns
+    -------
+    str or None
+    """
+    if _notice_prefix is None:
+        return None
+    return (f"{_notice_prefix}: compiling the simulation engine, once per installation "
+            "(about 20 s; the compiled code is cached)")
 
 
 def refresh(root: Path | str | None = None) -> bool:

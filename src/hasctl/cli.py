@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import os
 import re
 import signal
 import sys
@@ -89,8 +90,9 @@ def main(argv: list[str] | None = None) -> int:
     -------
     int
         Exit status: 0 success, 2 bad input, a failed run or an internal error (one line
-        on stderr; ``--debug`` shows the traceback), 130 interrupted (Ctrl-C), 143
-        terminated (SIGTERM).
+        on stderr; ``--debug`` shows the traceback), 130 interrupted (Ctrl-C), 141 standard
+        output closed by the reader (``hasctl model | head -1``: quietly, as a process
+        ended by SIGPIPE), 143 terminated (SIGTERM).
 
     Notes
     -----
@@ -105,13 +107,15 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     name = f"hasctl {args.command}"
-    with _one_line_warnings(name), _sigterm_raises():
+    with _one_line_warnings(name), _sigterm_raises(), _compilation_notice(name):
         try:
             if args.validate_only:
                 args.prepare(args)
                 print(f"{name}: arguments valid")
                 return 0
             return int(args.func(args) or 0)
+        except BrokenPipeError:
+            return _closed_pipe()
         except (ParameterError, SimulationError, OSError) as exc:
             if args.debug:
                 raise
@@ -134,6 +138,26 @@ def main(argv: list[str] | None = None) -> int:
                   "(a bug in hasctl; rerun with --debug for the traceback and report it)",
                   file=sys.stderr)
             return 2
+
+
+_SIGPIPE_STATUS = 128 + 13
+"""Exit status of a process ended by SIGPIPE (signal 13), as a shell reports it."""
+
+
+def _closed_pipe() -> int:
+    """End quietly after the reader closed standard output (``hasctl model | head -1``).
+
+    Python ignores SIGPIPE, so writing to a closed pipe raises BrokenPipeError; the
+    interpreter would raise it again when it flushes ``sys.stdout`` at exit. Standard
+    output is pointed at the null device so that the final flush succeeds.
+    """
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # no real file descriptor (stdout replaced): nothing to do
+        pass
+    return _SIGPIPE_STATUS
 
 
 def _error_text(exc: BaseException) -> str:
@@ -159,6 +183,17 @@ def _sigterm_raises():
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+@contextlib.contextmanager
+def _compilation_notice(name: str):
+    """Announce on stderr, while the command runs, that numba compiles (a cache miss)."""
+    from . import _numba_cache
+    _numba_cache.announce_compilation(name)
+    try:
+        yield
+    finally:
+        _numba_cache.announce_compilation(None)
 
 
 @contextlib.contextmanager

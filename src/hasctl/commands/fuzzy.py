@@ -25,18 +25,21 @@ def register(sub) -> None:
         description="Print or write the control surface of every output of the position "
                     "(Tables 1, 2) or force (Tables 3, 4) fuzzy scheduler on an N x N grid, "
                     "in the tables' own input units (before any input scaling gain); or, "
-                    "with --at, show which rules fire for one input pair. Inputs outside "
-                    "the span between the outermost peaks are limited to it and counted.")
+                    "with --at, show which rules fire for one input pair. The grid spans "
+                    "the inputs' limits (the outermost peaks, where the rule base is "
+                    "complete) unless --e-range/--de-range say otherwise; inputs outside "
+                    "the limits are limited to them and counted.")
     p.add_argument("scheduler", choices=["position", "force"], help="which scheduler")
     p.add_argument("--grid", type=int, default=11, metavar="N",
                    help="grid points per input (>= 2; default 11)")
     p.add_argument("--at", nargs=2, type=float, metavar=("E", "DE"),
                    help="show the rules fired by error E and change of error DE")
     p.add_argument("--e-range", nargs=2, type=float, metavar=("LO", "HI"),
-                   help="error grid range (default: position [-15, 15], force [-15, 15])")
+                   help="error grid range [-, table units] (default: the error's limits, "
+                        "the outermost peaks of its sets)")
     p.add_argument("--de-range", nargs=2, type=float, metavar=("LO", "HI"),
-                   help="change-of-error grid range (default: position [-75, 75], "
-                        "force [-12, 12])")
+                   help="change-of-error grid range [-, table units] (default: its limits, "
+                        "the outermost peaks of its sets)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--out", metavar="FILE",
                    help="write the surfaces as a figure (e.g. surface.png)")
@@ -108,7 +111,9 @@ def run(args) -> int:
         firing = sched.firing(args.at[0], args.at[1])
         print(json.dumps(firing.to_dict(), indent=2) if args.json else firing.format())
         return 0
-    surf = sched.surface(args.grid, e_range=args.e_range, de_range=args.de_range)
+    e_lim, de_lim = sched.limits()
+    surf = sched.surface(args.grid, e_range=args.e_range or e_lim,
+                         de_range=args.de_range or de_lim)
     if args.out:
         from ..report.figures import save_figure
         save_figure(surf.plot(kind=args.kind), args.out, dpi=120)

@@ -4,20 +4,26 @@ Without options it writes ``./pid_gains.toml`` (the fair protocol: step + dynami
 robustness constraint, :mod:`hasctl.tuning.run`); ``--strategy classical`` /
 ``intelligent`` the classical / intelligent file; ``--all`` all three for the
 ``--weight`` given into ``--out-dir`` (PID first, since the intelligent ranges are
-centred on the tuned PID gains). It never writes into the installed package:
-``--out-dir src/hasctl/data`` from a source checkout regenerates the stored files.
+centred on the tuned PID gains). The defaults are in the working folder, never in the
+package. Writing into the package's data folder (``src/hasctl/data``) is allowed only
+when it is named explicitly and the package is a source checkout (``--out-dir
+src/hasctl/data`` regenerates the stored files); into an installed copy (site-packages)
+it is refused: a reinstall would silently discard the files, and every user of that
+installation would get the new defaults.
 ``--quick`` is a tiny budget on short scenarios (for tests).
 """
 
 from __future__ import annotations
 
+import argparse
 import time
+from pathlib import Path
 
 from ..controllers.tuned import WEIGHTS
 from ..tuning.settings import DEFAULT_SETTINGS, STRATEGY_NAMES, TUNE_SCENARIOS, TuneSettings
 from . import add_params_option, params_from_args
 
-__all__ = ["register", "prepare", "run"]
+__all__ = ["register", "prepare", "run", "output_path"]
 
 
 def register(sub) -> None:
@@ -35,7 +41,8 @@ def register(sub) -> None:
                     "4 s) with the cost sum of ITAE + weight x integral |F_fight|, under the "
                     "robustness constraint (docs/tuning.md). Writes ./<stored file name> "
                     "unless --out is given.")
-    p.add_argument("--strategy", choices=STRATEGY_NAMES, default="pid")
+    p.add_argument("--strategy", choices=STRATEGY_NAMES, default="pid",
+                   help="the strategy to tune (default %(default)s)")
     p.add_argument("--protocol", choices=("fair", "step-only"), default="fair",
                    help="fair: step + dynamic cost, robustness constraint, omega_tr/zeta_tr "
                         "tuned (default); step-only: the protocol of the *_step_only.toml "
@@ -45,9 +52,12 @@ def register(sub) -> None:
                         ", ".join(f"{k} = {v:g} mrad s/kN" for k, v in WEIGHTS.items()))
     p.add_argument("--all", action="store_true",
                    help="tune pid, classical and intelligent at --weight (into --out-dir)")
-    p.add_argument("--particles", type=int, default=d.n_particles, metavar="N")
-    p.add_argument("--iterations", type=int, default=d.max_iter, metavar="N")
-    p.add_argument("--seed", type=int, default=d.seed)
+    p.add_argument("--particles", type=int, default=d.n_particles, metavar="N",
+                   help="swarm size (default %(default)s)")
+    p.add_argument("--iterations", type=int, default=d.max_iter, metavar="N",
+                   help="most PSO iterations (default %(default)s)")
+    p.add_argument("--seed", type=int, default=d.seed,
+                   help="seed of the swarm's random numbers (default %(default)s)")
     p.add_argument("--gain-margin", type=float, default=d.gain_margin_db, metavar="DB",
                    help="robustness constraint: least gain margin [dB] (default %(default)g)")
     p.add_argument("--phase-margin", type=float, default=d.phase_margin_deg, metavar="DEG",
@@ -57,7 +67,8 @@ def register(sub) -> None:
                    help="worker processes of simulate_many (1 = serial; default: the CPUs "
                         "available)")
     p.add_argument("--out", metavar="FILE",
-                   help="output TOML (default: ./<stored file name>, e.g. ./pid_gains.toml)")
+                   help="output TOML (default: ./<stored file name>, e.g. ./pid_gains.toml; "
+                        "never the installed package)")
     p.add_argument("--out-dir", metavar="DIR", default=".",
                    help="folder of the files written by --all (default: the working folder)")
     p.add_argument("--quick", action="store_true",
@@ -88,6 +99,44 @@ def _one(args, strategy, weight, settings, params, out, scenario, workers, pid_g
     return r
 
 
+def output_path(args: argparse.Namespace) -> Path:
+    """The file written by ``hasctl tune`` without ``--all``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    pathlib.Path
+        ``--out``, or the stored file's name (e.g. ``pid_gains.toml``) in the working
+        folder.
+    """
+    from ..controllers.tuned import data_path
+    return Path(args.out or data_path(args.strategy, args.weight, args.protocol).name)
+
+
+def _source_checkout(data: Path) -> bool:
+    """Whether the package data folder ``data`` is ``<checkout>/src/hasctl/data`` of a
+    source checkout (a ``pyproject.toml`` beside ``src``), not an installed copy."""
+    src = data.parent.parent
+    return src.name == "src" and (src.parent / "pyproject.toml").is_file()
+
+
+def _refuse_installed_data(folder: Path, flag: str) -> None:
+    """Refuse an output folder inside the data folder of an installed package."""
+    from ..controllers.tuned import data_path
+    from ..errors import ParameterError
+    data = data_path().parent.resolve()
+    target = folder.resolve()
+    if (target == data or data in target.parents) and not _source_checkout(data):
+        raise ParameterError(f"{flag} {folder}: is the data folder of the installed hasctl "
+                             f"package ({data}); allowed any other folder (the stored files "
+                             "are regenerated from a source checkout: --out-dir "
+                             "src/hasctl/data)")
+
+
 def prepare(args):
     """Check every input of ``hasctl tune`` before any work.
 
@@ -107,7 +156,8 @@ def prepare(args):
     ------
     ParameterError
         Invalid budget or seed, ``--all`` with ``--out``/``--checkpoint``, ``--resume``
-        without ``--checkpoint``, an output or checkpoint path that is a folder.
+        without ``--checkpoint``, an output or checkpoint path that is a folder, an output
+        in the data folder of an installed (not source-checkout) package.
     """
     import dataclasses
 
@@ -133,9 +183,11 @@ def prepare(args):
         raise ParameterError("--resume needs --checkpoint FILE (the checkpoint to continue)")
     if args.all:
         check_folder_target(args.out_dir, "--out-dir")
+        _refuse_installed_data(Path(args.out_dir), "--out-dir")
     else:
         if args.out:
             check_file_target(args.out, "--out")
+        _refuse_installed_data(output_path(args).parent, "--out")
     if args.checkpoint:
         check_file_target(args.checkpoint, "--checkpoint")
     params = params_from_args(args)
@@ -155,8 +207,6 @@ def run(args) -> int:
     int
         Exit status (0 on success).
     """
-    from pathlib import Path
-
     from ..controllers.tuned import data_path
     settings, scenario, params, workers = prepare(args)
     if args.all:
@@ -171,6 +221,6 @@ def run(args) -> int:
              Path(args.out_dir) / data_path("intelligent", w).name, scenario,
              workers, pid_gains=rc["strategy"].gains)
         return 0
-    out = args.out or data_path(args.strategy, args.weight, args.protocol).name
-    _one(args, args.strategy, args.weight, settings, params, out, scenario, workers)
+    _one(args, args.strategy, args.weight, settings, params, output_path(args), scenario,
+         workers)
     return 0

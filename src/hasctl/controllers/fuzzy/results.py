@@ -224,7 +224,7 @@ class ControlSurface:
                 ax = fig.add_subplot(nrow, ncol, k + 1)
                 cs = ax.contourf(E, DE, self.values[name], levels=20, cmap="viridis")
                 fig.colorbar(cs, ax=ax, label=f"{name}' [-]")
-            ax.set_xlabel(self.e_name)
-            ax.set_ylabel(self.de_name)
+            ax.set_xlabel(f"{self.e_name} [-] (table units)")
+            ax.set_ylabel(f"{self.de_name} [-] (table units)")
             ax.set_title(f"{self.scheduler}: {name}'")
         return fig
