@@ -229,27 +229,38 @@ class CommandResponse:
     def plot(self, fig=None):
         """Bode magnitude/phase of theta_c/theta_ref, |F_fight/theta_ref| and the step responses."""
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 6), layout="constrained")
+
+        from .._plotting import wrapped_phase_deg
+        fig = fig or plt.figure(figsize=(11, 7), layout="constrained")
         (a, b), (c, d) = fig.subplots(2, 2)
-        a.semilogx(self.w, 20 * np.log10(np.abs(self.theta)))
-        a.axhline(-3, color="k", lw=0.5)
+        a.semilogx(self.w, 20 * np.log10(np.abs(self.theta)), label="theta_c/theta_ref")
+        a.axhline(-3, color="k", lw=0.5, label="-3 dB")
         a.set_ylabel("|theta_c/theta_ref| [dB]")
-        c.semilogx(self.w, np.degrees(np.unwrap(np.angle(self.theta))))
-        c.axhline(-90, color="k", lw=0.5)
-        c.set_ylabel("phase [deg]")
-        c.set_xlabel("frequency [rad/s]")
-        for ax, v in ((a, self.bandwidth_3db_rad_s), (c, self.bandwidth_90deg_rad_s)):
+        c.semilogx(*wrapped_phase_deg(self.w, self.theta), label="theta_c/theta_ref")
+        c.axhline(-90, color="k", lw=0.5, label="-90 deg")
+        c.set_ylim(-360, 0)
+        c.set_yticks(np.arange(-360, 1, 90))
+        c.set_ylabel("phase [deg], wrapped to [-360, 0)")
+        for ax, v, what in ((a, self.bandwidth_3db_rad_s, "-3 dB bandwidth"),
+                            (c, self.bandwidth_90deg_rad_s, "-90 deg bandwidth")):
             if v:
-                ax.axvline(v, color="C1", ls="--")
+                ax.axvline(v, color="C1", ls="--", label=f"{what} {v:.3g} rad/s")
+            ax.legend(fontsize=7, loc="lower left")
         b.loglog(self.w, np.abs(self.fight))
         b.set_ylim(np.abs(self.fight).max() * 1e-6, np.abs(self.fight).max() * 3)
         b.set_ylabel("|F_fight/theta_ref| [N/rad]")
-        d.plot(self.t, self.step_theta, label="theta_c [rad/rad]")
+        for ax in (a, b, c):
+            ax.set_xlabel("frequency [rad/s]")
+            ax.grid(True, alpha=0.3)
+        d.plot(self.t, self.step_theta, label="theta_c [rad/rad] (left)")
         d2 = d.twinx()
-        d2.plot(self.t, self.step_fight / 1e3, "C1", label="F_fight [kN/rad]")
+        d2.plot(self.t, self.step_fight / 1e3, "C1", lw=0.8, label="F_fight [kN/rad] (right)")
         d.set_xlabel("time [s]")
         d.set_ylabel("theta_c [rad/rad]")
         d2.set_ylabel("F_fight [kN/rad]", color="C1")
+        h1, l1 = d.get_legend_handles_labels()
+        h2, l2 = d2.get_legend_handles_labels()
+        d.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
         fig.suptitle("closed-loop command response (unit step of theta_ref)")
         return fig
 

@@ -117,7 +117,9 @@ class GainEnvelope:
     def plot(self, fig=None):
         """PM vs GM of every frozen point for both loops (corners marked); returns the figure."""
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 4.5), layout="constrained")
+
+        from .._plotting import legend_below
+        fig = fig or plt.figure(figsize=(10, 5.2), layout="constrained")
         axs = fig.subplots(1, 2)
         for ax, loop in zip(axs, ("sha", "ema"), strict=True):
             gm = np.where(np.isfinite(self.gm_db[loop]), self.gm_db[loop], np.nan)
@@ -127,12 +129,15 @@ class GainEnvelope:
             if np.any(~self.stable):
                 ax.scatter(gm[~self.stable], self.pm_deg[loop][~self.stable], s=40,
                            facecolors="none", edgecolors="r", label="closed loop unstable")
-            ax.axvline(self.requirements.gain_margin_db, color="k", ls="--", lw=0.6)
-            ax.axhline(self.requirements.phase_margin_deg, color="k", ls="--", lw=0.6)
+            req = self.requirements
+            ax.axvline(req.gain_margin_db, color="k", ls="--", lw=0.6,
+                       label=f"required GM {req.gain_margin_db:g} dB")
+            ax.axhline(req.phase_margin_deg, color="k", ls=":", lw=0.8,
+                       label=f"required PM {req.phase_margin_deg:g} deg")
             ax.set_xlabel("gain margin [dB]")
             ax.set_ylabel("phase margin [deg]")
             ax.set_title(f"loop {loop} (other loop closed)")
-            ax.legend(fontsize=7)
+            legend_below(ax, ncol=2, fontsize=7)
         fig.suptitle("frozen-gain envelope (necessary, not sufficient, for the scheduled loop)")
         return fig
 

@@ -183,7 +183,9 @@ class FeedforwardAnalysis:
     def plot(self, fig=None):
         """Tracking error and force fight vs frequency: no FF, nominal FF, perturbed plants."""
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 4.5), layout="constrained")
+
+        from .._plotting import legend_outside
+        fig = fig or plt.figure(figsize=(12, 4.5), layout="constrained")
         a, b = fig.subplots(1, 2)
         for key in self.error:
             if key in ("none", "ff") or key.startswith("none "):
@@ -195,13 +197,14 @@ class FeedforwardAnalysis:
             b.loglog(self.w, np.abs(self.fight[key]), c, label=lab)
         a.plot([], [], color="0.7", label="PID + nominal FF, plant +-10/20 %")
         for ax in (a, b):
-            ax.axvline(self.omega_tr, color="k", lw=0.5, ls=":")
+            ax.axvline(self.omega_tr, color="k", lw=0.5, ls=":",
+                       label="" if ax is b else f"omega_tr = {self.omega_tr:.3g} rad/s")
             ax.set_xlabel("frequency [rad/s]")
             top = max(np.abs(v).max() for v in (self.error if ax is a else self.fight).values())
             ax.set_ylim(top * 1e-7, top * 3)
         a.set_ylabel("|(x_tr - x_c)/x_r| [-]")
         b.set_ylabel("|F_fight/x_r| [N/m]")
-        a.legend(fontsize=7)
+        legend_outside(b, handles=a.get_legend_handles_labels()[0], fontsize=7)
         fig.suptitle(f"feed-forward benefit (trajectory omega_tr = {self.omega_tr:g} rad/s, "
                      f"zeta_tr = {self.zeta_tr:g})")
         return fig

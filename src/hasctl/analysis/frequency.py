@@ -217,18 +217,32 @@ class PlantBode:
         return out
 
     def plot(self, fig=None):
-        """Bode plot of every response, normalised by its value at the lowest frequency
-        where it is finite, magnitude [dB] and phase [deg]. Returns the figure."""
+        """Bode plot of every response: one row per input, one magnitude panel per unit
+        [dB re 1 unit] (actuator position, surface angle) and the phase [deg] of that
+        input's responses, its legend on the right. Returns the figure."""
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 6), layout="constrained")
-        a_m, a_p = fig.subplots(2, 1, sharex=True)
-        for k, (g, unit) in self.responses.items():
-            a_m.semilogx(self.w, 20 * np.log10(np.abs(g)), label=f"{k} [{unit}]")
-            a_p.semilogx(self.w, np.degrees(np.unwrap(np.angle(g))))
-        a_m.set_ylabel("magnitude [dB re unit]")
-        a_p.set_ylabel("phase [deg]")
-        a_p.set_xlabel("frequency [rad/s]")
-        a_m.legend(fontsize=7, ncol=2)
+
+        from .._plotting import legend_outside
+        fig = fig or plt.figure(figsize=(13, 6.5), layout="constrained")
+        inputs = list(dict.fromkeys(u.split("/")[1] for _g, u in self.responses.values()))
+        outputs = list(dict.fromkeys(u.split("/")[0] for _g, u in self.responses.values()))
+        axs = fig.subplots(len(inputs), len(outputs) + 1, sharex=True, squeeze=False)
+        what = {"m": "actuator position", "rad": "surface angle"}
+        for n, (k, (g, unit)) in enumerate(self.responses.items()):
+            num, den = unit.split("/")
+            row = inputs.index(den)
+            a_m, a_p = axs[row, outputs.index(num)], axs[row, -1]
+            a_m.semilogx(self.w, 20 * np.log10(np.abs(g)), color=f"C{n}")
+            a_p.semilogx(self.w, np.degrees(np.unwrap(np.angle(g))), color=f"C{n}",
+                         label=f"{k} [{unit}]")
+            a_m.set_ylabel(f"|{what.get(num, num)}/input| [dB re 1 {unit}]", fontsize=9)
+        for row, den in enumerate(inputs):
+            axs[row, -1].set_ylabel("phase [deg]")
+            legend_outside(axs[row, -1], fontsize=7, title=f"input in [{den}]")
+            for ax in axs[row]:
+                ax.grid(True, which="major", alpha=0.3)
+        for ax in axs[-1]:
+            ax.set_xlabel("frequency [rad/s]")
         fig.suptitle("Open-loop plant (Table 5, linear model)")
         return fig
 

@@ -212,39 +212,46 @@ class LoopMargins:
         matplotlib.figure.Figure
         """
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 5), layout="constrained")
+
+        from .._plotting import legend_outside
+        fig = fig or plt.figure(figsize=(12, 5), layout="constrained")
         gs = fig.add_gridspec(2, 2)
         a_m, a_p, a_n = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[1, 0]), \
             fig.add_subplot(gs[:, 1])
         mag = 20 * np.log10(np.abs(self.L))
         ph = np.degrees(np.unwrap(np.angle(self.L)))
         ph -= 360 * np.round((ph[np.argmin(np.abs(mag))] + 180) / 360) if mag.size else 0
-        a_m.semilogx(self.w, mag)
-        a_m.axhline(0, color="k", lw=0.5)
-        a_p.semilogx(self.w, ph)
-        a_p.axhline(-180, color="k", lw=0.5)
+        a_m.semilogx(self.w, mag, label="L")
+        a_m.axhline(0, color="k", lw=0.5, label="0 dB")
+        a_p.semilogx(self.w, ph, label="L")
+        a_p.axhline(-180, color="k", lw=0.5, label="-180 deg")
         if math.isfinite(self.gain_crossover_rad_s):
             a_m.axvline(self.gain_crossover_rad_s, color="C1", ls="--",
-                        label=f"PM {self.phase_margin_deg:.1f} deg")
+                        label=f"gain crossover: PM {self.phase_margin_deg:.1f} deg")
             a_p.axvline(self.gain_crossover_rad_s, color="C1", ls="--")
         if math.isfinite(self.phase_crossover_rad_s):
             a_m.axvline(self.phase_crossover_rad_s, color="C2", ls=":",
-                        label=f"GM {self.gain_margin_db:.1f} dB")
+                        label=f"phase crossover: GM {self.gain_margin_db:.1f} dB")
             a_p.axvline(self.phase_crossover_rad_s, color="C2", ls=":")
         a_m.set_ylabel("|L| [dB]")
-        a_m.legend(fontsize=8)
+        legend_outside(a_m, fontsize=7)
         a_p.set_ylabel("phase L [deg]")
         a_p.set_xlabel("frequency [rad/s]")
-        sel = np.abs(self.L) < 5
-        a_n.plot(self.L.real[sel], self.L.imag[sel], "C0.", ms=1)
-        a_n.plot(self.L.real[sel], -self.L.imag[sel], "C0.", ms=1, alpha=0.3)
-        a_n.plot([-1], [0], "r+", ms=10)
+        # |L| >= 5 is off the plot: NaN there breaks the line instead of joining across
+        near = np.where(np.abs(self.L) < 5, self.L, np.nan)
+        a_n.plot(near.real, near.imag, "C0", lw=0.9, label="L(jw), w > 0")
+        a_n.plot(near.real, -near.imag, "C0", lw=0.9, alpha=0.35, label="L(jw), w < 0")
+        a_n.plot([-1], [0], "r+", ms=10, label="-1")
         t = np.linspace(0, 2 * np.pi, 200)
-        a_n.plot(np.cos(t), np.sin(t), "k", lw=0.4)
+        a_n.plot(np.cos(t), np.sin(t), "k", lw=0.4, label="unit circle")
         a_n.set_xlim(-3, 2)
         a_n.set_ylim(-2.5, 2.5)
         a_n.set_aspect("equal")
+        a_n.set_xlabel("Re L [-]")
+        a_n.set_ylabel("Im L [-]")
+        a_n.grid(True, alpha=0.3)
         a_n.set_title("Nyquist (|L| < 5)")
+        legend_outside(a_n, fontsize=7)
         fig.suptitle(f"loop {self.name}: L = C P")
         return fig
 

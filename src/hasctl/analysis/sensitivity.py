@@ -25,11 +25,18 @@ from .interconnect import broken_loop_direct, is_stable
 from .margins import closed_loop_from_broken, json_float, margins_from_response
 from .perturb import PERTURBATIONS, perturbed
 
-__all__ = ["SensitivityResult", "parameter_sensitivity", "METRICS", "LOAD_FRACTIONS"]
+__all__ = ["SensitivityResult", "parameter_sensitivity", "METRICS", "METRIC_LABELS",
+           "LOAD_FRACTIONS"]
 
 METRICS = ("sha_gm_db", "sha_pm_deg", "sha_ms", "ema_gm_db", "ema_pm_deg", "ema_ms",
            "bandwidth_rad_s")
 """Metrics per case: SHA and EMA GM [dB], PM [deg], Ms [-]; command bandwidth [rad/s]."""
+
+METRIC_LABELS = {"sha_gm_db": ("SHA GM", "dB"), "sha_pm_deg": ("SHA PM", "deg"),
+                 "sha_ms": ("SHA Ms", "-"), "ema_gm_db": ("EMA GM", "dB"),
+                 "ema_pm_deg": ("EMA PM", "deg"), "ema_ms": ("EMA Ms", "-"),
+                 "bandwidth_rad_s": ("bandwidth", "rad/s")}
+"""(readable name, unit) of each of :data:`METRICS`."""
 
 LOAD_FRACTIONS = (0.0, 0.2, 0.4, 0.6, 0.8)
 """SHA operating load pressure as a fraction of supply pressure [-] (orifice valve law)."""
@@ -123,8 +130,9 @@ class SensitivityResult:
             ax.barh(y, np.subtract(hi, lo), left=lo, color="C0")
             ax.axvline(0, color="k", lw=0.6)
             ax.set_yticks(y, [params[i] for i in order])
-            ax.set_title(f"{met}\n(nominal {nom:.3g})", fontsize=9)
-            ax.set_xlabel("change from nominal")
+            name, unit = METRIC_LABELS[met]
+            ax.set_title(f"{name}\n(nominal {nom:.3g} {unit})", fontsize=9)
+            ax.set_xlabel(f"change from nominal [{unit}]")
         fig.suptitle(f"parameter sensitivity (factors {', '.join(f'{f:g}' for f in self.factors)}"
                      f"; orifice load pressure 0..{max(self.load_fractions):g} p_s)")
         return fig

@@ -210,7 +210,7 @@ def _meaning(study) -> list[str]:
 
 def _figure(kind: str, ser: dict, rows: dict):
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
     labels = (("theta_c", "theta_c [mrad]"), ("F_fight", "F_fight [kN]"),
               ("F_s", "F_s [kN]"), ("F_m", "F_m [kN]"))
     for s in STRATEGIES:
@@ -234,10 +234,13 @@ def _figure(kind: str, ser: dict, rows: dict):
     for ax, (_key, lab) in zip(axes, labels, strict=True):
         ax.set_ylabel(lab)
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=6, ncol=2)
     axes[-1].set_xlabel("t [s]  (dotted: reconfiguration)")
+    # one legend for the figure, under the axes (it covers no curve); the first axes hold
+    # every label, the healthy reference too
+    h, lab = axes[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=3, fontsize=7)
     fig.suptitle(f"{kind}: surface, force fight, actuator forces")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.07, 1.0, 1.0))
     return fig
 
 

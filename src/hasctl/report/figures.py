@@ -133,7 +133,9 @@ def comparison_figure(runs: dict, quantity: str, title: str = ""):
         Regions: initial (before the load), jerk load (load window), after.
     """
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7.5, 3.6))
+
+    from .._plotting import legend_below
+    fig, ax = plt.subplots(figsize=(7.5, 4.4))
     first = runs["pid"]
     if quantity == "tracking":
         ax.plot(first.t, first.signal("theta_ref"), color="0.5", lw=1.0, label="command")
@@ -156,12 +158,18 @@ def comparison_figure(runs: dict, quantity: str, title: str = ""):
     if quantity == "error":
         # the step's initial 30 mrad error would hide the rest: scale to t > 0.2 s
         import numpy as np
-        late = [np.max(np.abs((runs[k].signal("theta_ref") - runs[k].signal("theta_c"))
-                              [runs[k].t > 0.2])) for k in _keys(runs)]
+        err = {k: runs[k].signal("theta_ref") - runs[k].signal("theta_c") for k in _keys(runs)}
+        late = [np.max(np.abs(e[runs[k].t > 0.2])) for k, e in err.items()]
         lim = 1.25 * max(max(late), 0.1)
         ax.set_ylim(-lim, lim)
+        peak = max(np.max(np.abs(e)) for e in err.values())
+        if peak > lim:  # say where and how far the curves leave the axes
+            ax.text(0.995, 0.02, f"clipped at +-{lim:.3g} mrad (scaled to t > 0.2 s); "
+                    f"largest error {peak:.3g} mrad", transform=ax.transAxes, ha="right",
+                    va="bottom", fontsize="x-small", color="0.25",
+                    bbox={"facecolor": "white", "edgecolor": "0.6", "alpha": 0.85})
     _regions(ax, first.scenario)
-    ax.legend(loc="lower right", fontsize="small")
+    legend_below(ax, ncol=2)
     ax.set_title(title, fontsize="medium")
     fig.tight_layout()
     return fig

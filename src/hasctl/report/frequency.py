@@ -18,7 +18,7 @@ from ..analysis.envelope import STATEMENT
 from ..analysis.feedforward_benefit import EVAL_FREQUENCIES_RAD_S
 from ..analysis.linear_study import RESULT_KEYS, LinearStudy, linear_study
 from ..analysis.requirements import DEFAULT_REQUIREMENTS, Requirements
-from ..analysis.sensitivity import METRICS
+from ..analysis.sensitivity import METRIC_LABELS, METRICS
 from ..controllers.gains import GainSet
 from ..controllers.tuned import DEFAULT_GAINS
 from ..fs import output_folder
@@ -238,8 +238,7 @@ def _sensitivity_section(study, figs, tmp, lines):
     requirements = study.requirements
     d = sr.to_dict()
     figs["tornado"] = _save(sr.plot(), tmp, "tornado.png")
-    head = ["SHA GM [dB]", "SHA PM [deg]", "SHA Ms", "EMA GM [dB]", "EMA PM [deg]", "EMA Ms",
-            "bandwidth [rad/s]"]
+    head = [f"{METRIC_LABELS[m][0]} [{METRIC_LABELS[m][1]}]" for m in METRICS]
     lines += ["## Parameter sensitivity", "",
               "One parameter group at a time (both attachment stiffnesses together; motor "
               "torque and back-EMF constants together), loops at a time with the other loop "

@@ -34,7 +34,9 @@ def sweep_figure(records: list, title: str = ""):
     matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+
+    from .._plotting import legend_outside
+    fig, ax = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
     for i, rec in enumerate(records):
         c = f"C{i}"
         w = np.asarray(rec["frequency_rad_s"])
@@ -50,15 +52,14 @@ def sweep_figure(records: list, title: str = ""):
                            label=f"{lab} [dB]")
             ax[2].semilogx(w, rec["difference"]["deg"], "s--", color=c, ms=3,
                            label=f"{lab} [deg]")
-    ax[0].set_ylabel("|.| [dB]")
+    ax[0].set_ylabel("magnitude [dB]")
     ax[1].set_ylabel("phase [deg]")
-    ax[2].set_ylabel("estimate - linear")
-    ax[2].set_xlabel("omega [rad/s]")
+    ax[2].set_ylabel("estimate - linear [dB, deg]")
+    ax[2].set_xlabel("frequency omega [rad/s]")
     for a in ax:
         a.grid(True, which="both", alpha=0.3)
     for a in (ax[0], ax[2]):
-        if a.get_legend_handles_labels()[0]:
-            a.legend(fontsize=7)
+        legend_outside(a, fontsize=7, title="loop, amplitude" if a is ax[0] else None)
     fig.suptitle(title)
     fig.tight_layout()
     return fig

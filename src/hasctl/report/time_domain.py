@@ -49,7 +49,9 @@ def render_time_domain_report(comp, tuning: dict, folder, quick: bool) -> dict:
 def _convergence_figure(curves, tmp):
     import matplotlib.pyplot as plt
     import numpy as np
-    fig, ax = plt.subplots(figsize=(6.5, 3.4))
+
+    from .._plotting import legend_outside
+    fig, ax = plt.subplots(figsize=(7.5, 3.4))
     for side, y in curves.items():
         y = np.asarray(y, dtype=float)
         y[~np.isfinite(y)] = np.nan  # iterations with no feasible candidate: not drawn
@@ -58,7 +60,7 @@ def _convergence_figure(curves, tmp):
     ax.set_xlabel("PSO iteration (0 = initial swarm)")
     ax.set_ylabel("best cost [mrad s^2]")
     ax.set_title("Tuning convergence, default weight", fontsize="medium")
-    ax.legend(fontsize="small")
+    legend_outside(ax)
     fig.tight_layout()
     fig.savefig(tmp / "tuning_convergence.png", dpi=100)
     plt.close(fig)
@@ -68,16 +70,19 @@ def _convergence_figure(curves, tmp):
 def _extra_figures(comp, tmp):
     import matplotlib.pyplot as plt
     import numpy as np
-    fig, axs = plt.subplots(1, 2, figsize=(10, 3.6))
-    for ax, metric, unit in ((axs[0], "initial_force_fight_peak_kN", "kN"),
-                             (axs[1], "tracking_error_rms_after_load_mrad", "mrad")):
+
+    from .._plotting import legend_outside
+    from .fair_text import metric_label
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4.0))
+    for ax, metric in ((axs[0], "initial_force_fight_peak_kN"),
+                       (axs[1], "tracking_error_rms_after_load_mrad")):
         x = np.arange(len(ABLATION))
         for j, s in enumerate(("step", "dynamic")):
             vals = [comp.ablation[s][k][metric] for k, _l in ABLATION]
             ax.bar(x + 0.4 * j - 0.2, vals, width=0.4, label=s)
         ax.set_xticks(x, [lab for _k, lab in ABLATION], rotation=20, fontsize="small")
-        ax.set_ylabel(f"{metric.rsplit('_', 1)[0]} [{unit}]", fontsize="small")
-        ax.legend(fontsize="small")
+        ax.set_ylabel(metric_label(metric, "step"), fontsize="small")
+    legend_outside(axs[1], title="scenario")
     fig.suptitle("Ablation: each row adds one component to the previous one",
                  fontsize="medium")
     fig.tight_layout()
