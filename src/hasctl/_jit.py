@@ -11,12 +11,16 @@ everything as Python (slow, useful for debugging).
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING, Any
 
 import numba
 from numba.core import event as _event
 
 from . import _numba_cache
 from ._numba_cache import refresh as _refresh_cache
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 __all__ = ["njit"]
 
@@ -48,7 +52,7 @@ class _CompileNotice(_event.Listener):
 _event.register("numba:compile", _CompileNotice())
 
 
-def njit(func=None, **kwargs):
+def njit(func: Callable[..., Any] | None = None, **kwargs: Any) -> Any:
     """``numba.njit`` with the project's defaults (``cache=True``, no fastmath).
 
     Parameters

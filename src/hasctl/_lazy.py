@@ -8,11 +8,12 @@ configuration classes) does not load the compiler, python-control or matplotlib.
 from __future__ import annotations
 
 import importlib
+from typing import Any
 
 __all__ = ["attach"]
 
 
-def attach(package: str, names: dict):
+def attach(package: str, names: dict) -> Any:
     """``(__getattr__, __dir__, __all__)`` for a package whose public names are lazy.
 
     Parameters

@@ -12,13 +12,14 @@ import dataclasses
 import math
 import tomllib
 from pathlib import Path
+from typing import Any
 
 from .errors import ParameterError, one_line, shorten, suggest
 
 __all__ = ["dumps", "read_toml", "replace_from_table"]
 
 
-def read_toml(path, kind: str, empty: str | None = None) -> dict:
+def read_toml(path: str | Path, kind: str, empty: str | None = None) -> dict:
     """Read a TOML file; every failure is a ParameterError naming the file.
 
     Parameters
@@ -56,7 +57,7 @@ def read_toml(path, kind: str, empty: str | None = None) -> dict:
     return data
 
 
-def replace_from_table(cls, data, base, section: str, source: str):
+def replace_from_table(cls: type, data: object, base: Any, section: str, source: str) -> Any:
     """``dataclasses.replace(base, **data)`` after checking ``data`` is a table of known keys.
 
     Parameters

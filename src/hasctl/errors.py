@@ -9,6 +9,16 @@ from __future__ import annotations
 
 import difflib
 import math
+from typing import TYPE_CHECKING, Any, TypeGuard, TypeVar
+
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Iterable
+
+    import numpy as np
+    from _typeshed import DataclassInstance
+
+_T = TypeVar("_T", bound="DataclassInstance")
 
 __all__ = ["ParameterError", "SimulationError", "HasctlWarning", "suggest", "with_source",
            "check_choice", "check_text", "check_int", "check_real", "checked_replace",
@@ -33,14 +43,14 @@ class ParameterError(ValueError):
     with a newline in it) are escaped.
     """
 
-    def __init__(self, message="", *args):
+    def __init__(self, message: str = "", *args: Any) -> None:
         super().__init__(_printable(message), *args)
 
 
 class SimulationError(RuntimeError):
     """A simulation or a solver failed (divergence, non-finite state, solver failure)."""
 
-    def __init__(self, message="", *args):
+    def __init__(self, message: str = "", *args: Any) -> None:
         super().__init__(_printable(message), *args)
 
 
@@ -49,7 +59,7 @@ class HasctlWarning(UserWarning):
     an unstable corner of a gain envelope); the ``hasctl`` command prints each as one line."""
 
 
-def suggest(name: str, candidates) -> str:
+def suggest(name: str, candidates: Iterable[str]) -> str:
     """Return ``" (did you mean 'x'?)"`` for the closest candidate, or ``""``.
 
     Parameters
@@ -65,7 +75,7 @@ def suggest(name: str, candidates) -> str:
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
-def check_choice(name: str, value, allowed) -> None:
+def check_choice(name: str, value: object, allowed: Iterable[str]) -> None:
     """Refuse ``value`` unless it is one of ``allowed``, naming the close match.
 
     Parameters
@@ -92,7 +102,7 @@ def check_choice(name: str, value, allowed) -> None:
                              f"allowed; allowed: {', '.join(map(str, allowed))}")
 
 
-def with_source(exc: ParameterError, source) -> ParameterError:
+def with_source(exc: ParameterError, source: str | os.PathLike[str]) -> ParameterError:
     """Return ``exc`` as a ParameterError whose message names the file it came from.
 
     Parameters
@@ -111,7 +121,7 @@ def with_source(exc: ParameterError, source) -> ParameterError:
     return exc if str(source) in msg else ParameterError(f"{source}: {msg}")
 
 
-def shorten(value, limit: int = MAX_ECHO) -> str:
+def shorten(value: object, limit: int = MAX_ECHO) -> str:
     """``repr(value)``, shortened to ``limit`` characters with the middle elided.
 
     Parameters
@@ -135,13 +145,13 @@ def shorten(value, limit: int = MAX_ECHO) -> str:
     return f"{text[:keep]} ... {text[-keep:]}"
 
 
-def one_line(message: str, limit: int = 400) -> str:
+def one_line(message: object, limit: int = 400) -> str:
     """A message as one line (whitespace collapsed), at most ``limit`` characters.
 
     Parameters
     ----------
-    message : str
-        The message.
+    message : object
+        The message (an exception: its text).
     limit : int
         Longest result [characters].
 
@@ -156,7 +166,7 @@ def one_line(message: str, limit: int = 400) -> str:
     return f"{text[:keep]} ... {text[-keep:]}"
 
 
-def check_text(name: str, value) -> str:
+def check_text(name: str, value: object) -> str:
     """Refuse a non-string where text belongs (names, labels, sources).
 
     Parameters
@@ -176,7 +186,7 @@ def check_text(name: str, value) -> str:
     return value
 
 
-def checked_replace(obj, changes: dict):
+def checked_replace(obj: _T, changes: dict) -> _T:
     """``dataclasses.replace`` that names an unknown field with its close match.
 
     Parameters
@@ -200,8 +210,8 @@ def checked_replace(obj, changes: dict):
     return dataclasses.replace(obj, **changes)
 
 
-def check_real(name: str, value, unit: str, *, low=None, high=None, low_open=True,
-               high_open=False) -> float:
+def check_real(name: str, value: object, unit: str, *, low: float | None = None,
+               high: float | None = None, low_open: bool = True, high_open: bool = False) -> float:
     """Validate one real number and return it as ``float``.
 
     Parameters
@@ -241,7 +251,8 @@ def check_real(name: str, value, unit: str, *, low=None, high=None, low_open=Tru
     return v
 
 
-def check_int(name: str, value, unit: str = "-", *, low=None, high=None) -> int:
+def check_int(name: str, value: object, unit: str = "-", *, low: int | None = None,
+              high: int | None = None) -> int:
     """Validate one integer (a count, a seed, a decimation) and return it as ``int``.
 
     Parameters
@@ -274,7 +285,7 @@ def check_int(name: str, value, unit: str = "-", *, low=None, high=None) -> int:
     return v
 
 
-def _is_np_real(value) -> bool:
+def _is_np_real(value: object) -> TypeGuard[np.integer | np.floating]:
     try:
         import numpy as np
     except ImportError:  # pragma: no cover

@@ -22,8 +22,12 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
 
 __all__ = ["atomic_directory", "atomic_write_text", "display_path", "output_folder",
            "check_file_target", "check_folder_target", "new_file_mode", "LOCK_NAME"]
@@ -33,7 +37,7 @@ LOCK_NAME = ".hasctl.lock"
 while it runs (removed when it finishes)."""
 
 
-def check_folder_target(path, what: str = "--out") -> Path:
+def check_folder_target(path: str | Path, what: str = "--out") -> Path:
     """Refuse, before any work, an output folder that cannot be one.
 
     Parameters
@@ -62,7 +66,7 @@ def check_folder_target(path, what: str = "--out") -> Path:
     return p
 
 
-def check_file_target(path, what: str) -> Path:
+def check_file_target(path: str | Path, what: str) -> Path:
     """Refuse, before any work, an output file path that is a folder (or under a file).
 
     Parameters
@@ -147,7 +151,8 @@ def _owned_before(folder: Path, command: str) -> list[str]:
 
 
 @contextlib.contextmanager
-def output_folder(path, command: str, last=("manifest.json", "results.json")):
+def output_folder(path: str | Path, command: str,
+                  last: tuple[str, ...] = ("manifest.json", "results.json")) -> Iterator[Path]:
     """Context manager: lock ``path``, yield a staging folder, publish its files on success.
 
     Parameters
@@ -216,7 +221,7 @@ def _publish(stage: Path, final: Path, command: str, last) -> None:
 
 
 @contextlib.contextmanager
-def atomic_directory(path):
+def atomic_directory(path: str | Path) -> Iterator[Path]:
     """Context manager that yields a temporary directory and renames it to ``path`` on success.
 
     Parameters
@@ -271,7 +276,7 @@ def atomic_directory(path):
         shutil.rmtree(backup, ignore_errors=True)
 
 
-def atomic_write_text(path, text: str) -> None:
+def atomic_write_text(path: str | Path, text: str) -> None:
     """Write ``text`` to ``path`` atomically.
 
     A temporary file in the same folder is written, flushed to disk (fsync) and
@@ -312,7 +317,7 @@ def new_file_mode() -> int:
     return 0o666 & ~um
 
 
-def display_path(path) -> str:
+def display_path(path: str | Path) -> str:
     """A file's path as written in outputs: ``hasctl/data/<name>`` for package data, else as
     given (so that outputs do not depend on where the package is installed).
 

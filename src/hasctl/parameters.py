@@ -20,6 +20,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, ClassVar
 
 from ._toml import read_toml
 from .errors import ParameterError, check_real, check_text, suggest, with_source
@@ -58,6 +59,8 @@ class _Validated:
     """Mixin: validate every float field against its metadata rule on construction."""
 
     _section = ""
+    # set on each subclass by @dataclass (the mixin is only used on dataclasses)
+    __dataclass_fields__: ClassVar[dict[str, dataclasses.Field[Any]]]
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -213,7 +216,7 @@ class SurfaceParameters(_Validated):
 _SECTIONS = {"sha": SHAParameters, "ema": EMAParameters, "surface": SurfaceParameters}
 
 
-def derived_quantities(params) -> list[tuple[str, str, object, tuple[str, ...]]]:
+def derived_quantities(params) -> list[tuple[str, str, float | None, tuple[str, ...]]]:
     """Every coefficient the model builds from the parameters, for the conditioning check.
 
     These are the entries of the state matrices of Eq. 8-10 (SHA), 12-15 (EMA, both
@@ -333,7 +336,8 @@ def _decades_from_default(params, qualified: str) -> float:
     sec, fname = qualified.split(".")
     section = getattr(params, sec)
     v = getattr(section, fname)
-    d = {f.name: f.default for f in dataclasses.fields(section)}[fname]
+    defaults: dict[str, Any] = {f.name: f.default for f in dataclasses.fields(section)}
+    d = defaults[fname]
     if v <= 0.0 or d <= 0.0:
         return math.inf if v != d else 0.0
     return abs(math.log10(v) - math.log10(d))
@@ -359,7 +363,7 @@ class FaultParameters(_Validated):
                                "damping mode (R_b: the whole chamber-to-chamber path)",
                                symbol="c_b", default=7.0e4)
 
-    def bypass_conductance(self, sha) -> float:
+    def bypass_conductance(self, sha: SHAParameters) -> float:
         """``1/R_b = A_j^2 / c_b`` [m^3/(s*Pa)]: the whole chamber-to-chamber path of a
         supply loss (the bypass restrictor in parallel with the cross-piston leakage).
 
@@ -424,7 +428,7 @@ class HASParameters:
             check_text(f"HASParameters.{key}", getattr(self, key))
         check_derived(self)
 
-    def replace(self, **changes) -> HASParameters:
+    def replace(self, **changes: Any) -> HASParameters:
         """Return a copy with fields changed, written ``section__field=value``.
 
         Parameters
@@ -521,7 +525,7 @@ def parameters_from_dict(data: dict, base: HASParameters = TABLE5,
     return dataclasses.replace(base, **sections)
 
 
-def load_parameters(path, base: HASParameters = TABLE5) -> HASParameters:
+def load_parameters(path: str | Path, base: HASParameters = TABLE5) -> HASParameters:
     """Read a parameter set from a TOML file; missing values come from ``base``.
 
     Parameters

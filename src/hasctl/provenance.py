@@ -41,7 +41,7 @@ def source_digest() -> str:
     return h.hexdigest()
 
 
-def digest(data) -> str:
+def digest(data: object) -> str:
     """SHA-256 (hex, first 16 characters) of JSON-ready data, keys sorted.
 
     Parameters

@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import control
 import numpy as np
 
@@ -19,6 +21,10 @@ from ..plant import Plant
 from .frequency import bandwidth, freqresp, log_grid, phase_bandwidth
 from .interconnect import broken_loop, closed_loop, closed_loop_poles, is_stable, loop_label
 from .margins import json_float
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
 
 __all__ = ["GangOfFour", "gang_of_four", "CommandResponse", "command_response",
            "command_system", "dc_gain"]
@@ -44,7 +50,7 @@ class GangOfFour:
         Unit of each function.
     """
 
-    def __init__(self, name, w, P, C, units):
+    def __init__(self, name: Any, w: Any, P: Any, C: Any, units: Any) -> None:
         self.name, self.w, self.P, self.C = name, w, P, C
         L = P * C
         self.S = 1.0 / (1.0 + L)
@@ -67,7 +73,7 @@ class GangOfFour:
         return {"loop": self.name, "units": self.units,
                 "peaks": {k: {"max": v[0], "at_rad_s": v[1]} for k, v in self.peaks().items()}}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """2x2 magnitude plots of S, T, PS, CS; returns the figure."""
         import matplotlib.pyplot as plt
         fig = fig or plt.figure(figsize=(9, 6), layout="constrained")
@@ -85,7 +91,7 @@ class GangOfFour:
 
 
 def gang_of_four(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop: str = "sha",
-                 other: str = "closed", w=None) -> GangOfFour:
+                 other: str = "closed", w: ArrayLike | None = None) -> GangOfFour:
     """Gang of four of one PID loop, the other loop closed or detached.
 
     Parameters
@@ -156,7 +162,7 @@ def _command_from_closed(cl, rc):
                       inputs=["theta_ref"], outputs=outs, name="command_response")
 
 
-def dc_gain(sys: control.StateSpace, output) -> float:
+def dc_gain(sys: control.StateSpace, output: str | int) -> float:
     """Steady-state gain ``-C A^-1 B + D`` of one output of a stable SISO-input model.
 
     Parameters
@@ -209,7 +215,21 @@ class CommandResponse:
         steady-state response.
     """
 
-    def __init__(self, **kw):
+    w: np.ndarray
+    theta: np.ndarray
+    fight: np.ndarray
+    bandwidth_3db_rad_s: float
+    bandwidth_90deg_rad_s: float
+    dc_theta: float
+    fight_peak: tuple[float, float]
+    t: np.ndarray
+    step_theta: np.ndarray
+    step_fight: np.ndarray
+    step_info: dict
+    fight_step_peak: float
+    stable: bool
+
+    def __init__(self, **kw: Any) -> None:
         self.__dict__.update(kw)
 
     def to_dict(self) -> dict:
@@ -226,7 +246,7 @@ class CommandResponse:
                 "fight_step_final_n_per_rad": json_float(self.step_fight[-1]),
                 "step_horizon_s": float(self.t[-1])}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """Bode magnitude/phase of theta_c/theta_ref, |F_fight/theta_ref| and the step responses."""
         import matplotlib.pyplot as plt
 
@@ -265,8 +285,9 @@ class CommandResponse:
         return fig
 
 
-def command_response(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, w=None,
-                     t_final: float = 2.0, dt: float = 1e-4) -> CommandResponse:
+def command_response(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS,
+                     w: ArrayLike | None = None, t_final: float = 2.0, dt: float = 1e-4
+                    ) -> CommandResponse:
     """Closed-loop response to the pilot command: Bode, bandwidths, step metrics.
 
     Parameters

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from .frequency import log_grid, response_function
 from .interconnect import broken_loop_direct, is_stable
 from .margins import closed_loop_from_broken, json_float, margins_from_response
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["GainEnvelope", "gain_envelope", "envelope_points", "STATEMENT"]
 
@@ -82,7 +86,8 @@ class GainEnvelope:
     requirements : Requirements
     """
 
-    def __init__(self, points, is_corner, gm_db, pm_deg, ms, stable, ranges, requirements):
+    def __init__(self, points: Any, is_corner: Any, gm_db: Any, pm_deg: Any, ms: Any, stable: Any,
+                 ranges: Any, requirements: Any) -> None:
         self.points, self.is_corner = points, is_corner
         self.gm_db, self.pm_deg, self.ms, self.stable = gm_db, pm_deg, ms, stable
         self.ranges, self.requirements = ranges, requirements
@@ -91,7 +96,7 @@ class GainEnvelope:
         """Worst case per loop: min GM, min PM, max Ms and the ``K'`` where each occurs."""
         out = {}
         for loop in ("sha", "ema"):
-            d = {}
+            d: dict[str, Any] = {}
             for key, arr, fn in (("gain_margin_db", self.gm_db[loop], np.argmin),
                                  ("phase_margin_deg", self.pm_deg[loop], np.argmin),
                                  ("sensitivity_peak", self.ms[loop], np.argmax)):
@@ -114,7 +119,7 @@ class GainEnvelope:
                 "worst": self.worst(), "ranges": self.ranges.to_dict(),
                 "kprime_universe": list(KPRIME_UNIVERSE), "statement": STATEMENT}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """PM vs GM of every frozen point for both loops (corners marked); returns the figure."""
         import matplotlib.pyplot as plt
 

@@ -31,10 +31,20 @@ docs/model.md, section 'Faults'); times are delays from ``t_f``:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ParameterError
 from ..parameters import TABLE5
+
+if TYPE_CHECKING:
+    from ..controllers.design import DesignModel
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
+    from ..simulation.results import SimulationResult
+    from ..simulation.scenarios import Scenario
 
 __all__ = ["FAULT_METRICS", "RECOVERY_MRAD", "STEADY_WINDOW_S", "healthy_scenario",
            "run_fault_pair", "fault_metrics", "stall_forces"]
@@ -50,7 +60,7 @@ STEADY_WINDOW_S = 0.5
 """Window at the end of the run of ``steady_force_fight_kN`` [s]."""
 
 
-def healthy_scenario(scenario):
+def healthy_scenario(scenario: Scenario) -> Scenario:
     """The scenario without its fault (every other field equal).
 
     Parameters
@@ -70,7 +80,9 @@ def healthy_scenario(scenario):
     return scenario.replace(name=f"{scenario.name} (healthy)", fault=None)
 
 
-def run_fault_pair(scenario, strategy, params=TABLE5, options=None, design=None):
+def run_fault_pair(scenario: Scenario, strategy: Strategy, params: HASParameters = TABLE5,
+                   options: PlantOptions | None = None, design: DesignModel | None = None
+                  ) -> tuple[SimulationResult, SimulationResult]:
     """Simulate a scenario with and without its fault (full-rate logs).
 
     Parameters
@@ -100,7 +112,7 @@ def run_fault_pair(scenario, strategy, params=TABLE5, options=None, design=None)
     return faulted, healthy
 
 
-def stall_forces(params, options) -> tuple[float, float]:
+def stall_forces(params: HASParameters, options: PlantOptions) -> tuple[float, float]:
     """``(A_j (p_s - p_r), k_t N_force i_m,max)`` [N]: the SHA's and the EMA's stall forces.
 
     Parameters
@@ -145,7 +157,7 @@ def _peak(x) -> float:
     return float(np.max(np.abs(x))) if x.size else float("nan")
 
 
-def fault_metrics(faulted, healthy) -> dict:
+def fault_metrics(faulted: SimulationResult, healthy: SimulationResult) -> dict:
     """The fault metrics of the module docstring from a pair of runs.
 
     Parameters

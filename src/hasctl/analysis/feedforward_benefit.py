@@ -29,6 +29,8 @@ wrong.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..controllers.gains import GainSet
@@ -39,6 +41,12 @@ from ..plant import Plant, PlantOptions
 from .frequency import freqresp, log_grid
 from .interconnect import closed_loop
 from .perturb import PERTURBATIONS, perturbed
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
 
 __all__ = ["TRAJECTORY_OMEGA_RAD_S", "TRAJECTORY_ZETA", "trajectory_filter",
            "feedforward_filters", "FeedforwardAnalysis", "feedforward_analysis",
@@ -57,7 +65,7 @@ EVAL_FREQUENCIES_RAD_S = (1.0, 10.0, 40.0)
 """Frequencies [rad/s] at which the report tabulates the feed-forward benefit."""
 
 
-def trajectory_filter(w, omega: float = TRAJECTORY_OMEGA_RAD_S,
+def trajectory_filter(w: ArrayLike, omega: float = TRAJECTORY_OMEGA_RAD_S,
                       zeta: float = TRAJECTORY_ZETA) -> np.ndarray:
     """``x_tr/x_r (jw) = omega^2/(s^2 + 2 zeta omega s + omega^2)`` (Eq. 17, linear part) [-].
 
@@ -79,7 +87,7 @@ def trajectory_filter(w, omega: float = TRAJECTORY_OMEGA_RAD_S,
     return omega ** 2 / (s ** 2 + 2 * zeta * omega * s + omega ** 2)
 
 
-def feedforward_filters(w, params: HASParameters = TABLE5,
+def feedforward_filters(w: ArrayLike, params: HASParameters = TABLE5,
                         options: PlantOptions | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Frequency responses of the SHA and EMA feed-forward, ``u_ff/x_tr``.
 
@@ -145,7 +153,8 @@ class FeedforwardAnalysis:
         Same keys, ``F_fight/x_r`` [N/m].
     """
 
-    def __init__(self, w, error, fight, omega_tr, zeta_tr, factors):
+    def __init__(self, w: Any, error: Any, fight: Any, omega_tr: Any, zeta_tr: Any, factors: Any
+                ) -> None:
         self.w, self.error, self.fight = w, error, fight
         self.omega_tr, self.zeta_tr, self.factors = omega_tr, zeta_tr, factors
 
@@ -180,7 +189,7 @@ class FeedforwardAnalysis:
                           "fight_n_per_m": "N/m (F_fight/x_r)"},
                 "cases": rows}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """Tracking error and force fight vs frequency: no FF, nominal FF, perturbed plants."""
         import matplotlib.pyplot as plt
 
@@ -210,10 +219,12 @@ class FeedforwardAnalysis:
         return fig
 
 
-def feedforward_analysis(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS, w=None,
-                         *, omega_tr: float = TRAJECTORY_OMEGA_RAD_S,
-                         zeta_tr: float = TRAJECTORY_ZETA, factors=(0.8, 0.9, 1.1, 1.2),
-                         perturbations=tuple(PERTURBATIONS)) -> FeedforwardAnalysis:
+def feedforward_analysis(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
+                         w: ArrayLike | None = None, *, omega_tr: float = TRAJECTORY_OMEGA_RAD_S,
+                         zeta_tr: float = TRAJECTORY_ZETA,
+                         factors: Sequence[float] = (0.8, 0.9, 1.1, 1.2),
+                         perturbations: Sequence[str] = tuple(PERTURBATIONS)
+                        ) -> FeedforwardAnalysis:
     """Tracking error and force fight with and without feed-forward, nominal and perturbed plant.
 
     Parameters

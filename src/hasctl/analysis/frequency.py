@@ -11,17 +11,27 @@ slycot is installed.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import control
 import numpy as np
 import scipy.linalg
 
 from ..errors import ParameterError, shorten, suggest
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable
+
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    from ..plant.coupled import Plant
+
 __all__ = ["freqresp", "response_function", "log_grid", "signal_index", "bandwidth",
            "phase_bandwidth", "plant_bode", "PlantBode"]
 
 
-def signal_index(labels, key, kind: str) -> int:
+def signal_index(labels: Iterable[str], key: str | int, kind: str) -> int:
     """Index of signal ``key`` (name or int) in ``labels``; ParameterError if unknown.
 
     Parameters
@@ -70,7 +80,8 @@ def log_grid(w_min: float = 1e-2, w_max: float = 1e5, n: int = 2000) -> np.ndarr
     return np.logspace(np.log10(w_min), np.log10(w_max), int(n))
 
 
-def response_function(sys: control.StateSpace, input=0, output=0):
+def response_function(sys: control.StateSpace, input: str | int = 0, output: str | int = 0
+                     ) -> Callable[..., Any]:
     """Return ``f(w) -> G(jw)`` for one channel, with the balancing done once.
 
     Parameters
@@ -108,7 +119,8 @@ def response_function(sys: control.StateSpace, input=0, output=0):
     return f
 
 
-def freqresp(sys: control.StateSpace, w, input=0, output=0) -> np.ndarray:
+def freqresp(sys: control.StateSpace, w: ArrayLike, input: str | int = 0, output: str | int = 0
+            ) -> np.ndarray:
     """Complex frequency response of one channel of a continuous-time state-space model.
 
     Parameters
@@ -135,7 +147,7 @@ def freqresp(sys: control.StateSpace, w, input=0, output=0) -> np.ndarray:
     return response_function(sys, input, output)(w)
 
 
-def bandwidth(w, g, db: float = -3.0) -> float | None:
+def bandwidth(w: np.ndarray, g: np.ndarray, db: float = -3.0) -> float | None:
     """First frequency [rad/s] where ``|g/g(w[0])|`` falls below ``db`` dB (log interpolation).
 
     Parameters
@@ -161,7 +173,7 @@ def bandwidth(w, g, db: float = -3.0) -> float | None:
     return float(10 ** (lw[0] - m[k] * (lw[1] - lw[0]) / (m[k + 1] - m[k])))
 
 
-def phase_bandwidth(w, g, deg: float = -90.0) -> float | None:
+def phase_bandwidth(w: np.ndarray, g: np.ndarray, deg: float = -90.0) -> float | None:
     """First frequency [rad/s] where the unwrapped phase of ``g`` falls below ``deg`` [deg].
 
     Parameters
@@ -204,7 +216,7 @@ class PlantBode:
         ``"SHA blocked x_s/u_sv"`` [m/A].
     """
 
-    def __init__(self, w, responses):
+    def __init__(self, w: Any, responses: Any) -> None:
         self.w = w
         self.responses = responses
 
@@ -216,7 +228,7 @@ class PlantBode:
                                    "phase_deg": np.degrees(np.unwrap(np.angle(g)))[::10].tolist()}
         return out
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """Bode plot of every response: one row per input, one magnitude panel per unit
         [dB re 1 unit] (actuator position, surface angle) and the phase [deg] of that
         input's responses, its legend on the right. Returns the figure."""
@@ -247,7 +259,7 @@ class PlantBode:
         return fig
 
 
-def plant_bode(plant=None, w=None) -> PlantBode:
+def plant_bode(plant: Plant | None = None, w: ArrayLike | None = None) -> PlantBode:
     """Open-loop frequency responses of the SHA, the EMA and the coupled plant.
 
     Parameters

@@ -32,6 +32,7 @@ import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -39,6 +40,15 @@ from ..controllers.gains import GainSet, pid_matrices
 from ..controllers.ranges import KPRIME_UNIVERSE
 from .interconnect import is_stable
 from .margins import margins_from_response
+
+if TYPE_CHECKING:
+    import control
+
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
+    from .margins import LoopMargins
+    from .requirements import Requirements
 
 __all__ = ["FrozenGains", "frozen_gains", "frozen_loop", "frozen_margins",
            "neutral_controller_modes", "plant_visible_poles",
@@ -67,7 +77,7 @@ class FrozenGains:
     label: str = ""
 
 
-def frozen_gains(strategy) -> FrozenGains:
+def frozen_gains(strategy: Strategy) -> FrozenGains:
     """The gains a non-scheduling strategy runs with (force loops at ``K' = 0.5``).
 
     Parameters
@@ -95,7 +105,7 @@ def _force_at(fp, k_sha: float, k_ema: float):
             tuple(at(f"ema_{z}", k_ema) for z in ("kp", "ki", "kd")), fp.omega_d)
 
 
-def reachable_gain_sets(strategy, n_interior: int = 16, seed: int = 20231576
+def reachable_gain_sets(strategy: Strategy, n_interior: int = 16, seed: int = 20231576
                         ) -> list[FrozenGains]:
     """Every frozen gain set the standard checks for a strategy (module docstring).
 
@@ -184,10 +194,11 @@ def _controller(fg: FrozenGains):
         blocks.append((A, B @ np.array([row]), [(k, C[0], D[0] @ np.array([row]))]))
     if fg.force is not None:
         (s_kp, s_ki, s_kd), (m_kp, m_ki, m_kd), wf = fg.force
-        row = np.array([[0.0, 0.0, -0.5, 0.5]])                  # e_fs; e_fm = -e_fs
+        f_row = np.array([[0.0, 0.0, -0.5, 0.5]])                # e_fs; e_fm = -e_fs
         A, B, Cs, Ds = pid_matrices(s_kp, s_ki, s_kd, wf)
         _A, _B, Cm, Dm = pid_matrices(m_kp, m_ki, m_kd, wf)    # same A, B (gain-free)
-        blocks.append((A, B @ row, [(0, Cs[0], Ds[0] @ row), (1, -Cm[0], -(Dm[0] @ row))]))
+        blocks.append((A, B @ f_row, [(0, Cs[0], Ds[0] @ f_row),
+                                      (1, -Cm[0], -(Dm[0] @ f_row))]))
     n = sum(b[0].shape[0] for b in blocks)
     Ak, Bk, Ck, Dk = np.zeros((n, n)), np.zeros((n, 4)), np.zeros((2, n)), np.zeros((2, 4))
     o = 0
@@ -219,7 +230,8 @@ def _plant(lin, params):
     return A, Bu, Cy
 
 
-def frozen_loop(lin, params, fg: FrozenGains, loop: str = "sha"):
+def frozen_loop(lin: control.StateSpace, params: HASParameters, fg: FrozenGains, loop: str = "sha"
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
     """The loop broken at one plant input with everything else closed.
 
     Parameters
@@ -291,7 +303,7 @@ def neutral_controller_modes(fg: FrozenGains) -> np.ndarray:
     return null_space(M / scale, rcond=1e-10)
 
 
-def plant_visible_poles(A_cl, fg: FrozenGains) -> np.ndarray:
+def plant_visible_poles(A_cl: np.ndarray, fg: FrozenGains) -> np.ndarray:
     """Closed-loop poles without the controller's neutral modes [rad/s].
 
     Parameters
@@ -359,7 +371,9 @@ def _response(A, b, c, d):
     return g
 
 
-def frozen_margins(lin, params, fg: FrozenGains, loop: str = "sha", w=None, quick=True):
+def frozen_margins(lin: control.StateSpace, params: HASParameters, fg: FrozenGains,
+                   loop: str = "sha", w: np.ndarray | None = None, quick: bool = True
+                  ) -> LoopMargins:
     """Loop-at-a-time margins of one frozen gain set.
 
     Parameters
@@ -420,8 +434,9 @@ class Robustness:
                 **{k: {q: clean(v) for q, v in d.items()} for k, d in self.worst.items()}}
 
 
-def robustness(strategy, params, options=None, requirements=None, n_interior: int = 16,
-               w=None) -> Robustness:
+def robustness(strategy: Strategy, params: HASParameters, options: PlantOptions | None = None,
+               requirements: Requirements | None = None, n_interior: int = 16,
+               w: np.ndarray | None = None) -> Robustness:
     """Worst-case loop-at-a-time margins over every frozen gain set a strategy can reach.
 
     Parameters
@@ -449,9 +464,9 @@ def robustness(strategy, params, options=None, requirements=None, n_interior: in
     req = DEFAULT_REQUIREMENTS if requirements is None else requirements
     lin = (Plant(params) if options is None else Plant(params, options)).linear()
     sets = reachable_gain_sets(strategy, n_interior)
-    worst = {k: {"gain_margin_db": math.inf, "phase_margin_deg": math.inf,
-                 "sensitivity_peak": 0.0, "worst_gain_margin_at": "",
-                 "worst_phase_margin_at": ""} for k in _LOOPS}
+    worst: dict[str, dict[str, Any]] = {
+        k: {"gain_margin_db": math.inf, "phase_margin_deg": math.inf, "sensitivity_peak": 0.0,
+            "worst_gain_margin_at": "", "worst_phase_margin_at": ""} for k in _LOOPS}
     all_stable = True
     meets = True
     for fg in sets:
@@ -472,7 +487,8 @@ def robustness(strategy, params, options=None, requirements=None, n_interior: in
     return Robustness(worst, len(sets), all_stable, meets)
 
 
-def is_robust(strategy, lin, params, requirements, n_interior: int = 0, w=None) -> bool:
+def is_robust(strategy: Strategy, lin: control.StateSpace, params: HASParameters,
+              requirements: Requirements, n_interior: int = 0, w: np.ndarray | None = None) -> bool:
     """True if every reachable frozen gain set meets the requirement (stops at the first
     failure: the tuning constraint).
 

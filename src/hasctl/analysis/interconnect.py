@@ -26,6 +26,8 @@ conversions (docs/model.md, pitfall 1).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import control
 import numpy as np
 
@@ -33,6 +35,9 @@ from ..controllers.gains import GainSet, PIDGains
 from ..controllers.tuned import DEFAULT_GAINS
 from ..errors import ParameterError, shorten
 from ..plant import Plant
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["LOOPS", "OTHER", "PASSIVE", "loop_label", "pid_ss", "closed_loop", "broken_loop",
            "survivor_closed_loop",
@@ -260,7 +265,7 @@ def closed_loop_poles(sys: control.StateSpace) -> np.ndarray:
     return ev[np.argsort(np.abs(ev))]
 
 
-def is_stable(poles, tol: float = 1e-9) -> bool:
+def is_stable(poles: ArrayLike, tol: float = 1e-9) -> bool:
     """True if every pole has ``Re < -tol * max(1, |pole|)`` [rad/s] (strictly stable).
 
     The relative tolerance separates genuine left-half-plane poles from

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from typing import TYPE_CHECKING
 
 from ..controllers.gains import GainSet
 from ..controllers.ranges import GainRanges
@@ -24,6 +25,10 @@ from .frequency import PlantBode, plant_bode
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
 from .sensitivity import SensitivityResult, parameter_sensitivity
 from .stability import LoopAnalysis, loop_analysis
+
+if TYPE_CHECKING:
+    from ..controllers.strategies import Strategy
+    from .frozen import Robustness
 
 __all__ = ["LinearStudy", "linear_study", "RESULT_KEYS"]
 
@@ -92,7 +97,7 @@ class LinearStudy:
     feedforward: FeedforwardAnalysis
     envelope: GainEnvelope
     ranges_source: str
-    robustness: object
+    robustness: Robustness
     sensitivity: SensitivityResult
     runtime_s: float
     discrete: dict = dataclasses.field(default_factory=dict)
@@ -127,10 +132,10 @@ class LinearStudy:
 
 
 def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
-                 quick: bool = False,
-                 requirements: Requirements = DEFAULT_REQUIREMENTS,
+                 quick: bool = False, requirements: Requirements = DEFAULT_REQUIREMENTS,
                  ranges: GainRanges | None = None, ranges_source: str = "",
-                 compared=None, validate: bool = True, workers: int = 1) -> LinearStudy:
+                 compared: Strategy | None = None, validate: bool = True, workers: int = 1
+                ) -> LinearStudy:
     """Run every linear analysis of the frequency-response report.
 
     Parameters

@@ -27,11 +27,20 @@ each (loaded) result and returns the run's metrics plus the induced ones.
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ParameterError, SimulationError, one_line, shorten
 from ..parameters import TABLE5
+
+if TYPE_CHECKING:
+    from ..controllers.design import DesignModel
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
+    from ..simulation.results import SimulationResult
+    from ..simulation.scenarios import Scenario
 
 __all__ = ["INDUCED_METRICS", "unloaded_scenario", "run_pair", "induced_response",
            "induced_metrics", "paired_metrics", "PairFailed"]
@@ -40,7 +49,7 @@ INDUCED_METRICS = ("load_induced_deviation_mrad", "load_induced_force_fight_peak
 """Names of the paired metrics (units in the names: [mrad], [kN])."""
 
 
-def unloaded_scenario(scenario):
+def unloaded_scenario(scenario: Scenario) -> Scenario:
     """The scenario with its jerk load disabled (same onset, so the same metric regions).
 
     Parameters
@@ -61,7 +70,9 @@ def unloaded_scenario(scenario):
                             load=dataclasses.replace(scenario.load, enabled=False))
 
 
-def run_pair(scenario, strategy, params=TABLE5, options=None, design=None):
+def run_pair(scenario: Scenario, strategy: Strategy, params: HASParameters = TABLE5,
+             options: PlantOptions | None = None, design: DesignModel | None = None
+            ) -> tuple[SimulationResult, SimulationResult]:
     """Simulate a scenario with and without its load (full-rate logs).
 
     Parameters
@@ -120,7 +131,7 @@ def _check_pair(loaded, unloaded):
                              "(load.enabled = false or load.amplitude = 0)")
 
 
-def induced_response(loaded, unloaded) -> dict:
+def induced_response(loaded: SimulationResult, unloaded: SimulationResult) -> dict:
     """Sample-by-sample difference loaded minus unloaded, over the whole run.
 
     Parameters
@@ -153,7 +164,7 @@ def _peak(x):
     return float(np.max(np.abs(x))) if x.size else float("nan")
 
 
-def induced_metrics(loaded, unloaded) -> dict:
+def induced_metrics(loaded: SimulationResult, unloaded: SimulationResult) -> dict:
     """The load-induced metrics of the module docstring from a pair of runs.
 
     Parameters
@@ -180,7 +191,7 @@ class PairFailed(SimulationError):
     """
 
 
-def paired_metrics(result, errors: str = "return"):
+def paired_metrics(result: SimulationResult, errors: str = "return") -> dict | PairFailed:
     """A ``reduce`` for ``simulate_many``: the run's metrics plus the induced metrics.
 
     Runs the unloaded twin of ``result`` (same plant, options, strategy and design model;

@@ -26,6 +26,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import control
 import numpy as np
@@ -37,6 +38,12 @@ from ..plant import Plant, ss_to_tf
 from .frequency import log_grid, response_function
 from .interconnect import broken_loop, loop_label
 from .realisation import realisation_check
+
+if TYPE_CHECKING:
+    from matplotlib.figure import FigureBase
+    from numpy.typing import ArrayLike
+
+    from .realisation import RealisationCheck
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
            "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float",
@@ -51,7 +58,7 @@ N_FULL, N_QUICK = 4000, 1500
 resolve the narrowest resonance (surface mode, relative half-width ~ zeta = 0.05)."""
 
 
-def json_float(v):
+def json_float(v: float | None) -> float | None:
     """``float(v)`` or None for inf/nan (JSON has no infinity).
 
     Parameters
@@ -69,7 +76,7 @@ def json_float(v):
     return v if math.isfinite(v) else None
 
 
-def disk_margin_from_sensitivity(S) -> tuple[float, float, float, float]:
+def disk_margin_from_sensitivity(S: np.ndarray) -> tuple[float, float, float, float]:
     """Symmetric (skew 0) disk margin from the sensitivity on a grid.
 
     Parameters
@@ -170,11 +177,11 @@ class LoopMargins:
     L: np.ndarray = field(default_factory=lambda: np.zeros(0, complex), repr=False)
     gains: dict = field(default_factory=dict)
     open_loop_unstable: int = 0
-    realisation: object = None
+    realisation: RealisationCheck | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units; inf -> None with ``*_infinite`` flags)."""
-        d = {"gain_margin_db": json_float(self.gain_margin_db),
+        d: dict[str, Any] = {"gain_margin_db": json_float(self.gain_margin_db),
              "gain_margin_infinite": bool(math.isinf(self.gain_margin_db)),
              "phase_margin_deg": json_float(self.phase_margin_deg),
              "phase_margin_infinite": bool(math.isinf(self.phase_margin_deg)),
@@ -204,7 +211,7 @@ class LoopMargins:
         d.update(self.gains)
         return d
 
-    def plot(self, fig=None):
+    def plot(self, fig: FigureBase | None = None) -> FigureBase:
         """Bode (magnitude, phase) and Nyquist plot of ``L`` with the margins marked.
 
         Returns
@@ -269,8 +276,9 @@ def _crossings(w, vals, scalar):
     return out
 
 
-def margins_from_response(Lfun: Callable, w=None, *, name: str = "loop", quick: bool = False,
-                          poles=None, gains: dict | None = None) -> LoopMargins:
+def margins_from_response(Lfun: Callable, w: np.ndarray | None = None, *, name: str = "loop",
+                          quick: bool = False, poles: ArrayLike | None = None,
+                          gains: dict | None = None) -> LoopMargins:
     """Margins of a loop from its frequency response function.
 
     Parameters
@@ -427,7 +435,8 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
         open_loop_unstable=int(np.sum(ol.real > 1e-9 * np.maximum(1.0, np.abs(ol)))))
 
 
-def scaled_loop_tf(sys: control.StateSpace, output="L") -> tuple[control.TransferFunction, float]:
+def scaled_loop_tf(sys: control.StateSpace, output: str | int = "L"
+                  ) -> tuple[control.TransferFunction, float]:
     """Slycot-free, time-scaled transfer function of a broken loop.
 
     Returns ``(tf, w0)`` with ``tf(s') = L(w0 s')``: the loop converted with
@@ -460,7 +469,7 @@ def scaled_loop_tf(sys: control.StateSpace, output="L") -> tuple[control.Transfe
     return control.tf(ns / ds[0], ds / ds[0]), w0
 
 
-def python_control_margins(sys: control.StateSpace, output="L") -> dict:
+def python_control_margins(sys: control.StateSpace, output: str | int = "L") -> dict:
     """Margins by python-control's ``stability_margins`` on a time-scaled transfer function.
 
     The loop is converted by :func:`scaled_loop_tf` (slycot-free, ``s = w0 s'``

@@ -29,12 +29,16 @@ message}`` with no metric values.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from ..controllers.design import DesignModel
 from ..errors import ParameterError, SimulationError, shorten, suggest
 from ..parameters import TABLE5, HASParameters
 from ..plant.options import PlantOptions
 from .perturb import perturbed
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 __all__ = ["MismatchCase", "MISMATCH_CASES", "CASE_NAMES", "NOMINAL_DESIGN", "get_case",
            "mismatch_jobs", "evaluate_mismatch", "STATUS_OK", "STATUS_SIMULATION_ERROR"]
@@ -150,7 +154,8 @@ def _named(items, what, lookup, cls):
     return out
 
 
-def mismatch_jobs(strategies, scenarios, cases=None) -> list:
+def mismatch_jobs(strategies: dict | Iterable[str], scenarios: dict | Iterable[str],
+                  cases: Iterable[str] | None = None) -> list:
     """The runs of the study: ``[((case, strategy, scenario), job), ...]``.
 
     Each job is ``(scenario, strategy with design=NOMINAL_DESIGN, case.params,
@@ -201,7 +206,8 @@ def mismatch_jobs(strategies, scenarios, cases=None) -> list:
             for c in chosen for k in strat for s in scen]
 
 
-def evaluate_mismatch(strategies, scenarios, cases=None, executor=None,
+def evaluate_mismatch(strategies: dict | Iterable[str], scenarios: dict | Iterable[str],
+                      cases: Iterable[str] | None = None, executor: Any = None,
                       workers: int | None = None) -> dict:
     """Run strategies x scenarios on the mismatch cases; metrics and load-induced metrics.
 

@@ -20,8 +20,14 @@ the force loops of the intelligent strategy are not part of this check.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
 
 __all__ = ["PreCheck", "linear_precheck"]
 
@@ -61,7 +67,8 @@ def _pole_text(p: complex) -> str:
             else f"{p.real:.4g} {'+' if p.imag >= 0 else '-'} {abs(p.imag):.4g}j rad/s")
 
 
-def linear_precheck(strategy, params, options=None) -> PreCheck:
+def linear_precheck(strategy: Strategy, params: HASParameters, options: PlantOptions | None = None
+                   ) -> PreCheck:
     """Stability of the frozen-gain linear closed loop of a strategy on a plant.
 
     Parameters

@@ -20,9 +20,13 @@ result in :attr:`LoopMargins.realisation`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["RealisationCheck", "realisation_check", "FIXED_TOL", "COND_LIMIT"]
 
@@ -91,8 +95,8 @@ class RealisationCheck:
                 "warnings": list(self.warnings)}
 
 
-def realisation_check(A, b, c, d=0.0, *, tol: float = FIXED_TOL,
-                      cond_limit: float = COND_LIMIT) -> RealisationCheck:
+def realisation_check(A: ArrayLike, b: ArrayLike, c: ArrayLike, d: float = 0.0, *,
+                      tol: float = FIXED_TOL, cond_limit: float = COND_LIMIT) -> RealisationCheck:
     """Check a SISO loop realisation ``L(s) = c (sI - A)^-1 b + d`` (negative feedback).
 
     Parameters

@@ -13,6 +13,8 @@ reports the loop-at-a-time margins of both loops (other loop closed) and the
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..controllers.gains import GainSet
@@ -24,6 +26,11 @@ from .frequency import bandwidth, freqresp, log_grid, response_function
 from .interconnect import broken_loop_direct, is_stable
 from .margins import closed_loop_from_broken, json_float, margins_from_response
 from .perturb import PERTURBATIONS, perturbed
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.figure import Figure
 
 __all__ = ["SensitivityResult", "parameter_sensitivity", "METRICS", "METRIC_LABELS",
            "LOAD_FRACTIONS"]
@@ -84,7 +91,7 @@ class SensitivityResult:
         SHA operating load pressures as fractions of the supply pressure [-] (orifice law).
     """
 
-    def __init__(self, nominal, cases, factors, load_fractions):
+    def __init__(self, nominal: Any, cases: Any, factors: Any, load_fractions: Any) -> None:
         self.nominal, self.cases = nominal, cases
         self.factors, self.load_fractions = factors, load_fractions
 
@@ -96,7 +103,7 @@ class SensitivityResult:
         """JSON-ready table: ``nominal`` and ``cases[param][factor] -> metrics``."""
         def clean(m):
             return {k: (bool(v) if k == "stable" else json_float(v)) for k, v in m.items()}
-        cases = {}
+        cases: dict = {}
         for (p, f), m in self.cases.items():
             cases.setdefault(p, {})[f"{f:g}"] = clean(m)
         return {"metrics": list(METRICS), "units": {
@@ -112,8 +119,10 @@ class SensitivityResult:
         vals = [m[metric] for (p, _), m in self.cases.items() if p == param]
         return float(np.min(vals)), float(np.max(vals))
 
-    def plot(self, fig=None, metrics=("sha_pm_deg", "ema_gm_db", "ema_pm_deg",
-                                      "bandwidth_rad_s")):
+    def plot(self, fig: Figure | None = None,
+             metrics: Any = ("sha_pm_deg", "ema_gm_db", "ema_pm_deg",
+                                  "bandwidth_rad_s")
+            ) -> Figure:
         """Tornado plot: change of each metric from nominal over each parameter's range."""
         import matplotlib.pyplot as plt
         fig = fig or plt.figure(figsize=(11, 5), layout="constrained")
@@ -139,8 +148,9 @@ class SensitivityResult:
 
 
 def parameter_sensitivity(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS, *,
-                          factors=(0.8, 0.9, 1.1, 1.2), load_fractions=LOAD_FRACTIONS,
-                          quick: bool = False) -> SensitivityResult:
+                          factors: Sequence[float] = (0.8, 0.9, 1.1, 1.2),
+                          load_fractions: Sequence[float] = LOAD_FRACTIONS, quick: bool = False
+                         ) -> SensitivityResult:
     """Margins and bandwidth as plant parameters vary one at a time.
 
     Parameters

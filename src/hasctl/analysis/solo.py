@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -186,8 +187,8 @@ def design_solo_gains(loop: str, plant: Plant | None = None, base: GainSet = DEF
                       np.unique(np.clip(best[2] * db, B_GRID[0], B_GRID[-1])))
     best = fine if fine is not None and fine[0] >= best[0] else best
     g = shaped_gains(g0, best[1], best[2])
-    gs = dataclasses.replace(base, **{loop: g})
-    kw = {"bypass_damping": c_b}
+    gs = dataclasses.replace(base, **{loop: g})  # type: ignore[arg-type]  # loop: sha/ema
+    kw: dict[str, Any] = {"bypass_damping": c_b}
     return SoloDesign(loop=loop, gains=g, a=best[1], b=best[2], base=g0,
                       margins=loop_margins(plant, gs, loop, "passive", **kw),
                       before=loop_margins(plant, base, loop, "passive", **kw),
@@ -204,7 +205,7 @@ def solo_path() -> Path:
     return Path(str(resources.files("hasctl") / "data" / "solo_gains.toml"))
 
 
-def write_solo_gains(path=None, base: GainSet = DEFAULT_GAINS,
+def write_solo_gains(path: str | Path | None = None, base: GainSet = DEFAULT_GAINS,
                      requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
     """Design both survivors' solo gains and write them as a gain file with its derivation.
 
@@ -224,7 +225,7 @@ def write_solo_gains(path=None, base: GainSet = DEFAULT_GAINS,
         (per loop: case, a, b, margins before and after).
     """
     path = solo_path() if path is None else Path(path)
-    data = {"name": "solo", "source": "hasctl.analysis.solo.write_solo_gains"}
+    data: dict[str, Any] = {"name": "solo", "source": "hasctl.analysis.solo.write_solo_gains"}
     meta = {"command": "python -c 'from hasctl.analysis.solo import write_solo_gains; "
                        "write_solo_gains()'",
             "method": "C_ab(s) = a C(s/b) of the stored gains; grid a in 1e-2..1e1 (31), "
@@ -255,7 +256,7 @@ def write_solo_gains(path=None, base: GainSet = DEFAULT_GAINS,
     return data
 
 
-def solo_gains(path=None) -> GainSet:
+def solo_gains(path: str | Path | None = None) -> GainSet:
     """The stored solo gains as a :class:`GainSet` (``sha``: SHA survivor, ``ema``: EMA survivor).
 
     Parameters

@@ -12,6 +12,8 @@ closed-loop poles and the requirement check.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..controllers.gains import GainSet
@@ -20,6 +22,9 @@ from ..plant import Plant
 from .interconnect import closed_loop, closed_loop_poles, is_stable
 from .margins import LoopMargins, loop_margins
 from .requirements import DEFAULT_REQUIREMENTS, Requirements, check_requirements
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["LoopAnalysis", "loop_analysis", "CASES"]
 
@@ -45,7 +50,8 @@ class LoopAnalysis:
     gains : GainSet
     """
 
-    def __init__(self, margins, checks, poles, requirements, gains):
+    def __init__(self, margins: Any, checks: Any, poles: Any, requirements: Any, gains: Any
+                ) -> None:
         self.margins = margins
         self.checks = checks
         self.poles = poles
@@ -67,11 +73,11 @@ class LoopAnalysis:
                             "slowest_pole_rad_s": [float(slow.real), float(slow.imag)]},
         }
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """Bode/Nyquist of the two loop-at-a-time loops (``sha``, ``ema``); returns the figure."""
         import matplotlib.pyplot as plt
         fig = fig or plt.figure(figsize=(11, 9), layout="constrained")
-        sub = fig.subfigures(2, 1)
+        sub = np.asarray(fig.subfigures(2, 1))
         self.margins["sha"].plot(sub[0])
         self.margins["ema"].plot(sub[1])
         return fig

@@ -39,11 +39,23 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError, check_real
 from ..parameters import TABLE5
+
+if TYPE_CHECKING:
+    import control
+    from numpy.typing import ArrayLike
+
+    from ..controllers.design import DesignModel
+    from ..controllers.gains import GainSet, PIDGains
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
+    from .margins import LoopMargins
 
 __all__ = ["F_MIN_HZ", "NYQUIST_FRACTION", "SETTLE_TIME_S", "AVERAGE_PERIODS",
            "MIN_LOG_PER_PERIOD", "LOOPS", "snap_frequency", "frequency_grid", "harmonics",
@@ -120,7 +132,7 @@ def frequency_grid(sample_rate: float, n: int = 24, f_min: float = F_MIN_HZ,
     return np.unique([snap_frequency(x, sample_rate)[0] for x in f])
 
 
-def harmonics(x, samples_per_period: int, periods: int, n_harm: int = 10):
+def harmonics(x: ArrayLike, samples_per_period: int, periods: int, n_harm: int = 10) -> np.ndarray:
     """Fourier coefficients of the harmonics 1..n_harm over whole periods.
 
     Parameters
@@ -152,7 +164,7 @@ def harmonics(x, samples_per_period: int, periods: int, n_harm: int = 10):
     return spec[idx]
 
 
-def discrete_pid_response(g, w, dt: float):
+def discrete_pid_response(g: PIDGains, w: ArrayLike, dt: float) -> np.ndarray:
     """``C(e^{j w T})`` of the PID as the kernel implements it [A/m or V/m].
 
     Parameters
@@ -202,7 +214,8 @@ def _controllers(gains, w, dt):
     return discrete_pid_response(gains.sha, w, dt), discrete_pid_response(gains.ema, w, dt)
 
 
-def loop_response(loop: str, w, gains, params=TABLE5, options=None, dt=None):
+def loop_response(loop: str, w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,
+                  options: PlantOptions | None = None, dt: float | None = None) -> np.ndarray:
     """The loop broken at one plant input with the other loop closed, ``L = C P_eff``.
 
     Parameters
@@ -239,7 +252,9 @@ def loop_response(loop: str, w, gains, params=TABLE5, options=None, dt=None):
     return c_own * eff
 
 
-def command_response_linear(w, gains, params=TABLE5, options=None, dt=None):
+def command_response_linear(w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,
+                            options: PlantOptions | None = None, dt: float | None = None
+                           ) -> np.ndarray:
     """``theta_c / theta_ref`` of the pid loops (both fed the same reference) [-].
 
     Parameters
@@ -273,7 +288,8 @@ def command_response_linear(w, gains, params=TABLE5, options=None, dt=None):
     return out
 
 
-def first_harmonic_ratio(num, den, samples_per_period: int, periods: int):
+def first_harmonic_ratio(num: ArrayLike, den: ArrayLike, samples_per_period: int, periods: int
+                        ) -> tuple[complex, complex]:
     """``N_1 / D_1`` of two records over whole periods, and ``D_1``.
 
     The two-signal estimate: with ``num = -c`` and ``den = c + d`` (controller output
@@ -362,7 +378,7 @@ class Sweep:
         """The estimate at :attr:`omega` [-]."""
         return np.array([p.response for p in self.points])
 
-    def frd(self):
+    def frd(self) -> control.FrequencyResponseData:
         """The estimate as a python-control ``FrequencyResponseData``."""
         import control
         return control.frd(self.response, self.omega)
@@ -404,7 +420,7 @@ def point_scenario(loop: str, amplitude: float, f_hz: float, sample_rate: float)
     else:
         sc = Scenario("sweep", Command("step", amplitude=0.0), JerkLoad(enabled=False),
                       duration=duration, sample_rate=sample_rate,
-                      injection=Injection(LOOPS[loop][0], amplitude, f))
+                      injection=Injection(str(LOOPS[loop][0]), amplitude, f))
     return sc, d
 
 
@@ -459,9 +475,10 @@ def analyse_point(loop: str, r) -> SweepPoint:
                       settle_periods=int(settle))
 
 
-def sine_stream(loop: str, amplitude: float, frequencies=None, strategy=None,
-                params=TABLE5, options=None, sample_rate: float = 10_000.0,
-                workers: int = 1, design=None, executor=None) -> Sweep:
+def sine_stream(loop: str, amplitude: float, frequencies: ArrayLike | None = None,
+                strategy: Strategy | None = None, params: HASParameters = TABLE5,
+                options: PlantOptions | None = None, sample_rate: float = 10_000.0,
+                workers: int = 1, design: DesignModel | None = None, executor: Any = None) -> Sweep:
     """Sine-stream estimate at one break point (module docstring).
 
     Parameters
@@ -548,8 +565,9 @@ def nyquist_grid(dt: float, n: int) -> np.ndarray:
     return np.geomspace(1e-2, 0.999 * np.pi / dt, n)
 
 
-def discrete_margins(loop: str, gains, params=TABLE5, options=None, dt: float = 1e-4,
-                     quick: bool = False):
+def discrete_margins(loop: str, gains: GainSet, params: HASParameters = TABLE5,
+                     options: PlantOptions | None = None, dt: float = 1e-4, quick: bool = False
+                    ) -> LoopMargins:
     """Margins of the discrete-time loop as implemented (module docstring).
 
     Parameters
@@ -582,7 +600,8 @@ def discrete_margins(loop: str, gains, params=TABLE5, options=None, dt: float = 
         gains=getattr(gains, loop).to_dict())
 
 
-def discrete_closed_loop_poles(gains, params=TABLE5, options=None, dt: float = 1e-4):
+def discrete_closed_loop_poles(gains: GainSet, params: HASParameters = TABLE5,
+                               options: PlantOptions | None = None, dt: float = 1e-4) -> np.ndarray:
     """Poles ``z`` of the discrete-time loop as implemented, both PIDs closed.
 
     Parameters
@@ -639,7 +658,7 @@ def discrete_closed_loop_poles(gains, params=TABLE5, options=None, dt: float = 1
     return np.linalg.eigvals(A)
 
 
-def sampled_margins(w, L) -> dict:
+def sampled_margins(w: ArrayLike, L: ArrayLike) -> dict:
     """Gain and phase margins read off a sampled response (the estimate's grid) by
     interpolation between grid points.
 
@@ -662,7 +681,8 @@ def sampled_margins(w, L) -> dict:
     lw = np.log(w)
     mag = np.log(np.abs(L))
     ph = np.unwrap(np.angle(L))
-    out = {"gain_margin_db": None, "phase_margin_deg": None, "gain_crossover_rad_s": None,
+    out: dict[str, float | None] = {"gain_margin_db": None, "phase_margin_deg": None,
+                                    "gain_crossover_rad_s": None,
            "phase_crossover_rad_s": None}
     for i in range(len(w) - 1):
         if out["phase_margin_deg"] is None and mag[i] >= 0.0 > mag[i + 1]:
@@ -678,7 +698,7 @@ def sampled_margins(w, L) -> dict:
     return out
 
 
-def sweep_record(sw: Sweep, linear=None) -> dict:
+def sweep_record(sw: Sweep, linear: ArrayLike | None = None) -> dict:
     """``results.json`` record of one sweep against an optional linear prediction.
 
     Parameters
@@ -728,7 +748,7 @@ def sweep_record(sw: Sweep, linear=None) -> dict:
     return rec
 
 
-def closed_loop_figures(w, T) -> dict:
+def closed_loop_figures(w: ArrayLike, T: ArrayLike) -> dict:
     """Bandwidth and peak of a sampled command response.
 
     Parameters
@@ -756,7 +776,8 @@ def closed_loop_figures(w, T) -> dict:
     return {"bandwidth_3db_rad_s": bw, "peak_db": float(db[k]), "peak_rad_s": float(w[k])}
 
 
-def validation_study(gains, params=TABLE5, quick: bool = False, workers: int = 1) -> dict:
+def validation_study(gains: GainSet, params: HASParameters = TABLE5, quick: bool = False,
+                     workers: int = 1) -> dict:
     """The frequency report's validation: each pid loop estimated at small amplitude on the
     nonlinear loop against its discrete-time linear prediction.
 

@@ -25,8 +25,16 @@ demanding).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..controllers.design import DesignModel
+    from ..controllers.gains import GainSet
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
+    from ..simulation.scenarios import Scenario
 
 __all__ = ["peak_velocity_factor", "no_load_speeds", "rate_bound", "feedforward_bound",
            "loop_bandwidths", "omega_tr_bound"]
@@ -61,7 +69,7 @@ def peak_velocity_factor(zeta: float) -> float:
     return (math.exp(-p1 * t) - math.exp(-p2 * t)) / (2.0 * s)
 
 
-def no_load_speeds(params, options) -> dict:
+def no_load_speeds(params: HASParameters, options: PlantOptions) -> dict:
     """No-load speed of each actuator at its input limit [m/s].
 
     Parameters
@@ -82,7 +90,7 @@ def no_load_speeds(params, options) -> dict:
             "ema": e.max_voltage / (e.back_emf_constant * n_kin)}
 
 
-def rate_bound(params, options, step_m: float, zeta: float) -> float:
+def rate_bound(params: HASParameters, options: PlantOptions, step_m: float, zeta: float) -> float:
     """Largest omega_tr [rad/s] whose unsaturated step velocity the slower actuator follows.
 
     Parameters
@@ -115,8 +123,8 @@ def _ff_peaks(omega, zeta, design, scenario):
     return float(np.max(np.abs(r.signal("u_ff_sv")))), float(np.max(np.abs(r.signal("u_ff_m"))))
 
 
-def feedforward_bound(design, scenario, zeta: float, omega_max: float = 1000.0,
-                      rtol: float = 1e-3) -> float:
+def feedforward_bound(design: DesignModel, scenario: Scenario, zeta: float,
+                      omega_max: float = 1000.0, rtol: float = 1e-3) -> float:
     """Largest omega_tr [rad/s] whose feed-forward on ``scenario`` stays within the limits.
 
     The feed-forward depends on the trajectory only (Eq. 18-19 along it, with the
@@ -160,7 +168,7 @@ def feedforward_bound(design, scenario, zeta: float, omega_max: float = 1000.0,
     return lo
 
 
-def loop_bandwidths(params, options, gains) -> dict:
+def loop_bandwidths(params: HASParameters, options: PlantOptions, gains: GainSet) -> dict:
     """-3 dB bandwidth of each actuator's position loop alone (other detached) [rad/s].
 
     Parameters
@@ -192,7 +200,7 @@ def loop_bandwidths(params, options, gains) -> dict:
     return out
 
 
-def omega_tr_bound(design, gains, scenario, zeta: float) -> dict:
+def omega_tr_bound(design: DesignModel, gains: GainSet, scenario: Scenario, zeta: float) -> dict:
     """The three bounds and the resulting largest omega_tr (module docstring).
 
     Parameters

@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from ..parameters import TABLE5, load_parameters
+
+if TYPE_CHECKING:
+    from ..controllers.gains import GainSet
+    from ..parameters import HASParameters
 
 __all__ = ["add_params_option", "params_from_args", "gains_from_arg", "add_dask_options",
            "check_dask_options"]
@@ -39,7 +44,7 @@ def add_dask_options(parser: argparse.ArgumentParser, what: str) -> None:
                         help=f"run {what} on a local Dask cluster of N worker processes")
 
 
-def check_dask_options(args) -> bool:
+def check_dask_options(args: argparse.Namespace) -> bool:
     """Check ``--dask`` / ``--dask-local`` (:func:`add_dask_options`).
 
     Parameters
@@ -75,7 +80,7 @@ def check_dask_options(args) -> bool:
     return True
 
 
-def params_from_args(args):
+def params_from_args(args: argparse.Namespace) -> HASParameters:
     """Return the parameter set selected by ``--params`` (Table 5 if absent).
 
     Parameters
@@ -90,7 +95,7 @@ def params_from_args(args):
     return load_parameters(args.params) if getattr(args, "params", None) else TABLE5
 
 
-def gains_from_arg(value):
+def gains_from_arg(value: str | None) -> GainSet:
     """The gain set named by ``--gains``: a name (``pso-tuned``, ``pso-tuned-low``,
     ``pso-tuned-high``, ``hand-tuned``) or a TOML gain file; None gives the default
     (the stored PSO-tuned set).

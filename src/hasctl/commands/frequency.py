@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from . import add_params_option, gains_from_arg, params_from_args
+
+if TYPE_CHECKING:
+    import argparse
 
 __all__ = ["register", "prepare", "run"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``frequency`` subcommand.
 
     Parameters
@@ -36,7 +41,7 @@ def register(sub) -> None:
     p.set_defaults(func=run, prepare=prepare)
 
 
-def prepare(args):
+def prepare(args: argparse.Namespace) -> tuple:
     """Check every input of ``hasctl frequency`` before any work.
 
     Parameters
@@ -54,7 +59,7 @@ def prepare(args):
     return params_from_args(args), gains_from_arg(args.gains)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Execute ``hasctl frequency``.
 
     Writes the report with :func:`hasctl.report.frequency.write_frequency_report` and

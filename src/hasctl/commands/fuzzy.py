@@ -4,15 +4,21 @@ from __future__ import annotations
 
 import json
 import math
+from typing import TYPE_CHECKING
 
 from ..errors import ParameterError, check_int
+
+if TYPE_CHECKING:
+    import argparse
+
+    from ..controllers.fuzzy.scheduler import FuzzyScheduler
 
 __all__ = ["register", "prepare", "run"]
 
 _MAX_GRID = 1001
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``fuzzy`` subcommand.
 
     Parameters
@@ -56,7 +62,7 @@ def _finite(flag, name, value, sched, which):
     return value
 
 
-def prepare(args):
+def prepare(args: argparse.Namespace) -> FuzzyScheduler:
     """Check every input of ``hasctl fuzzy`` before any work.
 
     Parameters
@@ -93,7 +99,7 @@ def prepare(args):
     return sched
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Execute ``hasctl fuzzy``.
 
     Parameters

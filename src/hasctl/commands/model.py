@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 from ..parameters import EMAParameters, SHAParameters, SurfaceParameters
 from ..plant.options import EFFICIENCY_PLACEMENTS, VALVE_LAWS, PlantOptions
 from . import add_params_option, params_from_args
 
+if TYPE_CHECKING:
+    import argparse
+
 __all__ = ["register", "prepare", "run"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``model`` subcommand.
 
     Parameters
@@ -61,7 +65,7 @@ def _text(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def prepare(args):
+def prepare(args: argparse.Namespace) -> tuple:
     """Check every input of ``hasctl model``.
 
     Parameters
@@ -78,7 +82,7 @@ def prepare(args):
                                                 efficiency=args.efficiency)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Execute ``hasctl model``.
 
     Parameters

@@ -10,14 +10,19 @@ folder's state.json). ``--dask ADDRESS`` / ``--dask-local N`` run the chunks on 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from . import add_dask_options, check_dask_options
+
+if TYPE_CHECKING:
+    import argparse
 
 __all__ = ["register", "prepare", "run"]
 
 _DEFINITION = ("n", "scenario", "strategy", "seed", "uncertainty", "noise", "no_linear")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``montecarlo`` subcommand.
 
     Parameters
@@ -56,7 +61,7 @@ def register(sub) -> None:
     p.set_defaults(func=run, prepare=prepare)
 
 
-def prepare(args) -> dict:
+def prepare(args: argparse.Namespace) -> dict:
     """Check every input of ``hasctl montecarlo`` before any run.
 
     Parameters
@@ -114,7 +119,7 @@ def _workers(kw, args):
     return kw
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Entry point of ``hasctl montecarlo``.
 
     Parameters
@@ -142,6 +147,7 @@ def run(args) -> int:
               f"({kw['uncertainty'].source}), sensors {kw['noise']}")
     t0 = time.perf_counter()
     res = monte_carlo(**kw)
+    assert res is not None  # None only with stop_after, which the command never sets
     doc = res.summary()
     print(f"done in {time.perf_counter() - t0:.1f} s; wrote {res.out / 'runs.csv'}, "
           f"summary.json, README.md")

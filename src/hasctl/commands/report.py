@@ -8,13 +8,17 @@ atomically: an interrupted or failed run leaves the previous report untouched.
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 from . import add_params_option, params_from_args
+
+if TYPE_CHECKING:
+    import argparse
 
 __all__ = ["register", "prepare", "run"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``report`` subcommand.
 
     Parameters
@@ -43,7 +47,7 @@ def register(sub) -> None:
     p.set_defaults(func=run, prepare=prepare)
 
 
-def prepare(args):
+def prepare(args: argparse.Namespace) -> tuple:
     """Check every input of ``hasctl report`` before any work.
 
     Parameters
@@ -63,7 +67,7 @@ def prepare(args):
     return params_from_args(args), local_workers(args.workers, "--workers")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Run ``hasctl report``.
 
     Parameters

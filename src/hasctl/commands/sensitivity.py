@@ -8,10 +8,15 @@ off. Writes ``--out``/sobol.json, README.md and fig_sobol.png (all or nothing).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import argparse
+
 __all__ = ["register", "prepare", "run"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``sensitivity`` subcommand.
 
     Parameters
@@ -42,7 +47,7 @@ def register(sub) -> None:
     p.set_defaults(func=run, prepare=prepare)
 
 
-def prepare(args) -> dict:
+def prepare(args: argparse.Namespace) -> dict:
     """Check every input of ``hasctl sensitivity`` before any run.
 
     Parameters
@@ -90,7 +95,7 @@ def prepare(args) -> dict:
             "workers": workers, "out": out}
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Entry point of ``hasctl sensitivity``.
 
     Parameters

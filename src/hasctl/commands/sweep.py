@@ -14,14 +14,19 @@ the same numbers). Writes ``DIR/results.json``, ``DIR/README.md``, ``DIR/sweep.p
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from . import add_dask_options, add_params_option, check_dask_options, params_from_args
+
+if TYPE_CHECKING:
+    import argparse
 
 __all__ = ["register", "prepare", "run"]
 
 _DEFAULT_AMPLITUDE = {"sha": 0.005, "ema": 0.5, "command": 1.0}
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``sweep`` subcommand.
 
     Parameters
@@ -74,7 +79,7 @@ def _floats(text: str, flag: str, unit: str) -> list:
     return out
 
 
-def prepare(args):
+def prepare(args: argparse.Namespace) -> tuple:
     """Check every input of ``hasctl sweep`` before any work.
 
     Parameters
@@ -132,7 +137,7 @@ def _record(loop, sw, strategy, params) -> dict:
     return sweep_record(sw, lin)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Run ``hasctl sweep``.
 
     Parameters

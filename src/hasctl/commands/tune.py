@@ -18,15 +18,19 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..controllers.tuned import WEIGHTS
 from ..tuning.settings import DEFAULT_SETTINGS, STRATEGY_NAMES, TUNE_SCENARIOS, TuneSettings
 from . import add_params_option, params_from_args
 
+if TYPE_CHECKING:
+    from ..simulation.scenarios import Scenario
+
 __all__ = ["register", "prepare", "run", "output_path"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``tune`` subcommand.
 
     Parameters
@@ -137,7 +141,7 @@ def _refuse_installed_data(folder: Path, flag: str) -> None:
                              "src/hasctl/data)")
 
 
-def prepare(args):
+def prepare(args: argparse.Namespace) -> tuple:
     """Check every input of ``hasctl tune`` before any work.
 
     Parameters
@@ -168,7 +172,7 @@ def prepare(args):
                             seed=args.seed, patience=DEFAULT_SETTINGS.patience,
                             tol=DEFAULT_SETTINGS.tol, gain_margin_db=args.gain_margin,
                             phase_margin_deg=args.phase_margin)
-    scenario = TUNE_SCENARIOS
+    scenario: tuple[Scenario, ...] = TUNE_SCENARIOS
     if args.quick:
         settings = dataclasses.replace(settings, n_particles=4, max_iter=1)
         scenario = tuple(sc.replace(duration=1.0, load=dataclasses.replace(
@@ -194,7 +198,7 @@ def prepare(args):
     return settings, scenario, params, local_workers(args.workers, "--workers")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Run ``hasctl tune``.
 
     Parameters

@@ -21,6 +21,7 @@ Sizing (docs/assumptions.md): the fight obeys approximately
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from ..errors import ParameterError, check_real, shorten
 from .gains import gain_unit
@@ -79,7 +80,7 @@ class ForceLoopParams:
 
     def to_dict(self) -> dict:
         """JSON-ready dict of all fields."""
-        d = {"d_f1": self.d_f1, "d_f2": self.d_f2, "omega_d": self.omega_d}
+        d: dict[str, Any] = {"d_f1": self.d_f1, "d_f2": self.d_f2, "omega_d": self.omega_d}
         d.update({name: list(getattr(self, name)) for name in _RANGE_UNITS})
         return d
 

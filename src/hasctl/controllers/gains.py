@@ -27,10 +27,16 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .._toml import read_toml
 from ..errors import ParameterError, check_real, shorten, suggest, with_source
 from ..fs import display_path
+
+if TYPE_CHECKING:
+    import control
+    import numpy as np
+    from numpy.typing import ArrayLike
 
 __all__ = ["PIDGains", "GainSet", "HAND_TUNED", "load_gains", "gains_from_dict", "gain_unit",
            "with_file_source", "pid_matrices",
@@ -104,7 +110,7 @@ class PIDGains:
         object.__setattr__(self, "omega_d", check_real(
             f"gains.{self.actuator}.omega_d", self.omega_d, "rad/s", low=0.0))
 
-    def tf(self):
+    def tf(self) -> control.TransferFunction:
         """The controller as a ``control.TransferFunction`` (error [m] -> command [A or V]).
 
         ``C(s) = kp + ki/s + kd s / (1 + s/omega_d)`` (module docstring).
@@ -113,7 +119,7 @@ class PIDGains:
         s = control.tf("s")
         return self.kp + self.ki / s + self.kd * s / (1 + s / self.omega_d)
 
-    def ss(self, name: str | None = None):
+    def ss(self, name: str | None = None) -> control.StateSpace:
         """The controller as a 2-state ``control.StateSpace`` (error [m] -> command [A or V]).
 
         Parameters
@@ -137,7 +143,7 @@ class PIDGains:
         return control.ss(A, B, C, D, inputs=[e], outputs=[c],
                           states=[f"int_{e}", f"der_{e}"], name=name or f"pid_{self.actuator}")
 
-    def freqresp(self, w):
+    def freqresp(self, w: ArrayLike) -> np.ndarray:
         """``C(j w)`` [A/m or V/m] at frequencies ``w`` [rad/s] (> 0), from the formula.
 
         Parameters
@@ -199,7 +205,8 @@ class GainSet:
                 "source": self.source}
 
 
-def pid_matrices(kp: float, ki: float, kd: float, omega_d: float):
+def pid_matrices(kp: float, ki: float, kd: float, omega_d: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """State-space matrices of ``C(s) = kp + ki/s + kd s/(1 + s/omega_d)`` (one home of C(s)).
 
     Parameters
@@ -289,10 +296,10 @@ def gains_from_dict(data: dict, base: GainSet = HAND_TUNED, source: str = "gains
         out["source"] = source
     if "name" not in out and changed:
         out["name"] = f"{base.name} with {', '.join(changed)} from {source}"
-    return dataclasses.replace(base, **out)
+    return dataclasses.replace(base, **out)  # type: ignore[arg-type]  # per-field types checked above
 
 
-def with_file_source(gains: GainSet, path) -> GainSet:
+def with_file_source(gains: GainSet, path: str | Path) -> GainSet:
     """The gains with a file as their ``source`` (and how it was made, in parentheses).
 
     Parameters
@@ -311,7 +318,7 @@ def with_file_source(gains: GainSet, path) -> GainSet:
     return dataclasses.replace(gains, source=f"{where}{made}")
 
 
-def load_gains(path, base: GainSet = HAND_TUNED) -> GainSet:
+def load_gains(path: str | Path, base: GainSet = HAND_TUNED) -> GainSet:
     """Read a gain set from TOML (sections ``[sha]`` and ``[ema]``).
 
     Parameters

@@ -21,10 +21,16 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten, suggest
+
+if TYPE_CHECKING:
+    from ..simulation.scenarios import Scenario
+    from .design import DesignModel
+    from .strategies import Strategy
 
 __all__ = ["MonitorSettings", "DEFAULT_MONITOR", "OPERATIONS", "check_operation",
            "pack_monitor", "solo_strategy", "reference_positions", "NO_REFERENCE"]
@@ -35,7 +41,7 @@ standby (passive, following the surface: the SHA's mode valve in bypass, or the 
 inhibited with its windings open); ``"sha-active"`` = SHA active, EMA standby."""
 
 
-def check_operation(value) -> str:
+def check_operation(value: object) -> str:
     """``value`` if it is one of :data:`OPERATIONS`, else a one-line ParameterError.
 
     Parameters
@@ -100,7 +106,7 @@ class MonitorSettings:
             raise ParameterError(f"monitor.primary = {shorten(self.primary)} is not allowed; "
                                  "allowed: 'sha', 'ema'")
 
-    def replace(self, **changes) -> MonitorSettings:
+    def replace(self, **changes: Any) -> MonitorSettings:
         """A copy with fields replaced (validated again).
 
         Parameters
@@ -174,7 +180,7 @@ def pack_monitor(settings: MonitorSettings | None, operation: str, dt: float,
     return mp
 
 
-def solo_strategy(strategy):
+def solo_strategy(strategy: Strategy) -> Strategy:
     """The survivor's controller after a reconfiguration (module docstring).
 
     Parameters
@@ -194,7 +200,7 @@ def solo_strategy(strategy):
                                fuzzy=False, force_loop=False, gains=solo_gains())
 
 
-def reference_positions(scenario, strategy, design) -> np.ndarray:
+def reference_positions(scenario: Scenario, strategy: Strategy, design: DesignModel) -> np.ndarray:
     """The lane positions the design model predicts for the scenario's command.
 
     Parameters

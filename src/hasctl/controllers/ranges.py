@@ -11,11 +11,15 @@ the scheduler can halve or raise them by half (docs/assumptions.md).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten
 from .gains import HAND_TUNED, GainSet, PIDGains
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 __all__ = ["GainRanges", "DEFAULT_RANGES", "ranges_around", "KPRIME_UNIVERSE"]
 
@@ -58,7 +62,8 @@ class GainRanges:
                     f"ranges.{name} = ({lo:g}, {hi:g}) {unit}: max must be >= min")
             object.__setattr__(self, name, (lo, hi))
 
-    def gains_at(self, kprime_sha, kprime_ema) -> GainSet:
+    def gains_at(self, kprime_sha: float | Sequence[float], kprime_ema: float | Sequence[float]
+                ) -> GainSet:
         """Gains at the scheduler outputs ``K'`` (Eq. 21).
 
         Parameters
@@ -78,7 +83,7 @@ class GainRanges:
         """
         out = {}
         for act, kp in (("sha", kprime_sha), ("ema", kprime_ema)):
-            kk = tuple(kp) if np.ndim(kp) == 1 else (kp, kp, kp)
+            kk = tuple(np.atleast_1d(kp)) if np.ndim(kp) == 1 else (kp, kp, kp)
             if len(kk) != 3:
                 raise ParameterError(f"K'_{act} = {shorten(kp)} must be one number or three")
             vals = []
@@ -89,7 +94,8 @@ class GainRanges:
                                high=KPRIME_UNIVERSE[1], low_open=False)
                 lo, hi = getattr(self, f"{act}_{z}")
                 vals.append((hi - lo) * k + lo)
-            out[act] = PIDGains(*vals, getattr(HAND_TUNED, act).omega_d, act)
+            kp_, ki_, kd_ = vals
+            out[act] = PIDGains(kp_, ki_, kd_, getattr(HAND_TUNED, act).omega_d, act)
         return GainSet(out["sha"], out["ema"], name="scheduled", source="GainRanges.gains_at")
 
     @classmethod

@@ -36,8 +36,13 @@ its parameters; the compiled functions are in
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..errors import check_real
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import ArrayLike
 
 __all__ = ["OMEGA_TR", "ZETA_TR", "V_MAX", "A_MAX", "TrajectoryParams", "generate_trajectory"]
 
@@ -85,13 +90,14 @@ class TrajectoryParams:
         return {"omega": self.omega, "zeta": self.zeta, "v_max": self.v_max,
                 "a_max": self.a_max}
 
-    def as_array(self):
+    def as_array(self) -> np.ndarray:
         """Return ``[omega, zeta, v_max, a_max]`` (ndarray) for the compiled functions."""
         import numpy as np
         return np.array([self.omega, self.zeta, self.v_max, self.a_max])
 
 
-def generate_trajectory(x_r, dt: float, params: TrajectoryParams | None = None):
+def generate_trajectory(x_r: ArrayLike, dt: float, params: TrajectoryParams | None = None
+                       ) -> np.ndarray:
     """Run the generator over a sampled command (paper Eq. 17).
 
     Parameters

@@ -23,11 +23,15 @@ import math
 import numbers
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .._toml import read_toml
 from ..errors import ParameterError, check_choice, shorten, suggest
 from ..fs import display_path
 from .gains import GainSet, gains_from_dict, with_file_source
+
+if TYPE_CHECKING:
+    from .strategies import Strategy
 
 __all__ = ["WEIGHTS", "DEFAULT_WEIGHT", "DEFAULT_GAINS", "GAIN_SETS", "PROTOCOLS",
            "named_gains", "data_path", "read_tuned_gains", "read_intelligent_tuning",
@@ -93,7 +97,7 @@ def _check_tuning(p, tuning):
                                  f"{'a finite real' if typ is float else 'a ' + typ.__name__}")
 
 
-def read_tuned_gains(path) -> tuple[GainSet, dict]:
+def read_tuned_gains(path: str | Path) -> tuple[GainSet, dict]:
     """Read a tuned gain file (written by :func:`hasctl.tuning.store.write_tuned_gains`).
 
     Parameters
@@ -133,7 +137,7 @@ def read_tuned_gains(path) -> tuple[GainSet, dict]:
     return with_file_source(gains, p), tuning
 
 
-def read_strategy_tuning(path, bases=None):
+def read_strategy_tuning(path: str | Path, bases: dict | None = None) -> tuple[Strategy, dict]:
     """Read a tuned strategy file (``hasctl tune --strategy intelligent`` or ``classical``).
 
     Parameters
@@ -153,7 +157,7 @@ def read_strategy_tuning(path, bases=None):
     return read_intelligent_tuning(path, bases)
 
 
-def read_intelligent_tuning(path, bases=None):
+def read_intelligent_tuning(path: str | Path, bases: dict | None = None) -> tuple[Strategy, dict]:
     """Read a tuned strategy file (written by ``hasctl tune --strategy intelligent``).
 
     Parameters
@@ -182,7 +186,7 @@ def read_intelligent_tuning(path, bases=None):
 
 
 @functools.cache
-def tuned_classical(weight: str = "default", protocol: str = "fair"):
+def tuned_classical(weight: str = "default", protocol: str = "fair") -> Strategy | None:
     """The stored PSO-tuned classical strategy, or None before its first fair tuning.
 
     Parameters
@@ -225,7 +229,7 @@ def tuned_pid_gains(weight: str = "default") -> GainSet:
 
 
 @functools.cache
-def tuned_intelligent(weight: str = "default"):
+def tuned_intelligent(weight: str = "default") -> Strategy:
     """The stored PSO-tuned intelligent strategy (package data).
 
     Parameters

@@ -11,8 +11,14 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from .runs import StudySpec
 
 __all__ = ["write_readme", "histogram_figure", "dominant_parameter"]
 
@@ -44,7 +50,8 @@ def _subplots(rows, cols, figsize, pyplot):
     return fig, fig.subplots(rows, cols, squeeze=False)
 
 
-def histogram_figure(data, spec, metric=None, pyplot: bool = True):
+def histogram_figure(data: dict, spec: StudySpec, metric: str | None = None, pyplot: bool = True
+                    ) -> Figure:
     """Histograms of metrics per strategy.
 
     Parameters
@@ -96,7 +103,7 @@ def _cdf_figure(data, spec):
     return fig
 
 
-def dominant_parameter(data, spec, strategy: str, metric: str):
+def dominant_parameter(data: dict, spec: StudySpec, strategy: str, metric: str) -> tuple:
     """The sampled parameter most rank-correlated with a metric over one strategy's runs.
 
     Parameters
@@ -172,7 +179,7 @@ def _ci(c, fmt=".4g"):
     return f"[{_v(c[0], fmt)}, {_v(c[1], fmt)}]"
 
 
-def write_readme(out, spec, n: int, doc: dict) -> None:
+def write_readme(out: str | Path, spec: StudySpec, n: int, doc: dict) -> None:
     """Write ``README.md`` and the three figures into the study folder.
 
     Parameters

@@ -21,9 +21,16 @@ import functools
 import math
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..errors import ParameterError, SimulationError, one_line
 from .uncertainty import Uncertainty, run_uniforms
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from ..parameters import HASParameters
+    from ..simulation.scenarios import Scenario
 
 __all__ = ["StudySpec", "run_point", "run_chunk", "columns", "LINEAR_COLUMNS",
            "STATUS_OK", "STATUS_SIMULATION_ERROR", "STATUS_INVALID_SAMPLE", "STATUS_ERROR",
@@ -75,7 +82,7 @@ class StudySpec:
         :data:`EXTRA_METRICS`).
     """
 
-    scenario: object
+    scenario: Scenario
     strategies: tuple
     uncertainty: Uncertainty
     seed: int = 0
@@ -114,7 +121,7 @@ def _strategy(name: str):
     return get_strategy(name).replace(design=NOMINAL_DESIGN)
 
 
-def run_inputs(spec: StudySpec, k: int, strategy: str):
+def run_inputs(spec: StudySpec, k: int, strategy: str) -> tuple:
     """What run ``k`` simulates for one strategy: ``(scenario, strategy, values, params)``.
 
     Parameters
@@ -186,6 +193,8 @@ def run_point(spec: StudySpec, k: int) -> list[dict]:
     rows = []
     u, noise_seed = run_uniforms(spec.seed, k, len(spec.uncertainty.random))
     values = spec.uncertainty.values(u)
+    params: HASParameters | None
+    bad: str | None
     try:
         params = spec.uncertainty.params(values)
         bad = None
@@ -195,7 +204,7 @@ def run_point(spec: StudySpec, k: int) -> list[dict]:
         row = {"index": k, "strategy": name, "status": STATUS_OK, "message": "",
                **values, "noise_seed": noise_seed}
         t0 = time.perf_counter()
-        if bad is not None:
+        if bad is not None or params is None:
             row.update(status=STATUS_INVALID_SAMPLE, message=bad)
         else:
             sc, st, _v, _s = run_inputs(spec, k, name)
@@ -239,7 +248,7 @@ def run_chunk(spec: StudySpec, k0: int, k1: int) -> list[dict]:
     return out
 
 
-def engine_metrics(spec_scenario, strategies) -> tuple:
+def engine_metrics(spec_scenario: Scenario, strategies: Iterable[str]) -> tuple:
     """The engine's metric names for a scenario (a nominal run of each strategy; this also
     loads the compiled code into the calling process).
 

@@ -19,10 +19,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError, SimulationError, check_int, one_line
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from concurrent.futures import Executor
+    from pathlib import Path
+
+    from ..simulation.scenarios import Scenario
+    from .uncertainty import Uncertainty
 
 __all__ = ["sobol_study", "SimulationModel", "saltelli_runs", "SobolResult",
            "write_sobol_outputs"]
@@ -61,9 +70,9 @@ class SimulationModel:
         Metrics returned (units in their names, e.g. ``_kN``).
     """
 
-    scenario: object
+    scenario: Scenario
     strategy: str
-    uncertainty: object
+    uncertainty: Uncertainty
     metrics: tuple
 
     def __call__(self, values: dict) -> dict:
@@ -122,8 +131,9 @@ class SobolResult:
                 "indices": self.indices, "failed": self.failed}
 
 
-def sobol_study(model, uncertainty, n: int, seed: int = 0, workers: int = 1,
-                executor=None, num_resamples: int = 200) -> SobolResult:
+def sobol_study(model: Callable[..., Any], uncertainty: Uncertainty, n: int, seed: int = 0,
+                workers: int = 1, executor: Executor | None = None, num_resamples: int = 200
+               ) -> SobolResult:
     """First-order and total Sobol' indices of a model over an uncertainty.
 
     Parameters
@@ -199,7 +209,7 @@ def sobol_study(model, uncertainty, n: int, seed: int = 0, workers: int = 1,
     return SobolResult(names, n, len(u), indices, failed)
 
 
-def write_sobol_outputs(folder, doc: dict) -> None:
+def write_sobol_outputs(folder: Path, doc: dict) -> None:
     """Write ``README.md`` (tables) and ``fig_sobol.png`` (indices per headline metric).
 
     Parameters

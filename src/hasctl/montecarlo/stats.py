@@ -30,8 +30,14 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from .runs import StudySpec
 
 __all__ = ["summarise", "wilson", "quantile_ci", "bootstrap_ci", "THRESHOLDS",
            "HEADLINE", "Z95"]
@@ -90,7 +96,7 @@ def wilson(k: int, n: int, z: float = Z95) -> list:
     return [max(0.0, c - h), min(1.0, c + h)]
 
 
-def quantile_ci(x, q: float, level: float = 0.95) -> tuple:
+def quantile_ci(x: np.ndarray, q: float, level: float = 0.95) -> tuple:
     """The sample q-quantile and its distribution-free order-statistic interval.
 
     Parameters
@@ -121,7 +127,8 @@ def quantile_ci(x, q: float, level: float = 0.95) -> tuple:
     return float(np.quantile(xs, q)), [lo, hi]
 
 
-def bootstrap_ci(x, rng, stat: str = "mean", b: int = B_BOOT, level: float = 0.95) -> list:
+def bootstrap_ci(x: np.ndarray, rng: np.random.Generator, stat: str = "mean", b: int = B_BOOT,
+                 level: float = 0.95) -> list:
     """Percentile-bootstrap interval of the mean or the standard deviation.
 
     Parameters
@@ -162,7 +169,7 @@ def _num(v):
 
 def _metric_stats(x, rng) -> dict:
     n = x.size
-    d = {"n": int(n)}
+    d: dict[str, Any] = {"n": int(n)}
     if n == 0:
         return d
     d["mean"] = {"value": float(np.mean(x)), "ci": bootstrap_ci(x, rng, "mean")}
@@ -175,7 +182,7 @@ def _metric_stats(x, rng) -> dict:
     return d
 
 
-def summarise(out, spec, n: int) -> dict:
+def summarise(out: str | Path, spec: StudySpec, n: int) -> dict:
     """The summary of a finished study (module docstring's layout).
 
     Parameters
@@ -287,7 +294,7 @@ def summarise(out, spec, n: int) -> dict:
         counts: dict = {}
         for st in status[sel]:
             counts[str(st)] = counts.get(str(st), 0) + 1
-        runs = [{"index": int(i), "status": str(st), "message": str(mm)}
+        runs: list[dict[str, Any]] = [{"index": int(i), "status": str(st), "message": str(mm)}
                 for i, st, mm in zip(idx[sel], status[sel], msg[sel], strict=True)]
         runs.sort(key=lambda r: r["index"])
         doc["failed"][s] = {"count": int(sel.sum()), "by_status": counts, "runs": runs[:50]}

@@ -30,9 +30,19 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError, check_choice, check_int, shorten
 from .runs import NOISE_CHOICES, StudySpec, columns, engine_metrics, run_chunk
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable
+
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from ..simulation.scenarios import Scenario
+    from .uncertainty import Uncertainty
 
 __all__ = ["monte_carlo", "MonteCarloResult", "load_study", "read_runs", "STATE_KIND",
            "STATE_VERSION", "spec_from_state", "default_chunk"]
@@ -131,7 +141,7 @@ def spec_from_state(state: dict) -> tuple[StudySpec, int]:
     return spec, n
 
 
-def load_study(out) -> tuple[StudySpec, int, dict]:
+def load_study(out: str | Path) -> tuple[StudySpec, int, dict]:
     """Read the study in folder ``out``.
 
     Parameters
@@ -164,7 +174,7 @@ def load_study(out) -> tuple[StudySpec, int, dict]:
     return spec, n, state
 
 
-def read_runs(out, spec: StudySpec | None = None) -> dict:
+def read_runs(out: str | Path, spec: StudySpec | None = None) -> dict:
     """Read ``runs.csv`` into columns.
 
     Parameters
@@ -183,7 +193,7 @@ def read_runs(out, spec: StudySpec | None = None) -> dict:
     if spec is None:
         spec = load_study(out)[0]
     cols = columns(spec)
-    data = {c: [] for c in cols}
+    data: dict[str, list] = {c: [] for c in cols}
     text_cols = ("strategy", "status", "message")
     with open(Path(out) / "runs.csv", newline="", encoding="utf-8") as f:
         r = csv.reader(f)
@@ -235,7 +245,7 @@ class MonteCarloResult:
         """The rows of ``runs.csv`` as columns (:func:`read_runs`; SI and metric units)."""
         return read_runs(self.out, self.spec)
 
-    def to_frame(self):
+    def to_frame(self) -> pd.DataFrame:
         """The rows as a ``pandas.DataFrame`` (one row per run x strategy; needs pandas).
 
         Returns
@@ -250,7 +260,7 @@ class MonteCarloResult:
                 from None
         return pd.DataFrame(self.runs())
 
-    def plot(self, metric: str | None = None):
+    def plot(self, metric: str | None = None) -> Figure:
         """Histograms of one metric per strategy (default the first headline metric).
 
         Parameters
@@ -307,12 +317,14 @@ def _progress_bar(progress, total, initial):
     return update, bar.close
 
 
-def monte_carlo(n: int = 0, scenario="step", strategies=("pid", "classical", "intelligent"),
-                seed: int = 0, uncertainty=None, noise: str = "ideal", out="mc",
+def monte_carlo(n: int = 0, scenario: str | Scenario = "step",
+                strategies: Iterable[str] = ("pid", "classical", "intelligent"), seed: int = 0,
+                uncertainty: Uncertainty | str | Path | None = None, noise: str = "ideal",
+                out: str | Path = "mc",
                 workers: int | None = None, resume: bool = False, linear: bool = True,
-                chunk: int | None = None, dask: str | None = None,
-                dask_local: int | None = None, progress=None,
-                stop_after: int | None = None) -> MonteCarloResult:
+                chunk: int | None = None, dask: str | None = None, dask_local: int | None = None,
+                progress: Callable[..., Any] | bool | None = None, stop_after: int | None = None
+                ) -> MonteCarloResult | None:
     """Run (or resume) a Monte Carlo study over the parameter uncertainty.
 
     Parameters
@@ -476,15 +488,15 @@ def _run_rows(spec, n, out, state, chunk, nw, dask, dask_local, progress, stop_a
                         return done
                 return done
             submit, wait_first, close, workers = ex
-            inflight = {}
+            inflight: dict = {}
             it = iter(starts)
             try:
                 while True:
                     while len(inflight) < 2 * workers:
-                        k0 = next(it, None)
-                        if k0 is None:
+                        k1 = next(it, None)
+                        if k1 is None:
                             break
-                        inflight[submit(run_chunk, spec, k0, min(n, k0 + chunk))] = k0
+                        inflight[submit(run_chunk, spec, k1, min(n, k1 + chunk))] = k1
                     if not inflight:
                         break
                     for fut in wait_first(list(inflight)):

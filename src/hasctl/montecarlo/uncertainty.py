@@ -47,12 +47,16 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._toml import read_toml
 from ..errors import ParameterError, check_real, check_text, shorten, suggest, with_source
 from ..parameters import _SECTIONS, TABLE5, HASParameters
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["Distribution", "Uncertainty", "DISTRIBUTIONS", "load_uncertainty",
            "uncertainty_from_dict", "default_uncertainty", "DEFAULT_UNCERTAINTY_PATH",
@@ -137,7 +141,7 @@ class Distribution:
         """Whether the parameter is drawn (all kinds but ``fixed``) [-]."""
         return self.kind != "fixed"
 
-    def ppf(self, u):
+    def ppf(self, u: float | np.ndarray) -> float | np.ndarray:
         """Inverse distribution function: the value at probability ``u`` [unit].
 
         Parameters
@@ -237,7 +241,7 @@ class Uncertainty:
         """Names of the drawn parameters, ``section.field`` [-]."""
         return [d.name for d in self.random]
 
-    def values(self, u) -> dict:
+    def values(self, u: ArrayLike) -> dict:
         """Parameter values at the unit-cube point ``u`` (one entry per drawn parameter).
 
         Parameters
@@ -426,7 +430,7 @@ def distribution_from_table(name: str, table, base: HASParameters = TABLE5) -> D
     return d
 
 
-def uncertainty_from_dict(data, base: HASParameters = TABLE5,
+def uncertainty_from_dict(data: dict, base: HASParameters = TABLE5,
                           source: str = "uncertainty") -> Uncertainty:
     """An :class:`Uncertainty` from a nested table ``{section: {field: {...}}}``.
 
@@ -471,11 +475,11 @@ def uncertainty_from_dict(data, base: HASParameters = TABLE5,
         raise ParameterError(f"{source}: no parameter is drawn; allowed: at least one normal, "
                              "uniform or lognormal distribution")
     # the nominal point must itself be a valid parameter set (consistency checks)
-    unc.params({d.name: d.ppf(0.5)[()] if d.random else d.value for d in dists})
+    unc.params({d.name: float(d.ppf(0.5)) if d.random else d.value for d in dists})
     return unc
 
 
-def load_uncertainty(path=None, base: HASParameters = TABLE5) -> Uncertainty:
+def load_uncertainty(path: str | Path | None = None, base: HASParameters = TABLE5) -> Uncertainty:
     """Read an uncertainty file (module docstring); None reads the packaged default.
 
     Parameters

@@ -17,6 +17,8 @@ into python-control objects:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import control
 import numpy as np
 
@@ -28,6 +30,9 @@ from .linear import linear_model
 from .modes import Mode, modes
 from .options import PlantOptions
 from .tf import ss_to_tf
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["Plant", "Mode", "modes"]
 
@@ -49,7 +54,7 @@ class Plant:
     Equations: paper Eq. 4-10 and 12-15 as corrected in docs/model.md.
     """
 
-    def __init__(self, params: HASParameters = TABLE5, options: PlantOptions | None = None):
+    def __init__(self, params: HASParameters = TABLE5, options: PlantOptions | None = None) -> None:
         if not isinstance(params, HASParameters):
             raise ParameterError(
                 f"Plant(params=...) must be a HASParameters, got {type(params).__name__}")
@@ -91,7 +96,8 @@ class Plant:
         """
         return self._ss(name="has_linear", load_pressure=load_pressure)
 
-    def sha_linear(self, surface: str = "blocked", load_pressure: float = 0.0):
+    def sha_linear(self, surface: str = "blocked", load_pressure: float = 0.0
+                  ) -> control.StateSpace:
         """SHA alone: surface ``"blocked"`` (x_c = 0) or ``"free"`` (EMA detached).
 
         Parameters
@@ -110,7 +116,7 @@ class Plant:
         return self._ss(ema=False, surface=surface, name=f"sha_{surface}",
                         load_pressure=load_pressure)
 
-    def ema_linear(self, surface: str = "blocked"):
+    def ema_linear(self, surface: str = "blocked") -> control.StateSpace:
         """EMA alone: surface ``"blocked"`` (x_c = 0) or ``"free"`` (SHA detached).
 
         Parameters
@@ -232,7 +238,7 @@ class Plant:
                              inputs=list(INPUT_NAMES), outputs=outputs,
                              name="has_nonlinear")
 
-    def derivative(self, x, u) -> np.ndarray:
+    def derivative(self, x: ArrayLike, u: ArrayLike) -> np.ndarray:
         """d(state)/dt [SI/s] of the nonlinear plant at state ``x`` and input ``u``.
 
         Parameters

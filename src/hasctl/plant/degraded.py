@@ -21,11 +21,17 @@ Eq. 4-15) with only the rows the failure changes rewritten.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten
 from ..parameters import FAULT_PARAMETERS, FaultParameters
-from .linear import linear_model, output_matrix
+from .linear import ModelMatrices, linear_model, output_matrix
+
+if TYPE_CHECKING:
+    from ..parameters import HASParameters, SHAParameters
+    from .options import PlantOptions
 
 __all__ = ["SHA_BYPASS_DAMPING", "SHA_MODES", "EMA_MODES", "bypass_conductance",
            "degraded_model"]
@@ -43,7 +49,8 @@ EMA_MODES = ("active", "freewheel")
 """States of the EMA lane: ``"active"`` (Eq. 12-15), ``"freewheel"`` (unpowered, open)."""
 
 
-def bypass_conductance(sha, bypass_damping: float = SHA_BYPASS_DAMPING) -> tuple[float, float]:
+def bypass_conductance(sha: SHAParameters, bypass_damping: float = SHA_BYPASS_DAMPING
+                      ) -> tuple[float, float]:
     """Chamber-to-chamber conductance of the SHA in damping mode, and the restrictor's share.
 
     Parameters
@@ -73,8 +80,10 @@ def bypass_conductance(sha, bypass_damping: float = SHA_BYPASS_DAMPING) -> tuple
     return g_b, g_r
 
 
-def degraded_model(params, options, *, sha: str = "active", ema: str = "active",
-                   bypass_damping: float = SHA_BYPASS_DAMPING, load_pressure: float = 0.0):
+def degraded_model(params: HASParameters, options: PlantOptions, *, sha: str = "active",
+                   ema: str = "active", bypass_damping: float = SHA_BYPASS_DAMPING,
+                   load_pressure: float = 0.0
+                  ) -> ModelMatrices:
     """Matrices and signal names of the coupled plant with one or both lanes passive.
 
     Parameters

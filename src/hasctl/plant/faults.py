@@ -31,6 +31,8 @@ Timing rule (docs/model.md, 'Faults'): a fault acts from the first controller sa
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._jit import njit
 from .layout import (
     IU_M,
@@ -51,6 +53,9 @@ from .layout import (
     P_R,
 )
 from .rhs import plant_rhs
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["N_FAULT", "F_KIND", "F_K0", "F_SIZE", "F_GB", "F_HOLD", "F_T0", "F_ON",
            "F_BYPASS", "F_INHIBIT", "F_DECLUTCH", "FAULT_CODES", "PLANT_FAULTS",
@@ -92,7 +97,8 @@ SENSOR_FAULTS = (SHA_BIAS, EMA_BIAS, SHA_DRIFT, EMA_DRIFT, SHA_STUCK, EMA_STUCK)
 
 
 @njit
-def faulted_rhs(x, u, p, fp, dx):
+def faulted_rhs(x: np.ndarray, u: np.ndarray, p: np.ndarray, fp: np.ndarray, dx: np.ndarray
+               ) -> None:
     """Write d(state)/dt of the faulted or reconfigured plant into ``dx`` (docs/model.md,
     'Faults' and 'Monitoring and reconfiguration').
 
@@ -154,7 +160,7 @@ def faulted_rhs(x, u, p, fp, dx):
 
 
 @njit
-def modes_commanded(fp) -> bool:
+def modes_commanded(fp: np.ndarray) -> bool:
     """True when a lane mode is commanded (``fp[F_BYPASS]``, ``F_INHIBIT``, ``F_DECLUTCH``).
 
     Parameters
@@ -170,7 +176,7 @@ def modes_commanded(fp) -> bool:
 
 
 @njit
-def passivate(x, fp, lane, mode):
+def passivate(x: np.ndarray, fp: np.ndarray, lane: int, mode: int) -> None:
     """Command a lane mode (docs/model.md, 'Monitoring and reconfiguration'), in place.
 
     Parameters
@@ -204,7 +210,7 @@ def passivate(x, fp, lane, mode):
 
 
 @njit
-def fault_onset(x, fp):
+def fault_onset(x: np.ndarray, fp: np.ndarray) -> None:
     """Apply the state change of the onset sample to ``x`` in place.
 
     Parameters
@@ -230,7 +236,7 @@ def fault_onset(x, fp):
 
 
 @njit
-def sensor_fault(y, fp, first, t):
+def sensor_fault(y: np.ndarray, fp: np.ndarray, first: bool, t: float) -> None:
     """Corrupt the measured position of a sensor fault in place (after noise, quantisation).
 
     Parameters
@@ -267,7 +273,7 @@ def sensor_fault(y, fp, first, t):
 
 
 @njit
-def reconfigure(x, fp, failed):
+def reconfigure(x: np.ndarray, fp: np.ndarray, failed: int) -> None:
     """Passivate the failed lane and make the other one active (docs/model.md, 'Monitoring
     and reconfiguration'), in place.
 

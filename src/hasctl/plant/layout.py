@@ -28,7 +28,13 @@ multiplies instead of dividing. The same layout serves the controller's
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..parameters import HASParameters
+    from .options import PlantOptions
 
 __all__ = ["STATE_NAMES", "STATE_UNITS", "INPUT_NAMES", "INPUT_UNITS", "N_STATES",
            "N_INPUTS", "LIMIT_NAMES", "N_LIMITS", "MEAS_NAMES", "MEAS_UNITS", "N_MEAS",
@@ -69,7 +75,7 @@ VALVE_LINEAR = 0.0
 VALVE_ORIFICE = 1.0
 
 
-def pack_parameters(params, options=None) -> np.ndarray:
+def pack_parameters(params: HASParameters, options: PlantOptions | None = None) -> np.ndarray:
     """Pack a parameter set and options into the float64 vector of the compiled code.
 
     Parameters

@@ -11,17 +11,26 @@ by :func:`orifice_coefficients`.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .layout import STATE_NAMES
 
+if TYPE_CHECKING:
+    from ..parameters import HASParameters, SHAParameters
+    from .options import PlantOptions
+
 __all__ = ["linear_matrices", "orifice_coefficients", "output_matrix", "linear_model"]
 
 _FULL = STATE_NAMES
 
+ModelMatrices = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[str], list[str],
+                      list[str]]
+"""``(A, B, C, D, states, inputs, outputs)`` of a linear plant (SI; names of each signal)."""
 
-def orifice_coefficients(sha, load_pressure: float) -> tuple[float, float]:
+
+def orifice_coefficients(sha: SHAParameters, load_pressure: float) -> tuple[float, float]:
     """Flow gain and flow-pressure coefficient of the orifice law at a steady operating point.
 
     Parameters
@@ -61,9 +70,10 @@ def orifice_coefficients(sha, load_pressure: float) -> tuple[float, float]:
     return k_q, k_c
 
 
-def linear_matrices(params, options, *, sha: bool = True,
-                    ema: bool = True, surface: str = "free",
-                    flow_gain: float | None = None, flow_pressure: float | None = None):
+def linear_matrices(params: HASParameters, options: PlantOptions, *, sha: bool = True,
+                    ema: bool = True, surface: str = "free", flow_gain: float | None = None,
+                    flow_pressure: float | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
     """State-space matrices (A, B, state names, input names) of a plant configuration.
 
     Parameters
@@ -132,7 +142,7 @@ def linear_matrices(params, options, *, sha: bool = True,
     return A, B, [_FULL[k] for k in keep], inputs
 
 
-def output_matrix(params, states: list[str]):
+def output_matrix(params: HASParameters, states: list[str]) -> tuple[np.ndarray, list[str]]:
     """Output matrix C and names for the states plus theta_c and the forces.
 
     Parameters
@@ -180,8 +190,9 @@ def output_matrix(params, states: list[str]):
     return np.array(rows), outputs
 
 
-def linear_model(params, options, *, sha: bool = True, ema: bool = True,
-                 surface: str = "free", load_pressure: float = 0.0):
+def linear_model(params: HASParameters, options: PlantOptions, *, sha: bool = True,
+                 ema: bool = True, surface: str = "free", load_pressure: float = 0.0
+                ) -> ModelMatrices:
     """Matrices and signal names of a plant configuration (numpy only; :class:`Plant`
     wraps them in a ``control.StateSpace``).
 

@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import control
+    from numpy.typing import ArrayLike
 
 __all__ = ["Mode", "modes"]
 
@@ -29,7 +34,7 @@ class Mode:
     damping: float
 
 
-def modes(sys, zero_tol: float = 1e-6) -> list[Mode]:
+def modes(sys: control.StateSpace | ArrayLike, zero_tol: float = 1e-6) -> list[Mode]:
     """Eigen-modes of a state-space model, conjugate pairs listed once, sorted by frequency.
 
     Parameters

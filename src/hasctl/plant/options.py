@@ -8,8 +8,12 @@ kernels.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..errors import ParameterError, shorten, suggest
+
+if TYPE_CHECKING:
+    from ..parameters import EMAParameters
 
 __all__ = ["PlantOptions", "VALVE_LAWS", "EFFICIENCY_PLACEMENTS"]
 
@@ -56,7 +60,7 @@ class PlantOptions:
         if not isinstance(self.limits, bool):
             raise ParameterError(f"options.limits = {shorten(self.limits)} must be true or false")
 
-    def ema_ratios(self, ema) -> tuple[float, float]:
+    def ema_ratios(self, ema: EMAParameters) -> tuple[float, float]:
         """Return ``(N_kin, N_force)`` [rad/m] for these options and EMA parameters.
 
         ``omega_m = N_kin dx_m/dt`` and ``T_L = F_m / N_force`` (Eq. 15 and
@@ -67,7 +71,7 @@ class PlantOptions:
             return n, n
         return ema.transmission_ratio, n
 
-    def ema_inertia(self, ema) -> float:
+    def ema_inertia(self, ema: EMAParameters) -> float:
         """``j_m N_kin`` [kg m^2 rad/m]: the motor-side inertia term of Eq. 13-15.
 
         The EMA's reflected mass at the screw is ``j_m N_kin N_force`` [kg]; the

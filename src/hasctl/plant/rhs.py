@@ -101,7 +101,7 @@ def _sign(v):
 
 
 @njit
-def valve_flow(x_sv, p_f, p):
+def valve_flow(x_sv: float, p_f: float, p: np.ndarray) -> float:
     """Servo-valve load flow [m^3/s] for spool position ``x_sv`` [m] and load pressure [Pa].
 
     Linear law (paper Eq. 9) or turbulent orifice law calibrated so that its
@@ -122,7 +122,7 @@ def valve_flow(x_sv, p_f, p):
 
 
 @njit
-def held_inputs(u, p):
+def held_inputs(u: np.ndarray, p: np.ndarray) -> tuple[float, float]:
     """Spool position [m] and motor voltage [V] the plant sees for commands ``u``.
 
     With limits enabled the valve current and the motor voltage are saturated, then
@@ -145,7 +145,8 @@ def held_inputs(u, p):
 
 
 @njit
-def held(u_sv, u_m, ksv, isv_max, xsv_max, um_max, limits):
+def held(u_sv: float, u_m: float, ksv: float, isv_max: float, xsv_max: float, um_max: float,
+         limits: bool) -> tuple[float, float]:
     """The scalar form of :func:`held_inputs`: ``(x_sv [m], u_m [V])``.
 
     Parameters
@@ -173,7 +174,7 @@ def held(u_sv, u_m, ksv, isv_max, xsv_max, um_max, limits):
 
 
 @njit
-def plant_rhs(x, u, p, dx):
+def plant_rhs(x: np.ndarray, u: np.ndarray, p: np.ndarray, dx: np.ndarray) -> None:
     """Write d(state)/dt of the coupled SHA + EMA + surface into ``dx``.
 
     Parameters
@@ -228,7 +229,7 @@ def plant_rhs(x, u, p, dx):
 
 
 @njit
-def plant_derivative(x, u, p):
+def plant_derivative(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Return d(state)/dt as a new array (allocating wrapper of :func:`plant_rhs`).
 
     Parameters
@@ -251,7 +252,7 @@ def plant_derivative(x, u, p):
 
 
 @njit
-def actuator_forces(x, p):
+def actuator_forces(x: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     """Return ``(F_s, F_m)`` [N]: ``k (x_actuator - x_c)`` of each attachment (Eq. 5, 6).
 
     The one implementation of the connection forces: the right-hand side, the
@@ -273,7 +274,8 @@ def actuator_forces(x, p):
 
 
 @njit
-def connection_forces(x_s, x_m, x_c, k_s, k_ms):
+def connection_forces(x_s: float, x_m: float, x_c: float, k_s: float, k_ms: float
+                     ) -> tuple[float, float]:
     """``(k_s (x_s - x_c), k_ms (x_m - x_c))`` [N]: the scalar form of :func:`actuator_forces`.
 
     Parameters
@@ -292,7 +294,7 @@ def connection_forces(x_s, x_m, x_c, k_s, k_ms):
 
 
 @njit
-def plant_forces(x, p):
+def plant_forces(x: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     """Return ``(F_s, F_m, F_fight)`` [N] for state ``x`` (paper Eq. 1, 5, 6).
 
     Parameters
@@ -312,7 +314,7 @@ def plant_forces(x, p):
 
 
 @njit
-def limit_activity(x, u, p, flags):
+def limit_activity(x: np.ndarray, u: np.ndarray, p: np.ndarray, flags: np.ndarray) -> None:
     """Write which limits are active into ``flags`` (shape (4,), 1.0 active, else 0.0).
 
     Parameters
@@ -333,7 +335,8 @@ def limit_activity(x, u, p, flags):
 
 
 @njit
-def limit_flags(u_sv, u_m, i_m, ksv, isv_max, xsv_max, um_max, im_max, limits):
+def limit_flags(u_sv: float, u_m: float, i_m: float, ksv: float, isv_max: float, xsv_max: float,
+                um_max: float, im_max: float, limits: bool) -> tuple[float, ...]:
     """The scalar form of :func:`limit_activity`: four flags 1.0 (active) or 0.0.
 
     Parameters

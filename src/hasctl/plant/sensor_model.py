@@ -8,10 +8,14 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError, check_int, check_real, shorten, suggest
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["SensorModel", "SENSOR_CHANNELS", "SENSOR_PRESETS", "noise_samples",
            "quantise_array", "POSITION_FULL_SCALE", "FORCE_FULL_SCALE"]
@@ -28,7 +32,7 @@ _BITS = 16
 _SEED_MAX = 2**63 - 1
 
 
-def quantise_array(v, q: float) -> np.ndarray:
+def quantise_array(v: ArrayLike, q: float) -> np.ndarray:
     """:func:`quantise` of an array (numpy; the same operations, the same doubles).
 
     Parameters
@@ -167,7 +171,7 @@ class SensorModel:
         r = math.sqrt(0.5 * check_real("sample_rate", sample_rate, "Hz", low=0.0))
         return self.position_noise_rms / r, self.force_noise_rms / r
 
-    def replace(self, **changes) -> SensorModel:
+    def replace(self, **changes: Any) -> SensorModel:
         """Return a copy with fields replaced (validated again)."""
         from ..errors import checked_replace
         return checked_replace(self, changes)

@@ -67,7 +67,7 @@ assert (IY_XS, IY_XM, IY_FS, IY_FM) == tuple(range(N_SENSOR))
 
 
 @njit
-def measure(x, p, y):
+def measure(x: np.ndarray, p: np.ndarray, y: np.ndarray) -> None:
     """Write the measurement vector of state ``x`` into ``y`` (ideal sensors).
 
     Parameters
@@ -89,7 +89,7 @@ def measure(x, p, y):
 
 
 @njit
-def quantise(v, q):
+def quantise(v: float, q: float) -> float:
     """``v`` rounded to the nearest multiple of ``q`` (halves up); ``q <= 0``: ``v``.
 
     Parameters
@@ -110,7 +110,7 @@ def quantise(v, q):
 
 
 @njit
-def corrupt(y, noise, k, quanta):
+def corrupt(y: np.ndarray, noise: np.ndarray, k: int, quanta: np.ndarray) -> None:
     """Add sample ``k``'s noise to the channels of :data:`SENSOR_CHANNELS`, then quantise.
 
     Parameters

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .linear import linear_model
 from .modes import modes
 from .options import PlantOptions
 from .tf import tf_coefficients
+
+if TYPE_CHECKING:
+    from ..parameters import HASParameters
 
 __all__ = ["model_summary"]
 
@@ -19,7 +24,7 @@ def _tf_dict(tf, inp, out, unit):
             "note": "coefficients of s^n ... s^0, SI units; denominator monic"}
 
 
-def model_summary(params, options: PlantOptions | None = None) -> dict:
+def model_summary(params: HASParameters, options: PlantOptions | None = None) -> dict:
     """Parameter set and linear model summary as a JSON-ready ``dict`` (SI units).
 
     Parameters

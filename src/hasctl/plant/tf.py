@@ -11,9 +11,15 @@ coefficients back. The result is the same whether or not slycot is present.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ParameterError, shorten, suggest
+
+if TYPE_CHECKING:
+    import control
+    from numpy.typing import ArrayLike
 
 __all__ = ["ss_to_tf", "tf_coefficients"]
 
@@ -22,7 +28,8 @@ __all__ = ["ss_to_tf", "tf_coefficients"]
 _REL_ZERO = 1e-10
 
 
-def tf_coefficients(A, B, C, D=0.0) -> tuple[np.ndarray, np.ndarray]:
+def tf_coefficients(A: ArrayLike, B: ArrayLike, C: ArrayLike, D: float = 0.0
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Numerator and monic denominator of a SISO realisation, highest power first.
 
     Parameters
@@ -88,7 +95,8 @@ def _ss2tf(A, B, C, d):
     return num, den
 
 
-def ss_to_tf(sys, input: str | int = 0, output: str | int = 0):
+def ss_to_tf(sys: control.StateSpace, input: str | int = 0, output: str | int = 0
+            ) -> control.TransferFunction:
     """SISO transfer function of one input-output channel of a state-space model.
 
     Parameters

@@ -7,8 +7,15 @@ but ratios and counts of what it is given.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from ..study.fair import FAIR, STEP_ONLY
 from ..study.paper import SIX_METRICS
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable
+
+    from ..study.comparison import ComparisonResult
 
 __all__ = ["HEADLINE_METRICS", "EFFORT_METRICS", "metric_label", "protocol_lines",
            "scenario_tables", "headline_lines", "verdict_lines", "contribution_lines",
@@ -106,7 +113,8 @@ def protocol_lines() -> list[str]:
         "and load-cell noise and 16-bit quantisation (seed 1576).", ""]
 
 
-def scenario_tables(comp, metrics, heading: str = "###", label=None) -> list[str]:
+def scenario_tables(comp: ComparisonResult, metrics: Iterable[str], heading: str = "###",
+                    label: Callable[..., Any] | None = None) -> list[str]:
     """One table per scenario: the metrics down, the compared strategies across.
 
     Parameters
@@ -137,7 +145,7 @@ def scenario_tables(comp, metrics, heading: str = "###", label=None) -> list[str
     return lines
 
 
-def headline_lines(comp) -> list[str]:
+def headline_lines(comp: ComparisonResult) -> list[str]:
     """The three-strategy headline: metrics per scenario, effort, worst-case margins.
 
     Parameters
@@ -161,7 +169,8 @@ def headline_lines(comp) -> list[str]:
     return lines
 
 
-def robustness_lines(table: dict, keys, title: str = "### Worst-case margins") -> list[str]:
+def robustness_lines(table: dict, keys: Iterable[str], title: str = "### Worst-case margins"
+                    ) -> list[str]:
     """Worst-case margins over every frozen gain set each strategy can reach.
 
     Parameters
@@ -266,7 +275,8 @@ def _row_value(row, m):
     return _f(row.get(m))
 
 
-def mismatch_lines(mismatch: dict, nominal: dict, metrics=HEADLINE_METRICS) -> list[str]:
+def mismatch_lines(mismatch: dict, nominal: dict, metrics: Iterable[str] = HEADLINE_METRICS
+                  ) -> list[str]:
     """Imperfect models: each case x strategy x scenario, the headline metrics, and in how
     many of them each strategy is still lower than pid.
 
@@ -334,7 +344,7 @@ def mismatch_verdict_lines(verdicts: dict, nominal: dict) -> list[str]:
     return lines + [""]
 
 
-def noise_lines(noise: dict, ideal: dict, metrics=HEADLINE_METRICS) -> list[str]:
+def noise_lines(noise: dict, ideal: dict, metrics: Iterable[str] = HEADLINE_METRICS) -> list[str]:
     """Noisy sensors against ideal ones, each strategy and scenario.
 
     Parameters
@@ -401,7 +411,7 @@ def scheduler_noise_lines(table: dict) -> list[str]:
     return lines + [""]
 
 
-def out_of_sample_lines(oos: dict, metrics=HEADLINE_METRICS) -> list[str]:
+def out_of_sample_lines(oos: dict, metrics: Iterable[str] = HEADLINE_METRICS) -> list[str]:
     """The command never in a cost (multisine), each strategy.
 
     Parameters
@@ -429,7 +439,7 @@ def out_of_sample_lines(oos: dict, metrics=HEADLINE_METRICS) -> list[str]:
     return lines
 
 
-def step_only_lines(comp) -> list[str]:
+def step_only_lines(comp: ComparisonResult) -> list[str]:
     """The previous protocol's sets (step-only cost, stability-only constraint) as a
     sensitivity row, with their worst-case margins.
 

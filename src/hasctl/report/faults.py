@@ -8,9 +8,13 @@ the study's numbers.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..study.faults import STRATEGIES, steady_fight_reduction, strategy_summary
 from .figures import save_figure
+
+if TYPE_CHECKING:
+    from ..study.faults import FaultStudy
 
 __all__ = ["render_fault_report", "fault_lines", "fault_table", "FAULT_COLUMNS"]
 
@@ -75,7 +79,7 @@ def fault_table(kind: str, rows: dict) -> list[str]:
     return lines
 
 
-def fault_lines(study, figs: dict, small=None) -> list[str]:
+def fault_lines(study: FaultStudy, figs: dict, small: FaultStudy | None = None) -> list[str]:
     """The text of ``faults.md``.
 
     Parameters
@@ -244,7 +248,8 @@ def _figure(kind: str, ser: dict, rows: dict):
     return fig
 
 
-def render_fault_report(study, folder, small=None) -> dict:
+def render_fault_report(study: FaultStudy, folder: str | Path, small: FaultStudy | None = None
+                       ) -> dict:
     """Write ``faults.md`` and ``fault_<kind>.png`` into ``folder``.
 
     Parameters

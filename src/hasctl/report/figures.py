@@ -5,11 +5,18 @@ matplotlib is imported inside the functions (physics never imports plotting).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
 __all__ = ["PAPER_FIGURES", "comparison_figure", "write_paper_figures", "check_figure_path",
            "save_figure"]
 
 
-def check_figure_path(path, what: str = "--out") -> str:
+def check_figure_path(path: str | Path, what: str = "--out") -> str:
     """Refuse a figure file matplotlib cannot write, before any work.
 
     Parameters
@@ -44,7 +51,7 @@ def check_figure_path(path, what: str = "--out") -> str:
     return fmt
 
 
-def save_figure(fig, path, dpi: int = 110) -> None:
+def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> None:
     """Write a figure atomically (a temporary file in the same folder, then a rename).
 
     Parameters
@@ -91,10 +98,11 @@ PAPER_FIGURES = (
 )
 """(stem, paper figure number, scenario, quantity, title) of each comparison figure."""
 
-_STYLE = {"pid": {"color": "tab:red", "ls": "-", "label": "pid (PSO-tuned)"},
-          "classical": {"color": "tab:blue", "ls": "-.",
-                        "label": "classical (trajectory + feed-forward + PID)"},
-          "intelligent": {"color": "k", "ls": "--", "label": "intelligent (PSO-tuned ranges)"}}
+_STYLE: dict[str, dict[str, Any]] = {
+    "pid": {"color": "tab:red", "ls": "-", "label": "pid (PSO-tuned)"},
+    "classical": {"color": "tab:blue", "ls": "-.",
+                  "label": "classical (trajectory + feed-forward + PID)"},
+    "intelligent": {"color": "k", "ls": "--", "label": "intelligent (PSO-tuned ranges)"}}
 """Line style of each compared strategy (drawn in this order when present)."""
 
 
@@ -113,7 +121,7 @@ def _regions(ax, scenario):
         ax.text(x, y, txt, ha="center", va="top", fontsize="small", color="0.3")
 
 
-def comparison_figure(runs: dict, quantity: str, title: str = ""):
+def comparison_figure(runs: dict, quantity: str, title: str = "") -> Figure:
     """One paper-style comparison plot of a scenario.
 
     Parameters
@@ -175,7 +183,7 @@ def comparison_figure(runs: dict, quantity: str, title: str = ""):
     return fig
 
 
-def write_paper_figures(runs: dict, out_dir, dpi: int = 100) -> dict:
+def write_paper_figures(runs: dict, out_dir: Path, dpi: int = 100) -> dict:
     """Write the six comparison PNGs of :data:`PAPER_FIGURES`.
 
     Parameters

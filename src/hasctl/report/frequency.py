@@ -266,7 +266,7 @@ def _sensitivity_section(study, figs, tmp, lines):
         "", f"![tornado]({figs['tornado']})", ""]
 
 
-def render_frequency_report(study: LinearStudy, folder) -> dict:
+def render_frequency_report(study: LinearStudy, folder: str | Path) -> dict:
     """Write ``frequency_response.md`` and its PNG figures into ``folder``.
 
     Parameters
@@ -319,7 +319,7 @@ def render_frequency_report(study: LinearStudy, folder) -> dict:
     return results
 
 
-def write_frequency_report(out_dir, params: HASParameters = TABLE5,
+def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
                            gains: GainSet = DEFAULT_GAINS, quick: bool = False,
                            requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
     """Run the linear analyses and publish the frequency-response report in ``out_dir``.

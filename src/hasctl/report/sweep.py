@@ -8,8 +8,14 @@
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
 
 __all__ = ["sweep_figure", "validation_lines", "sweep_lines", "write_sweep"]
 
@@ -18,7 +24,7 @@ def _fmt(v, spec=".3g"):
     return "n/a" if v is None else format(v, spec)
 
 
-def sweep_figure(records: list, title: str = ""):
+def sweep_figure(records: list, title: str = "") -> Figure:
     """Bode of each record's estimate (markers) and linear prediction (line), and their
     difference [dB, deg].
 
@@ -173,7 +179,7 @@ def sweep_lines(records: list, fig: str, note: str) -> list:
     return L
 
 
-def write_sweep(out, results: dict, records: list, note: str) -> None:
+def write_sweep(out: str | Path, results: dict, records: list, note: str) -> None:
     """Publish ``results.json``, ``README.md`` and ``sweep.png`` into ``out`` atomically.
 
     Parameters

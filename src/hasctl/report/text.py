@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..controllers.tuned import WEIGHTS
 from ..study.comparison import ABLATION, LOAD_FACTORS
 from ..study.paper import SIX_METRICS, evaluate_claims
 from ..tuning.problems import INTELLIGENT_SPACE, PID_FACTOR
 from . import fair_text
+
+if TYPE_CHECKING:
+    from ..study.comparison import ComparisonResult
 
 __all__ = ["claims_table", "time_domain_lines", "readme_lines", "EXPLANATIONS"]
 
@@ -56,7 +61,7 @@ def _f(v, spec=".3g"):
     return "n/a" if v is None else format(v, spec)
 
 
-def claims_table(claims) -> list[str]:
+def claims_table(claims: list[dict]) -> list[str]:
     """Markdown table of the paper's claims against ours.
 
     Parameters
@@ -133,13 +138,14 @@ def _tuning_lines(tuning, figs) -> list[str]:
     return lines
 
 
-def time_domain_lines(comp, claims, tuning, figs, quick) -> list[str]:
+def time_domain_lines(comp: ComparisonResult, claims: list[dict], tuning: dict, figs: dict,
+                      quick: bool) -> list[str]:
     """Markdown lines of ``time_domain.md``.
 
     Parameters
     ----------
-    comp : dict
-        From :func:`hasctl.report.comparison.run_comparison`.
+    comp : ComparisonResult
+        From :func:`hasctl.study.comparison.run_comparison`.
     claims : list of dict
         Claim verdicts.
     tuning : dict
@@ -212,7 +218,8 @@ def time_domain_lines(comp, claims, tuning, figs, quick) -> list[str]:
               "input gains throughout; without fuzzy scheduling the fixed tuned PID gains are "
               "used).", ""]
     for s in ("step", "dynamic"):
-        rows = [((lab,), comp.ablation[s][k]) for k, lab in ABLATION]
+        rows: list[tuple[tuple[str, ...], dict]] = [((lab,), comp.ablation[s][k])
+                                                    for k, lab in ABLATION]
         lines += [f"### {s}", ""] + _metric_table(rows, ["strategy"]) + [""]
     lines += [f"![ablation]({figs['ablation']})", ""]
     lines += ["## Sensitivity of the conclusions", "",
@@ -268,7 +275,8 @@ def _verdict_lines(comp, key, tags) -> list[str]:
     return lines + [""]
 
 
-def readme_lines(model, results, comp, claims, tuning, figs, quick) -> list[str]:
+def readme_lines(model: dict, results: dict, comp: ComparisonResult, claims: list[dict],
+                 tuning: dict, figs: dict, quick: bool) -> list[str]:
     """Markdown lines of the report index ``README.md``.
 
     Parameters
@@ -277,8 +285,8 @@ def readme_lines(model, results, comp, claims, tuning, figs, quick) -> list[str]
         :func:`hasctl.plant.summary.model_summary`.
     results : dict
         results.json content so far (linear analyses).
-    comp : dict
-        Comparison runs.
+    comp : ComparisonResult
+        The comparison.
     claims : list of dict
         Claim verdicts.
     tuning : dict

@@ -8,15 +8,20 @@ folder it is given; it computes nothing.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..study.comparison import ABLATION
 from .figures import write_paper_figures
 from .text import time_domain_lines
 
+if TYPE_CHECKING:
+    from ..study.comparison import ComparisonResult
+
 __all__ = ["render_time_domain_report"]
 
 
-def render_time_domain_report(comp, tuning: dict, folder, quick: bool) -> dict:
+def render_time_domain_report(comp: ComparisonResult, tuning: dict, folder: str | Path, quick: bool
+                             ) -> dict:
     """Write the paper's figures 6-11, the ablation and convergence figures and
     ``time_domain.md`` into ``folder``.
 

@@ -19,6 +19,7 @@ import sys
 import time
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..analysis.linear_study import linear_study
 from ..controllers.tuned import WEIGHTS
@@ -32,6 +33,11 @@ from ..tuning.run import DEFAULT_SETTINGS, TuneSettings, tune
 from .frequency import render_frequency_report
 from .text import readme_lines
 from .time_domain import render_time_domain_report
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from ..parameters import HASParameters
 
 __all__ = ["write_report", "clean_json", "manifest", "StageProgress"]
 
@@ -47,10 +53,10 @@ class StageProgress:
         Default ``sys.stderr``; ``False`` silences the messages.
     """
 
-    def __init__(self, stream=None):
+    def __init__(self, stream: Any = None) -> None:
         self.stream = sys.stderr if stream is None else stream
         self.t0 = time.perf_counter()
-        self.messages = []
+        self.messages: list[str] = []
 
     def __call__(self, message: str) -> None:
         """Print one stage message with the elapsed time [s]."""
@@ -61,7 +67,7 @@ class StageProgress:
             self.stream.flush()
 
 
-def clean_json(obj, path: str = "", bad: list | None = None):
+def clean_json(obj: object, path: str = "", bad: list | None = None) -> object:
     """JSON-ready copy: non-finite floats -> None, their paths appended to ``bad``.
 
     Parameters
@@ -118,8 +124,8 @@ def _version(name):
         return None
 
 
-def manifest(params, scenarios: dict, strategies: dict, tuning: dict, quick: bool,
-             argv=None) -> dict:
+def manifest(params: HASParameters, scenarios: dict, strategies: dict, tuning: dict, quick: bool,
+             argv: list[str] | None = None) -> dict:
     """Everything needed to reproduce a report.
 
     Parameters
@@ -169,8 +175,9 @@ mode): the step scenario, pid, classical and intelligent, study seed 0, the pack
 uncertainty file, ideal sensors."""
 
 
-def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool = False,
-                 progress=None, workers: int = 2, argv=None, _hook=None,
+def write_report(out: str | Path = "reports", params: HASParameters = TABLE5, quick: bool = False,
+                 retune: bool = False, progress: Callable[..., Any] | None = None, workers: int = 2,
+                 argv: list[str] | None = None, _hook: Callable[..., Any] | None = None,
                  montecarlo: bool = False) -> dict:
     """Write the whole report (README.md, frequency_response.md, time_domain.md, PNGs,
     results.json, manifest.json) atomically into ``out``.
@@ -279,7 +286,7 @@ def write_report(out="reports", params=TABLE5, quick: bool = False, retune: bool
         from .faults import render_fault_report
         fault_figs = render_fault_report(faults, tmp, small)
         claims = comp.claims
-        bad = []
+        bad: list = []
         results["model"] = clean_json(model, "model", bad)
         results["time_domain"] = clean_json(comp.time_domain, "time_domain", bad)
         results["claims"] = clean_json(claims, "claims", bad)

@@ -23,11 +23,15 @@ after each completed run.
 from __future__ import annotations
 
 import concurrent.futures
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError, SimulationError, check_choice, shorten
 from ..parameters import TABLE5
 from .engine import DEFAULT_OPTIONS, simulate
 from .workers import available_cpus, local_workers
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable, Iterator, Sequence
 
 __all__ = ["simulate_many", "SerialExecutor", "run_job", "run_jobs", "default_workers"]
 
@@ -42,7 +46,8 @@ class SerialExecutor:
     in their CSV) as from any other executor.
     """
 
-    def map(self, fn, *iterables, **_kwargs):
+    def map(self, fn: Callable[..., Any], *iterables: Iterable[Any], **_kwargs: Any
+            ) -> Iterator[Any]:
         """Apply ``fn`` to the jobs in order.
 
         Parameters
@@ -62,7 +67,7 @@ def default_workers() -> int:
     return available_cpus()
 
 
-def run_job(job):
+def run_job(job: tuple) -> object:
     """Run one packed job; module-level so that process pools can pickle it.
 
     Parameters
@@ -93,7 +98,7 @@ def run_job(job):
         raise
 
 
-def run_jobs(indexed):
+def run_jobs(indexed: list[tuple]) -> list[tuple]:
     """Run ``[(index, packed job), ...]`` (one task of a streaming batch).
 
     Parameters
@@ -109,9 +114,10 @@ def run_jobs(indexed):
     return [(i, run_job(j)) for i, j in indexed]
 
 
-def simulate_many(jobs, executor=None, workers=None, log_every: int = 1,
-                  returns: str = "result", reduce=None, errors: str = "raise",
-                  stream: bool = False, progress=None):
+def simulate_many(jobs: Iterable[tuple], executor: Any = None, workers: int | None = None,
+                  log_every: int | Sequence[int] = 1, returns: str = "result",
+                  reduce: Callable[..., Any] | None = None, errors: str = "raise",
+                  stream: bool = False, progress: Callable[..., Any] | None = None) -> Any:
     """Run many simulations, in job order.
 
     Parameters

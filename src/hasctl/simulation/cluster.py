@@ -18,7 +18,7 @@ from ..errors import ParameterError, shorten
 __all__ = ["dask_client", "dask_executor"]
 
 
-def dask_client(address=None, n_local=None):
+def dask_client(address: str | None = None, n_local: int | None = None) -> tuple:
     """A Dask client on a scheduler or a new local cluster, and how to close both.
 
     Parameters
@@ -26,7 +26,7 @@ def dask_client(address=None, n_local=None):
     address : str, optional
         Scheduler address (``tcp://host:8786``).
     n_local : int, optional
-        Worker processes of a local cluster (one thread each, no dashboard).
+        Worker processes [-] of a local cluster (one thread each, no dashboard).
 
     Returns
     -------
@@ -64,7 +64,7 @@ def dask_client(address=None, n_local=None):
     return client, close
 
 
-def dask_executor(address=None, n_local=None):
+def dask_executor(address: str | None = None, n_local: int | None = None) -> tuple:
     """``(submit, wait_first, close, n_workers)`` on a Dask cluster.
 
     Parameters

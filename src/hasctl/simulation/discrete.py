@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -69,6 +70,9 @@ from ..plant.layout import (
     P_R,
 )
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
 __all__ = ["N_Z", "Z_XSV", "Z_UM", "Z_F", "Z_DF", "plant_matrices", "expm_balanced",
            "Discretisation", "discretise", "load_kinks", "breakpoint_samples"]
 
@@ -77,7 +81,7 @@ N_Z = N_STATES + 4
 Z_XSV, Z_UM, Z_F, Z_DF = range(N_STATES, N_Z)
 
 
-def plant_matrices(p) -> tuple[np.ndarray, np.ndarray]:
+def plant_matrices(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(A, B)`` of the linear-valve plant from the packed vector; ``B`` columns
     ``[x_sv [m], u_m [V], F_air [N]]``.
 
@@ -141,7 +145,7 @@ def _balance(M, sweeps: int = 60):
     return Mb, d
 
 
-def expm_balanced(M) -> np.ndarray:
+def expm_balanced(M: ArrayLike) -> np.ndarray:
     """``exp(M)``: power-of-two balancing, scaling and squaring of a degree-18 Taylor
     polynomial (numpy only).
 
@@ -182,7 +186,7 @@ def _generator(A, B, dt, clamp_current=False):
     return M
 
 
-def load_kinks(lp) -> list[tuple[float, float]]:
+def load_kinks(lp: ArrayLike) -> list[tuple[float, float]]:
     """``[(t_b [s], slope change [N/s])]`` of the trapezoidal load (empty without load).
 
     Parameters
@@ -191,14 +195,14 @@ def load_kinks(lp) -> list[tuple[float, float]]:
         ``[start [s], rise [s], hold [s], fall [s], amplitude [N]]``
         (:meth:`~hasctl.simulation.scenarios.JerkLoad.as_array`).
     """
-    t0, rise, hold, fall, amp = (float(v) for v in lp)
+    t0, rise, hold, fall, amp = (float(v) for v in np.asarray(lp, dtype=float))
     if amp == 0.0:
         return []
     return [(t0, amp / rise), (t0 + rise, -amp / rise), (t0 + rise + hold, -amp / fall),
             (t0 + rise + hold + fall, amp / fall)]
 
 
-def breakpoint_samples(lp, dt: float, n: int, rel_tol: float = 1e-9) -> np.ndarray:
+def breakpoint_samples(lp: ArrayLike, dt: float, n: int, rel_tol: float = 1e-9) -> np.ndarray:
     """Sample indices ``k`` whose open interval ``(k dt, (k+1) dt)`` holds a load breakpoint.
 
     A breakpoint within ``rel_tol * dt`` of a sample instant counts as on it (the
@@ -290,7 +294,7 @@ def _cached(pbytes: bytes, dt: float, lpbytes: bytes, n: int) -> Discretisation:
     return out
 
 
-def discretise(p, dt: float, lp, n: int) -> Discretisation:
+def discretise(p: np.ndarray, dt: float, lp: np.ndarray, n: int) -> Discretisation:
     """The exact discretisation of the linear-valve plant for one run (cached).
 
     Parameters

@@ -27,10 +27,15 @@ without them a run can leave the physical envelope, and is then stopped.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..plant.layout import N_STATES, STATE_NAMES, STATE_UNITS
+
+if TYPE_CHECKING:
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
 
 __all__ = ["ENVELOPE_FACTORS", "divergence_bounds", "describe_crossing"]
 
@@ -61,7 +66,7 @@ def no_load_speeds(params, options) -> tuple[float, float]:
             e.max_voltage / (e.back_emf_constant * n_kin))
 
 
-def divergence_bounds(params, options) -> np.ndarray:
+def divergence_bounds(params: HASParameters, options: PlantOptions) -> np.ndarray:
     """Bound on ``|x_i|`` for each state of the plant (module docstring).
 
     Parameters

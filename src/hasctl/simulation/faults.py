@@ -40,10 +40,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten, suggest
+
+if TYPE_CHECKING:
+    from ..parameters import FaultParameters, HASParameters
 
 __all__ = ["Fault", "FAULT_KINDS", "PRESSURE_FAULTS", "onset_sample", "pack_fault",
            "fault_from_table", "NO_FAULT"]
@@ -137,7 +141,7 @@ class Fault:
         return f"{self.kind}{size} at {self.time:g} s"
 
 
-def fault_from_table(data, source: str) -> Fault:
+def fault_from_table(data: object, source: str) -> Fault:
     """The ``[fault]`` table of a scenario file as a :class:`Fault`.
 
     Parameters
@@ -184,8 +188,8 @@ def onset_sample(time: float, sample_rate: float) -> int:
     return int(r) if abs(n - r) <= 1e-9 * max(1.0, abs(n)) else int(math.ceil(n))
 
 
-def pack_fault(fault: Fault | None, sample_rate: float, params,
-               fault_params=None, bypass: bool = False) -> np.ndarray:
+def pack_fault(fault: Fault | None, sample_rate: float, params: HASParameters,
+               fault_params: FaultParameters | None = None, bypass: bool = False) -> np.ndarray:
     """The packed fault vector of the compiled loop (:mod:`hasctl.plant.faults`).
 
     Parameters
@@ -212,7 +216,8 @@ def pack_fault(fault: Fault | None, sample_rate: float, params,
     from ..plant.faults import F_GB, F_K0, F_KIND, F_SIZE, F_T0, FAULT_CODES, N_FAULT
     fp = np.zeros(N_FAULT)
     if fault_params is None:
-        from ..parameters import FAULT_PARAMETERS as fault_params
+        from ..parameters import FAULT_PARAMETERS
+        fault_params = FAULT_PARAMETERS
     if bypass or (fault is not None and fault.kind == "sha-supply-loss"):
         # also the commanded damping mode (a passivated or standby SHA)
         fp[F_GB] = fault_params.bypass_conductance(params.sha)

@@ -76,7 +76,7 @@ class Injection:
                 "frequency": self.frequency}
 
 
-def injection_from_table(data, source: str) -> Injection:
+def injection_from_table(data: object, source: str) -> Injection:
     """The ``[injection]`` table of a scenario file as an :class:`Injection`.
 
     Parameters

@@ -150,15 +150,15 @@ class Job:
     x0: np.ndarray
     mode: int = 1
     disc: object = None
-    bounds: np.ndarray = None
+    bounds: np.ndarray | None = None
     sensors_on: int = 0
-    sensor_noise: np.ndarray = None
-    sensor_quanta: np.ndarray = None
-    fault: np.ndarray = None
-    monitor: np.ndarray = None
-    cp_solo: np.ndarray = None
-    reference: np.ndarray = None
-    injection: np.ndarray = None
+    sensor_noise: np.ndarray | None = None
+    sensor_quanta: np.ndarray | None = None
+    fault: np.ndarray | None = None
+    monitor: np.ndarray | None = None
+    cp_solo: np.ndarray | None = None
+    reference: np.ndarray | None = None
+    injection: np.ndarray | None = None
     inject_channel: int = 0
 
     @property

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._jit import njit
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["load_force", "trapezoid"]
 
 
 @njit
-def load_force(t, lp):
+def load_force(t: float, lp: np.ndarray) -> float:
     """Jerk-load force [N] at time ``t`` [s] for ``lp = JerkLoad.as_array()``.
 
     Parameters
@@ -27,7 +32,7 @@ def load_force(t, lp):
 
 
 @njit
-def trapezoid(t, start, rise, hold, fall, amp):
+def trapezoid(t: float, start: float, rise: float, hold: float, fall: float, amp: float) -> float:
     """The trapezoidal load [N] at ``t`` [s] (the scalar form of :func:`load_force`).
 
     Parameters

@@ -56,6 +56,7 @@ the engine's metrics still use every sample.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -87,6 +88,11 @@ from .layout import (
     N_ACC,
 )
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike
+
 __all__ = ["compute_metrics", "accumulate", "finish_metrics", "new_accumulators", "load_region"]
 
 
@@ -108,7 +114,9 @@ def _kahan(acc, i, v):
 
 
 @njit
-def accumulate(acc, t, t_on, x_r, x_c, r_c, f_s, f_m, x_s, x_m, u_sv, u_m, i_m):
+def accumulate(acc: np.ndarray, t: float, t_on: float, x_r: float, x_c: float, r_c: float,
+               f_s: float, f_m: float, x_s: float, x_m: float, u_sv: float, u_m: float, i_m: float
+              ) -> None:
     """Add one sample to the metric accumulators (in place).
 
     Parameters
@@ -175,7 +183,8 @@ def _ratio(peak, limits, i):
     return peak / float(limits[i]) if limits is not None else math.nan
 
 
-def finish_metrics(acc, counts, dt: float, limits=None) -> dict:
+def finish_metrics(acc: np.ndarray, counts: np.ndarray, dt: float,
+                   limits: Sequence[float] | None = None) -> dict:
     """The metrics of the module docstring from the loop's accumulators.
 
     Parameters
@@ -229,7 +238,7 @@ def finish_metrics(acc, counts, dt: float, limits=None) -> dict:
     return _count_metrics(m, counts, COUNT_NAMES, dt)
 
 
-def load_region(t, t_on) -> np.ndarray:
+def load_region(t: ArrayLike, t_on: float) -> np.ndarray:
     """Mask of the *load region* of the module docstring: ``t_on <= t`` (to the run's end).
 
     The "before the load" region is its complement. :func:`compute_metrics` uses it, and
@@ -258,8 +267,10 @@ def _max(x):
     return float(np.max(np.abs(x))) if x.size else float("nan")
 
 
-def compute_metrics(t, theta_ref, theta_c, f_fight, x_s, x_m, u_sv, u_m, t_on, counts,
-                    count_names, dt, i_m=None, limits=None) -> dict:
+def compute_metrics(t: np.ndarray, theta_ref: np.ndarray, theta_c: np.ndarray, f_fight: np.ndarray,
+                    x_s: np.ndarray, x_m: np.ndarray, u_sv: np.ndarray, u_m: np.ndarray,
+                    t_on: float, counts: np.ndarray, count_names: Sequence[str], dt: float,
+                    i_m: np.ndarray | None = None, limits: Sequence[float] | None = None) -> dict:
     """Compute the metrics of the module docstring.
 
     Parameters

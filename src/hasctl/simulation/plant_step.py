@@ -14,12 +14,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._jit import njit
 from ..plant.faults import faulted_rhs
 from ..plant.layout import IU_AIR, IX_IM, IX_VM, N_STATES
 from ..plant.rhs import plant_rhs
 from .discrete import N_Z, Z_DF, Z_F, Z_UM, Z_XSV  # noqa: F401
 from .load import load_force
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["exact_step", "hybrid_step", "rk4_step", "fault_rk4_step", "Q_TAYLOR"]
 
@@ -29,7 +34,8 @@ is ~0.9 at 10 kHz, so the remainder is ~0.9^25/25! ~ 1e-26 relative."""
 
 
 @njit
-def exact_step(x, xsv, um, fa, dfa, D, out):
+def exact_step(x: np.ndarray, xsv: float, um: float, fa: float, dfa: float, D: np.ndarray,
+               out: np.ndarray) -> None:
     """``out = D^T [x, x_sv, u_m, F_k, dF]`` (one sample of the linear plant, exact).
 
     Parameters
@@ -105,7 +111,8 @@ def _first_event(V, tau, clamp, im_max, um, ke_n, r_m):
 
 
 @njit
-def hybrid_step(z, clamp, dt, M, ML, V, im_max, um, ke_n, r_m):
+def hybrid_step(z: np.ndarray, clamp: int, dt: float, M: np.ndarray, ML: np.ndarray, V: np.ndarray,
+                im_max: float, um: float, ke_n: float, r_m: float) -> tuple[int, int]:
     """Propagate the augmented state ``z`` over one sample through limiter events, in place.
 
     Parameters
@@ -158,7 +165,9 @@ def hybrid_step(z, clamp, dt, M, ML, V, im_max, um, ke_n, r_m):
 
 
 @njit
-def rk4_step(x, u, p, t0, dt, nsub, lp, k1, k2, k3, k4, xt):
+def rk4_step(x: np.ndarray, u: np.ndarray, p: np.ndarray, t0: float, dt: float, nsub: int,
+             lp: np.ndarray, k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray,
+             xt: np.ndarray) -> None:
     """``nsub`` classical RK4 steps of the plant over one sample, in place.
 
     Parameters
@@ -199,7 +208,9 @@ def rk4_step(x, u, p, t0, dt, nsub, lp, k1, k2, k3, k4, xt):
 
 
 @njit
-def fault_rk4_step(x, u, p, fp, t0, dt, nsub, lp, k1, k2, k3, k4, xt):
+def fault_rk4_step(x: np.ndarray, u: np.ndarray, p: np.ndarray, fp: np.ndarray, t0: float,
+                   dt: float, nsub: int, lp: np.ndarray, k1: np.ndarray, k2: np.ndarray,
+                   k3: np.ndarray, k4: np.ndarray, xt: np.ndarray) -> None:
     """``nsub`` classical RK4 steps of :func:`faulted_rhs` over one sample, in place.
 
     Parameters

@@ -49,6 +49,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -66,6 +67,9 @@ from ..errors import (
 from ..plant.sensor_model import SensorModel
 from .faults import Fault, fault_from_table
 from .injection import Injection, injection_from_table
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["Command", "JerkLoad", "Scenario", "SCENARIOS", "get_scenario", "load_scenario",
            "scenario_from_dict"]
@@ -119,7 +123,7 @@ class Command:
         object.__setattr__(self, "frequencies", tuple(
             check_real("command.frequencies[]", f, "Hz", low=0.0) for f in self.frequencies))
 
-    def evaluate(self, t, duration: float = 5.0) -> np.ndarray:
+    def evaluate(self, t: ArrayLike, duration: float = 5.0) -> np.ndarray:
         """theta_ref [rad] at times ``t`` [s] (chirp sweeps over ``duration``)."""
         t = np.asarray(t, dtype=float)
         tau = t - self.start_time
@@ -334,7 +338,7 @@ class Scenario:
         """Number of controller samples."""
         return int(round(self.duration * self.sample_rate))
 
-    def replace(self, **changes) -> Scenario:
+    def replace(self, **changes: Any) -> Scenario:
         """Return a copy with fields replaced (validated again; unknown names refused)."""
         return checked_replace(self, changes)
 
@@ -464,7 +468,7 @@ def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
     return base.replace(**kw)
 
 
-def load_scenario(path) -> Scenario:
+def load_scenario(path: str | Path) -> Scenario:
     """Read a scenario from a TOML file.
 
     Parameters

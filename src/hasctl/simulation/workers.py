@@ -21,7 +21,7 @@ def available_cpus() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def local_workers(workers, name: str = "workers") -> int:
+def local_workers(workers: int | None, name: str = "workers") -> int:
     """A local worker count, capped at the CPUs available to this process (with a warning).
 
     Parameters

@@ -11,6 +11,7 @@ business of :mod:`hasctl.report`.
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING, Any
 
 from ..controllers.strategies import Strategy
 from ..controllers.tuned import WEIGHTS, tuned_classical, tuned_intelligent, tuned_pid_gains
@@ -19,6 +20,11 @@ from ..parameters import TABLE5
 from ..simulation import SerialExecutor, get_scenario, simulate_many
 from ..tuning.problems import pid_strategy
 from .paper import CLAIMS, evaluate_claims
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from ..parameters import HASParameters
 
 __all__ = ["LOAD_FACTORS", "ABLATION", "NOISE_SEED", "OUT_OF_SAMPLE", "ComparisonResult",
            "comparison_scenarios", "comparison_strategies", "ablation_strategies",
@@ -187,7 +193,7 @@ def _noisy(scen: dict) -> dict:
 
 def _by_strategy(table: dict) -> dict:
     """scenario -> strategy -> x  as  strategy -> scenario -> x."""
-    out = {}
+    out: dict = {}
     for sc, row in table.items():
         for k, v in row.items():
             out.setdefault(k, {})[sc] = v
@@ -197,7 +203,7 @@ def _by_strategy(table: dict) -> dict:
 def _mismatch_verdicts(mismatch: dict, scen: dict, spread: dict) -> dict:
     """The claims re-judged on each mismatch case (nominal tuning spread)."""
     from .paper import judge_claims
-    out = {}
+    out: dict[str, Any] = {}
     for case, by_strategy in mismatch.items():
         rows = [by_strategy[k][sc] for k in by_strategy for sc in scen]
         if any(r.get("status", "ok") != "ok" for r in rows):
@@ -209,9 +215,11 @@ def _mismatch_verdicts(mismatch: dict, scen: dict, spread: dict) -> dict:
     return out
 
 
-def run_comparison(params=TABLE5, quick: bool = False, strategies: dict | None = None,
-                   weight_strategies: dict | None = None, executor=None, workers: int = 2,
-                   progress=None, extended: bool = True) -> ComparisonResult:
+def run_comparison(params: HASParameters = TABLE5, quick: bool = False,
+                   strategies: dict | None = None, weight_strategies: dict | None = None,
+                   executor: Any = None, workers: int = 2,
+                   progress: Callable[..., Any] | None = None, extended: bool = True
+                  ) -> ComparisonResult:
     """Run every simulation of the comparison, its fair-protocol studies, ablation and
     sensitivity.
 
@@ -265,7 +273,8 @@ def run_comparison(params=TABLE5, quick: bool = False, strategies: dict | None =
         executor = SerialExecutor()
     say(f"time domain: {len(scen) * len(strat)} runs and their unloaded twins")
     runs, td = fair.paired_results(scen, strat, params, executor, workers)
-    metric_jobs, tags = [], []
+    metric_jobs: list = []
+    tags: list[tuple] = []
     for s in scen:
         for k in ("pid+traj", "pid+traj+ff", "pid+traj+ff+fuzzy"):
             metric_jobs.append((scen[s], abl[k], params))
@@ -285,7 +294,7 @@ def run_comparison(params=TABLE5, quick: bool = False, strategies: dict | None =
     say(f"ablation and sensitivity: {len(metric_jobs)} runs (metrics only)")
     mets = simulate_many(metric_jobs, executor=executor, workers=workers, returns="metrics")
     ablation = {s: {"pid": td[s]["pid"], "intelligent": td[s]["intelligent"]} for s in scen}
-    sens = {"weights": {tag: {s: {} for s in scen} for tag in weight_strategies},
+    sens: dict[str, dict] = {"weights": {tag: {s: {} for s in scen} for tag in weight_strategies},
             "loads": {f: {s: {} for s in scen} for f in LOAD_FACTORS}}
     sens["weights"]["default"] = td
     sens["loads"][1.0] = td
@@ -294,7 +303,7 @@ def run_comparison(params=TABLE5, quick: bool = False, strategies: dict | None =
             ablation[tag[1]][tag[2]] = m
         else:
             sens[tag[0]][tag[1]][tag[2]][tag[3]] = m
-    extra = {}
+    extra: dict[str, Any] = {}
     if extended:
         say("out of sample, step-only row, noise: paired runs (metrics only)")
         extra["out_of_sample"] = _by_strategy(fair.paired_table(

@@ -19,8 +19,17 @@ Everything here computes; :mod:`hasctl.report` renders.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from ..errors import ParameterError
 from ..parameters import TABLE5
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from ..analysis.requirements import Requirements
+    from ..parameters import HASParameters
+    from ..simulation.results import SimulationResult
 
 __all__ = ["FAIR", "STEP_ONLY", "CONTRIBUTIONS", "fair_strategies", "step_only_strategies",
            "paired_results", "paired_table", "pair_spread", "contributions",
@@ -70,8 +79,8 @@ def step_only_strategies() -> dict:
     return {k: get_strategy(v).replace(name=k) for k, v in STEP_ONLY.items()}
 
 
-def paired_results(scenarios: dict, strategies: dict, params=TABLE5, executor=None,
-                   workers: int | None = None):
+def paired_results(scenarios: dict, strategies: dict, params: HASParameters = TABLE5,
+                   executor: Any = None, workers: int | None = None) -> tuple[dict, dict]:
     """Loaded runs with their full logs and their load-induced metrics.
 
     Parameters
@@ -101,16 +110,16 @@ def paired_results(scenarios: dict, strategies: dict, params=TABLE5, executor=No
     jobs = [(scenarios[s], strategies[k], params) for s, k in keys]
     twins = [(unloaded_scenario(scenarios[s]), strategies[k], params) for s, k in keys]
     res = simulate_many(jobs + twins, executor=executor, workers=workers, log_every=1)
-    runs = {s: {} for s in scenarios}
-    mets = {s: {} for s in scenarios}
+    runs: dict[str, dict] = {s: {} for s in scenarios}
+    mets: dict[str, dict] = {s: {} for s in scenarios}
     for (s, k), loaded, twin in zip(keys, res[:len(keys)], res[len(keys):], strict=True):
         runs[s][k] = loaded
         mets[s][k] = {**loaded.metrics(), **induced_metrics(loaded, twin)}
     return runs, mets
 
 
-def paired_table(scenarios: dict, strategies: dict, params=TABLE5, executor=None,
-                 workers: int | None = None) -> dict:
+def paired_table(scenarios: dict, strategies: dict, params: HASParameters = TABLE5,
+                 executor: Any = None, workers: int | None = None) -> dict:
     """Metrics and load-induced metrics of every scenario x strategy (metrics only).
 
     Parameters
@@ -139,14 +148,14 @@ def paired_table(scenarios: dict, strategies: dict, params=TABLE5, executor=None
     out = simulate_many([(scenarios[s], strategies[k], params) for s, k in keys],
                         executor=executor, workers=workers, log_every=1,
                         reduce=paired_metrics, errors="return")
-    table = {s: {} for s in scenarios}
+    table: dict[str, dict] = {s: {} for s in scenarios}
     for (s, k), m in zip(keys, out, strict=True):
         table[s][k] = ({"status": "simulation-error", "error": str(m)}
                        if isinstance(m, SimulationError) else m)
     return table
 
 
-def pair_spread(fair: dict, step_only: dict, a: str, b: str, metrics) -> dict:
+def pair_spread(fair: dict, step_only: dict, a: str, b: str, metrics: Iterable[str]) -> dict:
     """Tuning spread of a pair of strategies: how much the protocol alone moves a metric.
 
     Parameters
@@ -164,7 +173,7 @@ def pair_spread(fair: dict, step_only: dict, a: str, b: str, metrics) -> dict:
         scenario -> metric -> ``max(|a_fair - a_step|, |b_fair - b_step|)`` [metric unit]
         (NaN when a value is missing or failed: no difference is then called meaningful).
     """
-    out = {}
+    out: dict[str, dict] = {}
     for sc in fair:
         out[sc] = {}
         for m in metrics:
@@ -177,7 +186,7 @@ def pair_spread(fair: dict, step_only: dict, a: str, b: str, metrics) -> dict:
     return out
 
 
-def contributions(fair: dict, step_only: dict, metrics) -> list[dict]:
+def contributions(fair: dict, step_only: dict, metrics: Iterable[str]) -> list[dict]:
     """The component chain: what each step of :data:`CONTRIBUTIONS` changes.
 
     Parameters
@@ -208,7 +217,8 @@ def contributions(fair: dict, step_only: dict, metrics) -> list[dict]:
     return rows
 
 
-def robustness_table(strategies: dict, params=TABLE5, requirements=None) -> dict:
+def robustness_table(strategies: dict, params: HASParameters = TABLE5,
+                     requirements: Requirements | None = None) -> dict:
     """Worst-case margins of each strategy over the frozen gain sets it can reach.
 
     Parameters
@@ -241,7 +251,7 @@ SCHEDULED_GAINS = ("Kp_sha", "Kp_ema", "Kp_fsha", "Kp_fema")
 """Logged scheduled gains whose jitter under sensor noise :func:`scheduler_noise` reports."""
 
 
-def scheduler_noise(ideal, noisy) -> dict:
+def scheduler_noise(ideal: SimulationResult, noisy: SimulationResult) -> dict:
     """What sensor noise does to the fuzzy schedulers: the jitter of the scheduled gains
     and how often the inputs reach their universe limits.
 
@@ -264,7 +274,7 @@ def scheduler_noise(ideal, noisy) -> dict:
     import math
 
     import numpy as np
-    out = {}
+    out: dict[str, Any] = {}
     for g in SCHEDULED_GAINS:
         x, y = ideal.raw(g), noisy.raw(g)
         scale = float(np.mean(np.abs(x)))

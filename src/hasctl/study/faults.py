@@ -25,11 +25,18 @@ A run that leaves the divergence envelope is a row with ``status =
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import SimulationError
 from ..parameters import TABLE5
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from ..parameters import HASParameters
+    from ..simulation.scenarios import Scenario
 
 __all__ = ["ONSET_S", "SIZES", "STRATEGIES", "FaultStudy", "fault_scenario",
            "run_fault_study", "SERIES", "steady_fight_reduction", "REDUCTION_MARGIN",
@@ -76,7 +83,8 @@ class FaultStudy:
     protocol: dict
 
 
-def fault_scenario(kind: str, monitor: bool, quick: bool = False, sizes=None):
+def fault_scenario(kind: str, monitor: bool, quick: bool = False, sizes: dict | None = None
+                  ) -> Scenario:
     """The study's scenario for one fault (module docstring).
 
     Parameters
@@ -101,8 +109,8 @@ def fault_scenario(kind: str, monitor: bool, quick: bool = False, sizes=None):
     if quick:
         sc = sc.replace(duration=2.0, load=JerkLoad(enabled=False))
     sizes = SIZES if sizes is None else sizes
-    return sc.replace(name=f"dynamic, {kind}", fault=Fault(kind, ONSET_S, sizes.get(unit),
-                                                            monitor=monitor))
+    size = None if unit is None else sizes.get(unit)
+    return sc.replace(name=f"dynamic, {kind}", fault=Fault(kind, ONSET_S, size, monitor=monitor))
 
 
 def _series(r):
@@ -112,8 +120,9 @@ def _series(r):
     return out
 
 
-def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
-                    kinds=None, progress=None, sizes=None) -> FaultStudy:
+def run_fault_study(strategies: dict, params: HASParameters = TABLE5, quick: bool = False,
+                    kinds: Sequence[str] | None = None, progress: Callable[..., Any] | None = None,
+                    sizes: dict | None = None) -> FaultStudy:
     """Run the fault study (module docstring).
 
     Parameters
@@ -142,16 +151,18 @@ def run_fault_study(strategies: dict, params=TABLE5, quick: bool = False,
     options = PlantOptions(valve_law="orifice")
     kinds = tuple(FAULT_KINDS) if kinds is None else tuple(kinds)
     sizes = dict(SIZES) if sizes is None else {**SIZES, **sizes}
-    table, series = {}, {}
+    table: dict[str, dict] = {}
+    series: dict[str, dict] = {}
     for kind in kinds:
         if progress is not None:
             progress(f"fault study: {kind}")
         table[kind], series[kind] = {}, {}
         for name in STRATEGIES:
             st = strategies[name]
-            rows, ser = {}, {}
-            for case, mon in (("monitored", True), ("unmonitored", False)):
-                sc = fault_scenario(kind, mon, quick, sizes)
+            rows: dict[str, dict] = {}
+            ser: dict[str, dict] = {}
+            for case, monitored in (("monitored", True), ("unmonitored", False)):
+                sc = fault_scenario(kind, monitored, quick, sizes)
                 try:
                     faulted, healthy = run_fault_pair(sc, st, params, options)
                 except SimulationError as exc:
@@ -194,7 +205,7 @@ def steady_fight_reduction(study: FaultStudy) -> dict:
         the same feed-forward and trajectory without the force loop; ``change_percent``:
         ``100 (|i| - |c|) / |c|``).
     """
-    out = {}
+    out: dict[str, dict] = {}
     for kind in ("sha-sensor-bias", "ema-sensor-bias"):
         if kind not in study.table:
             continue
@@ -213,7 +224,7 @@ def steady_fight_reduction(study: FaultStudy) -> dict:
     return out
 
 
-def strategy_summary(study) -> dict:
+def strategy_summary(study: FaultStudy) -> dict:
     """Per strategy and monitor case, over the fault kinds whose run completed: the median
     and the largest surface deviation [mrad] and force-fight peak [kN].
 
@@ -228,7 +239,7 @@ def strategy_summary(study) -> dict:
         ``{strategy: {case: {"n", "deviation_median_mrad", "deviation_max_mrad",
         "fight_peak_median_kN", "fight_peak_max_kN"}}}``.
     """
-    out = {}
+    out: dict[str, dict] = {}
     for s in STRATEGIES:
         out[s] = {}
         for case in ("monitored", "unmonitored"):

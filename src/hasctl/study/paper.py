@@ -80,7 +80,7 @@ def evaluate_claims(time_domain: dict) -> list[dict]:
         b = time_domain[sc]["intelligent"][key]
         out.append({"id": cid, "statement": text, "metric": key, "scenario": sc,
                     "paper_pid": p_pid, "paper_intelligent": p_int,
-                    "paper_ratio": (p_int / p_pid) if p_pid else None,
+                    "paper_ratio": (p_int / p_pid) if p_pid and p_int is not None else None,
                     "ours_pid": a, "ours_intelligent": b,
                     "ours_ratio": (b / a) if a else None, "holds": bool(b < a)})
     return out

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from ..controllers.tuned import (
     WEIGHTS,
     data_path,
@@ -10,6 +12,9 @@ from ..controllers.tuned import (
     read_tuned_gains,
 )
 from ..tuning.store import convergence
+
+if TYPE_CHECKING:
+    from ..parameters import HASParameters
 
 __all__ = ["tuning_summary", "SIDES"]
 
@@ -64,7 +69,7 @@ def tuned_variables(strategy) -> dict:
     return out
 
 
-def tuning_summary(strategies: dict, params, retuned: bool, executor=None,
+def tuning_summary(strategies: dict, params: HASParameters, retuned: bool, executor: Any = None,
                    fresh: dict | None = None) -> dict:
     """What the tuning of the compared sides did: files, seeds, evaluations, convergence,
     the protocol cost of each side's start point and optimum recomputed in this run, and

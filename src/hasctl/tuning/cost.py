@@ -9,10 +9,16 @@ from __future__ import annotations
 
 import math
 import numbers
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike
 
 __all__ = ["tracking_cost", "COST_DEFINITION", "protocol_cost_definition"]
 
@@ -22,7 +28,8 @@ COST_DEFINITION = ("J = ITAE + weight_ff * IAF; ITAE = int (t - t0) |theta_ref -
 """One-line statement of the per-scenario cost ``J_s`` (``[tuning] cost_definition``)."""
 
 
-def protocol_cost_definition(scenario_names, scenario_weights) -> str:
+def protocol_cost_definition(scenario_names: Sequence[str], scenario_weights: Sequence[float]
+                            ) -> str:
     """One-line statement of the fair-comparison cost: a weighted sum of per-scenario costs.
 
     Parameters
@@ -51,8 +58,10 @@ def protocol_cost_definition(scenario_names, scenario_weights) -> str:
             f"{COST_DEFINITION.removeprefix('J = ')}")
 
 
-def tracking_cost(t, theta_ref, theta_c, f_fight, weight_ff, *, t_origin=None, window=None,
-                  nonfinite="raise", return_terms=False):
+def tracking_cost(t: ArrayLike, theta_ref: ArrayLike, theta_c: ArrayLike, f_fight: ArrayLike,
+                  weight_ff: float, *, t_origin: float | None = None,
+                  window: tuple[float, float] | None = None, nonfinite: str = "raise",
+                  return_terms: bool = False) -> Any:
     """Tracking-plus-force-fight cost of one run or a batch of runs.
 
     Parameters

@@ -37,6 +37,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -52,6 +53,13 @@ from ..controllers.trajectory import OMEGA_TR, ZETA_TR, TrajectoryParams
 from ..errors import ParameterError
 from ..parameters import TABLE5
 from .space import SearchSpace
+
+if TYPE_CHECKING:
+    import control
+    from numpy.typing import ArrayLike
+
+    from ..analysis.requirements import Requirements
+    from ..parameters import HASParameters
 
 __all__ = ["PID_FACTOR", "PID_SPACE", "INTELLIGENT_SPACE", "OMEGA_TR_LOW", "ZETA_TR_BOUNDS",
            "N_INTERIOR", "Problem", "pid_problem", "classical_problem",
@@ -133,7 +141,7 @@ def pid_strategy(gains: GainSet) -> Strategy:
     return structure("pid").replace(gains=gains)
 
 
-def intelligent_strategy(x, pid_gains: GainSet) -> Strategy:
+def intelligent_strategy(x: ArrayLike, pid_gains: GainSet) -> Strategy:
     """The ``intelligent`` strategy at a point of :data:`INTELLIGENT_SPACE`.
 
     Parameters
@@ -151,7 +159,7 @@ def intelligent_strategy(x, pid_gains: GainSet) -> Strategy:
         fuzzy scheduling), ranges ``(range_low K, range_high K)`` (paper Eq. 21),
         scaled fuzzy inputs and force ranges.
     """
-    lo, hi, g_e, g_de, d_f1, d_f2, fs = (float(v) for v in x)
+    lo, hi, g_e, g_de, d_f1, d_f2, fs = (float(v) for v in np.asarray(x, dtype=float))
     base = structure("intelligent")
     f0 = base.force
     force = ForceLoopParams(d_f1=d_f1, d_f2=d_f2, omega_d=f0.omega_d,
@@ -162,7 +170,7 @@ def intelligent_strategy(x, pid_gains: GainSet) -> Strategy:
                         scaling=PositionScaling(g_e=g_e, g_de=g_de), force=force)
 
 
-def closed_loop_stable(lin, gains: GainSet) -> bool:
+def closed_loop_stable(lin: control.StateSpace, gains: GainSet) -> bool:
     """True if the linear coupled loop with both PIDs at ``gains`` is strictly stable.
 
     Parameters
@@ -179,7 +187,7 @@ def closed_loop_stable(lin, gains: GainSet) -> bool:
     return closed_loop_stable_poles(lin, gains)[0]
 
 
-def closed_loop_stable_poles(lin, gains: GainSet) -> tuple[bool, np.ndarray]:
+def closed_loop_stable_poles(lin: control.StateSpace, gains: GainSet) -> tuple[bool, np.ndarray]:
     """Stability and poles of the linear coupled loop with both PIDs at ``gains``.
 
     Parameters
@@ -248,7 +256,7 @@ def classical_strategy(gains: GainSet, omega: float, zeta: float) -> Strategy:
         trajectory_params=TrajectoryParams(omega=float(omega), zeta=float(zeta)))
 
 
-def omega_tr_max(params=TABLE5, gains: GainSet = HAND_TUNED,
+def omega_tr_max(params: HASParameters = TABLE5, gains: GainSet = HAND_TUNED,
                  zeta: float = ZETA_TR_BOUNDS[0]) -> float:
     """Upper bound of omega_tr in the search: the largest omega_tr both actuators can follow.
 
@@ -306,8 +314,8 @@ def _join(a: SearchSpace, b: SearchSpace) -> SearchSpace:
                        a.units + b.units, a.meanings + b.meanings)
 
 
-def robust_feasible(strategy: Strategy, lin, params, requirements=None,
-                    n_interior: int = N_INTERIOR) -> bool:
+def robust_feasible(strategy: Strategy, lin: control.StateSpace, params: HASParameters,
+                    requirements: Requirements | None = None, n_interior: int = N_INTERIOR) -> bool:
     """The constraint: cheap stability first, then the margins at every reachable set.
 
     Parameters
@@ -342,7 +350,8 @@ def _constraint_text(req):
             f"(n_interior = {N_INTERIOR})")
 
 
-def pid_problem(lin, params=TABLE5, requirements=None) -> Problem:
+def pid_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
+                requirements: Requirements | None = None) -> Problem:
     """The PID baseline's tuning problem on the linear plant ``lin``.
 
     Parameters
@@ -371,8 +380,9 @@ def pid_problem(lin, params=TABLE5, requirements=None) -> Problem:
                    _constraint_text(req))
 
 
-def classical_problem(lin, params=TABLE5, requirements=None,
-                      omega_max: float | None = None) -> Problem:
+def classical_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
+                      requirements: Requirements | None = None, omega_max: float | None = None
+                     ) -> Problem:
     """The classical strategy's tuning problem: six PID gains + omega_tr, zeta_tr.
 
     Parameters
@@ -408,8 +418,9 @@ def classical_problem(lin, params=TABLE5, requirements=None,
     return Problem("classical", space, build, feasible, start, _constraint_text(req))
 
 
-def intelligent_problem(lin, pid_gains: GainSet, params=TABLE5, requirements=None,
-                        omega_max: float | None = None) -> Problem:
+def intelligent_problem(lin: control.StateSpace, pid_gains: GainSet, params: HASParameters = TABLE5,
+                        requirements: Requirements | None = None, omega_max: float | None = None
+                       ) -> Problem:
     """The intelligent strategy's tuning problem, ranges centred on ``pid_gains``.
 
     Parameters
@@ -448,8 +459,9 @@ def intelligent_problem(lin, pid_gains: GainSet, params=TABLE5, requirements=Non
     return Problem("intelligent", space, build, feasible, start, _constraint_text(req))
 
 
-def make_problem(strategy: str, lin, params=TABLE5, requirements=None,
-                 pid_gains: GainSet | None = None, protocol: str = "fair") -> Problem:
+def make_problem(strategy: str, lin: control.StateSpace, params: HASParameters = TABLE5,
+                 requirements: Requirements | None = None, pid_gains: GainSet | None = None,
+                 protocol: str = "fair") -> Problem:
     """The tuning problem of one strategy of the fair comparison (or of the step-only one).
 
     Parameters

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import sys
+from typing import Any
 
 __all__ = ["TerminalProgress"]
 
@@ -30,7 +31,8 @@ class TerminalProgress:
     a newline also when the optimiser stops early.
     """
 
-    def __init__(self, label: str = "PSO", stream=None, every: int = 10, width: int = 30):
+    def __init__(self, label: str = "PSO", stream: Any = None, every: int = 10, width: int = 30
+                ) -> None:
         from ..errors import ParameterError, shorten
         if isinstance(every, bool) or not isinstance(every, int) or every < 1:
             raise ParameterError(f"TerminalProgress.every = {shorten(every)}; allowed an "

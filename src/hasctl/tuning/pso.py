@@ -27,12 +27,18 @@ from __future__ import annotations
 import math
 import numbers
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError, shorten, suggest
 from .checkpoint import load_checkpoint, write_checkpoint
 from .pso_result import PSOHistory, PSOResult
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from numpy.typing import ArrayLike
 
 __all__ = ["PSOHistory", "PSOResult", "pso_minimize", "constriction_factor", "VARIANTS"]
 
@@ -68,10 +74,14 @@ def constriction_factor(phi: float) -> float:
 # optimiser
 # ---------------------------------------------------------------------------------------------
 
-def pso_minimize(cost_batch, bounds, *, n_particles=24, max_iter=60, seed=0,
-                 variant="constriction", w=None, c1=None, c2=None, vmax_fraction=0.2,
-                 boundary="reflect", tol=1e-6, patience=20, names=None, progress=None,
-                 checkpoint=None, resume=False, constraint=None, problem=None) -> PSOResult:
+def pso_minimize(cost_batch: Callable[..., Any], bounds: ArrayLike, *, n_particles: int = 24,
+                 max_iter: int = 60, seed: int = 0, variant: str = "constriction",
+                 w: float | tuple[float, float] | None = None, c1: float | None = None,
+                 c2: float | None = None, vmax_fraction: float = 0.2, boundary: str = "reflect",
+                 tol: float = 1e-6, patience: int | None = 20, names: Sequence[str] | None = None,
+                 progress: Callable[..., Any] | None = None, checkpoint: str | Path | None = None,
+                 resume: bool = False, constraint: Callable[..., Any] | None = None,
+                 problem: dict | None = None) -> PSOResult:
     """Minimise ``cost_batch`` over a box with a seeded global-best particle swarm.
 
     Parameters
@@ -155,7 +165,7 @@ def pso_minimize(cost_batch, bounds, *, n_particles=24, max_iter=60, seed=0,
     vmax = s["vmax_fraction"] * (hi - lo)
     n, dim = s["n_particles"], s["dim"]
 
-    st = load_checkpoint(ckpt, s) if resume and ckpt.exists() else None
+    st = load_checkpoint(ckpt, s) if resume and ckpt is not None and ckpt.exists() else None
     rng = np.random.Generator(np.random.PCG64(s["seed"]))
     if st is None:
         x = lo + rng.random((n, dim)) * (hi - lo)

@@ -7,10 +7,17 @@ concept; both names are importable from there as before.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from .checkpoint import json_settings, nullable
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = ["PSOHistory", "PSOResult"]
 
@@ -115,7 +122,7 @@ class PSOResult:
             "settings": json_settings(self.settings),
         }
 
-    def plot(self, ax=None):
+    def plot(self, ax: Sequence[Axes] | None = None) -> Figure:
         """Convergence plot: best and mean cost per iteration, normalised best position.
 
         Returns
@@ -129,7 +136,7 @@ class PSOResult:
             fig, (ax_c, ax_x) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
         else:
             ax_c, ax_x = ax
-            fig = ax_c.figure
+            fig = cast("Figure", ax_c.figure)
         ax_c.plot(h.iteration, h.best_cost, label="global best")
         ax_c.plot(h.iteration, h.mean_cost, ls="--", label="swarm mean (finite costs)")
         finite = np.concatenate([h.best_cost[np.isfinite(h.best_cost)],

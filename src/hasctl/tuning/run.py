@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -32,6 +33,7 @@ from ..parameters import TABLE5
 from ..plant import Plant
 from ..provenance import digest, source_digest
 from ..simulation.batch import SerialExecutor, simulate_many
+from ..simulation.scenarios import Scenario
 from ..simulation.workers import local_workers
 from .cost import protocol_cost_definition, tracking_cost
 from .problems import make_problem
@@ -45,6 +47,14 @@ from .settings import (
     TuneSettings,
 )
 from .store import append_history, write_strategy_tuning, write_tuned_gains
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from ..simulation.results import SimulationResult
+    from .problems import Problem
 
 __all__ = ["TUNE_SCENARIO", "TUNE_SCENARIOS", "SCENARIO_WEIGHTS", "TuneSettings",
            "DEFAULT_SETTINGS", "STRATEGY_NAMES", "tune", "evaluate_cost",
@@ -62,7 +72,7 @@ def _default_centre(weight: str, protocol: str):
     return tuned_pid_gains(weight)
 
 
-def cost_terms(result, weight: float) -> dict:
+def cost_terms(result: SimulationResult | SimulationError, weight: float) -> dict:
     """Reduce one run to its tuning-cost terms (in the worker: ``simulate_many(reduce=)``).
 
     Parameters
@@ -89,8 +99,9 @@ def cost_terms(result, weight: float) -> dict:
     return d
 
 
-def evaluate_cost(strategies, weight: float = DEFAULT_WEIGHT, scenario=TUNE_SCENARIO,
-                  params=TABLE5, executor=None) -> list[dict]:
+def evaluate_cost(strategies: Sequence[Strategy], weight: float = DEFAULT_WEIGHT,
+                  scenario: Scenario = TUNE_SCENARIO, params: HASParameters = TABLE5,
+                  executor: Any = None) -> list[dict]:
     """Cost terms of several strategies on the tuning scenario (one ``simulate_many`` call).
 
     Parameters
@@ -117,9 +128,10 @@ def evaluate_cost(strategies, weight: float = DEFAULT_WEIGHT, scenario=TUNE_SCEN
     return [cost_terms(r, weight) if isinstance(r, SimulationError) else r for r in out]
 
 
-def evaluate_protocol_cost(strategies, weight: float = DEFAULT_WEIGHT, scenarios=TUNE_SCENARIOS,
-                           scenario_weights=SCENARIO_WEIGHTS, params=TABLE5,
-                           executor=None) -> list[dict]:
+def evaluate_protocol_cost(strategies: Sequence[Strategy], weight: float = DEFAULT_WEIGHT,
+                           scenarios: Sequence[Scenario] = TUNE_SCENARIOS,
+                           scenario_weights: Sequence[float] = SCENARIO_WEIGHTS,
+                           params: HASParameters = TABLE5, executor: Any = None) -> list[dict]:
     """Fair-protocol cost of several strategies: ``sum_s c_s J_s`` (one ``simulate_many`` call).
 
     Parameters
@@ -175,10 +187,12 @@ class _CostOf:
 
 
 def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings = DEFAULT_SETTINGS,
-         *, out=None, params=TABLE5, workers: int | None = None, progress=None, checkpoint=None,
-         resume: bool = False, scenario=None, scenario_weights=None,
-         pid_gains: GainSet | None = None, command: str | None = None,
-         protocol: str = "fair") -> dict:
+         *, out: str | Path | Literal[False] | None = None, params: HASParameters = TABLE5,
+         workers: int | None = None, progress: Callable[..., Any] | None = None,
+         checkpoint: str | Path | None = None, resume: bool = False,
+         scenario: Scenario | Sequence[Scenario] | None = None,
+         scenario_weights: Sequence[float] | None = None, pid_gains: GainSet | None = None,
+         command: str | None = None, protocol: str = "fair") -> dict:
     """PSO-tune one strategy of the fair comparison and write its TOML file.
 
     Parameters
@@ -244,7 +258,8 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
         raise ParameterError("tune(out=...) is required: a file to write, or False; the "
                              "package data is never written implicitly (hasctl tune "
                              "--out-dir src/hasctl/data from a source checkout)")
-    scenarios = (scenario,) if hasattr(scenario, "to_toml") else tuple(scenario)
+    scenarios: tuple[Scenario, ...] = ((scenario,) if isinstance(scenario, Scenario)
+                                       else tuple(scenario))
     if scenario_weights is None:
         scenario_weights = SCENARIO_WEIGHTS if scenarios == TUNE_SCENARIOS else \
             (1.0,) * len(scenarios)
@@ -329,8 +344,9 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
             "robustness": rob, "n_failed": len(failed), "path": path, "weight": w}
 
 
-def problem_fingerprint(strategy: str, weight_tag: str, weight: float, params, scenario,
-                        prob, scenario_weights=None) -> dict:
+def problem_fingerprint(strategy: str, weight_tag: str, weight: float, params: HASParameters,
+                        scenario: Scenario | Sequence[Scenario], prob: Problem,
+                        scenario_weights: Sequence[float] | None = None) -> dict:
     """What a tuning checkpoint belongs to: every setting that changes the problem.
 
     Parameters
@@ -362,7 +378,8 @@ def problem_fingerprint(strategy: str, weight_tag: str, weight: float, params, s
         the package's sources, :func:`hasctl.provenance.source_digest`).
     """
     sp = prob.space
-    scenarios = (scenario,) if hasattr(scenario, "to_toml") else tuple(scenario)
+    scenarios: tuple[Scenario, ...] = ((scenario,) if isinstance(scenario, Scenario)
+                                       else tuple(scenario))
     cw = (1.0,) * len(scenarios) if scenario_weights is None else tuple(scenario_weights)
     return {
         "strategy": strategy,

@@ -4,9 +4,13 @@ no compiler, so that the command line can show its defaults)."""
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 from ..errors import check_int, check_real
 from ..simulation.scenarios import get_scenario
+
+if TYPE_CHECKING:
+    from ..analysis.requirements import Requirements
 
 __all__ = ["TUNE_SCENARIO", "TUNE_DYNAMIC", "TUNE_SCENARIOS", "SCENARIO_WEIGHTS",
            "STRATEGY_NAMES", "TuneSettings", "DEFAULT_SETTINGS"]
@@ -87,7 +91,7 @@ class TuneSettings:
             low_open=False, high=180.0))
 
     @property
-    def requirements(self):
+    def requirements(self) -> Requirements:
         """The robustness constraint as :class:`hasctl.analysis.requirements.Requirements`."""
         from ..analysis.requirements import Requirements
         return Requirements(gain_margin_db=self.gain_margin_db,

@@ -17,11 +17,17 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..controllers.gains import HAND_TUNED, GainSet, gain_unit
 from ..errors import ParameterError, shorten, suggest
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike
 
 __all__ = ["SearchSpace", "GAIN_NAMES"]
 
@@ -109,8 +115,9 @@ class SearchSpace:
         object.__setattr__(self, "meanings", meanings)
 
     @classmethod
-    def around(cls, gains: GainSet = HAND_TUNED, names=GAIN_NAMES[:3] + GAIN_NAMES[4:7],
-               factor: float = 10.0) -> SearchSpace:
+    def around(cls, gains: GainSet = HAND_TUNED,
+               names: Sequence[str] = GAIN_NAMES[:3] + GAIN_NAMES[4:7], factor: float = 10.0
+              ) -> SearchSpace:
         """Log-scale box ``[g / factor, g * factor]`` around the gains of a set.
 
         Parameters
@@ -148,7 +155,7 @@ class SearchSpace:
         lg = np.array(self.log)
         return np.c_[np.where(lg, np.log10(lo), lo), np.where(lg, np.log10(hi), hi)]
 
-    def to_physical(self, x) -> np.ndarray:
+    def to_physical(self, x: ArrayLike) -> np.ndarray:
         """Search coordinates (..., dim) -> values in physical units (..., dim) [their units]."""
         x = np.asarray(x, dtype=float)
         if x.shape[-1:] != (self.dim,):
@@ -162,7 +169,7 @@ class SearchSpace:
         with np.errstate(divide="ignore"):
             return np.where(np.array(self.log), np.log10(g), g)
 
-    def to_gains(self, x, base: GainSet = HAND_TUNED, name: str = "pso-candidate",
+    def to_gains(self, x: ArrayLike, base: GainSet = HAND_TUNED, name: str = "pso-candidate",
                  source: str = "") -> GainSet:
         """Gain set with the searched gains from position ``x`` (dim,), the rest from ``base``.
 
@@ -180,7 +187,7 @@ class SearchSpace:
             i = int(bad[0])
             raise ParameterError(f"SearchSpace.to_gains: {self.names[i]} = {phys[i]:g} is "
                                  f"outside [{self.lower[i]:g}, {self.upper[i]:g}]")
-        new = {"sha": {}, "ema": {}}
+        new: dict[str, dict] = {"sha": {}, "ema": {}}
         for n, v in zip(self.names, phys, strict=True):
             act, g = n.split(".")
             new[act][g] = float(v)

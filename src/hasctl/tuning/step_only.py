@@ -15,6 +15,8 @@ the report were tuned by, until the report moves to the fair protocol:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..controllers.gains import HAND_TUNED, GainSet
 from ..controllers.ranges import ranges_around
 from ..controllers.strategies import structure
@@ -30,6 +32,9 @@ from .problems import (
 )
 from .settings import TUNE_SCENARIO
 
+if TYPE_CHECKING:
+    import control
+
 __all__ = ["STEP_ONLY_SCENARIOS", "step_only_problem"]
 
 STEP_ONLY_SCENARIOS = (TUNE_SCENARIO,)
@@ -38,7 +43,8 @@ STEP_ONLY_SCENARIOS = (TUNE_SCENARIO,)
 _CONSTRAINT = "linear closed-loop stability (step-only protocol)"
 
 
-def step_only_problem(strategy: str, lin, pid_gains: GainSet | None = None) -> Problem:
+def step_only_problem(strategy: str, lin: control.StateSpace, pid_gains: GainSet | None = None
+                     ) -> Problem:
     """A tuning problem of the step-only protocol (module docstring).
 
     Parameters

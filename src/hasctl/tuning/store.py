@@ -16,6 +16,7 @@ from __future__ import annotations
 import datetime as _dt
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,12 @@ from ..controllers.gains import GainSet
 from ..controllers.tuned import read_intelligent_tuning, read_strategy_tuning, read_tuned_gains
 from ..errors import ParameterError, shorten, suggest
 from ..fs import atomic_write_text
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..controllers.strategies import Strategy
+    from .pso_result import PSOResult
 
 __all__ = ["write_tuned_gains", "write_intelligent_tuning", "write_strategy_tuning",
            "append_history", "convergence", "read_tuned_gains", "read_intelligent_tuning",
@@ -67,7 +74,7 @@ def _result_meta(meta: dict) -> dict:
     return {k: clean(meta[k]) for k in _RESULT_META if k in meta}
 
 
-def write_tuned_gains(path, gain_set: GainSet, result, meta: dict) -> Path:
+def write_tuned_gains(path: str | Path, gain_set: GainSet, result: PSOResult, meta: dict) -> Path:
     """Write a tuned gain set and its PSO metadata to TOML, atomically.
 
     Parameters
@@ -150,7 +157,8 @@ def write_tuned_gains(path, gain_set: GainSet, result, meta: dict) -> Path:
     return p
 
 
-def write_intelligent_tuning(path, strategy, result, meta: dict, x_phys) -> Path:
+def write_intelligent_tuning(path: str | Path, strategy: Strategy, result: PSOResult, meta: dict,
+                             x_phys: ArrayLike) -> Path:
     """Write a tuned intelligent strategy and its PSO metadata to TOML, atomically.
 
     Parameters
@@ -173,8 +181,8 @@ def write_intelligent_tuning(path, strategy, result, meta: dict, x_phys) -> Path
     return write_strategy_tuning(path, strategy, result, meta, x_phys, base="intelligent")
 
 
-def write_strategy_tuning(path, strategy, result, meta: dict, x_phys,
-                          base: str = "intelligent") -> Path:
+def write_strategy_tuning(path: str | Path, strategy: Strategy, result: PSOResult, meta: dict,
+                          x_phys: ArrayLike, base: str = "intelligent") -> Path:
     """Write a tuned strategy (intelligent or classical) and its PSO metadata to TOML.
 
     Parameters
@@ -208,7 +216,8 @@ def write_strategy_tuning(path, strategy, result, meta: dict, x_phys,
               "cost_definition": meta["cost_definition"], "command": meta["command"],
               "scenario": meta["scenario"], "notes": meta["notes"],
               "parameter_names": meta["parameter_names"],
-              "x_physical": [float(v) for v in x_phys], "bounds": s["bounds"],
+              "x_physical": [float(v) for v in np.asarray(x_phys, dtype=float)],
+              "bounds": s["bounds"],
               "x_best": result.x_best.tolist(), "n_iter": result.n_iter,
               "n_evaluations": result.n_evaluations, "n_rejected": result.n_rejected,
               "n_nonfinite": result.n_nonfinite, "stop_reason": result.stop_reason}
@@ -235,7 +244,7 @@ def write_strategy_tuning(path, strategy, result, meta: dict, x_phys,
     return p
 
 
-def append_history(path, result) -> None:
+def append_history(path: str | Path, result: PSOResult) -> None:
     """Add ``[tuning.history]`` (convergence per iteration) to a written tuning file.
 
     Parameters

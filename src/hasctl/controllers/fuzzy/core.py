@@ -68,7 +68,7 @@ def _stack_array(typingctx, rows, cols):
 
 
 @njit
-def limit(x, lo, hi):
+def limit(x: float, lo: float, hi: float) -> tuple[float, bool]:
     """Limit ``x`` to ``[lo, hi]`` and report whether it was limited.
 
     Parameters
@@ -93,7 +93,7 @@ def limit(x, lo, hi):
 
 
 @njit
-def tri(x, a, b, c):
+def tri(x: float, a: float, b: float, c: float) -> float:
     """Triangular membership (paper Eq. 22), with ``mu(b) = 1``.
 
     Parameters
@@ -304,7 +304,7 @@ def _centroid_general(w, out_mf):
 
 
 @njit
-def centroid(w, out_mf):
+def centroid(w: np.ndarray, out_mf: np.ndarray) -> float:
     """Exact centroid of the max-aggregate of output sets clipped at ``w``.
 
     Parameters
@@ -326,7 +326,8 @@ def centroid(w, out_mf):
 
 
 @njit
-def infer(e, de, e_mf, de_mf, rules, out_mf):
+def infer(e: float, de: float, e_mf: np.ndarray, de_mf: np.ndarray, rules: np.ndarray,
+          out_mf: np.ndarray) -> float:
     """Mamdani inference of one 5x5 scheduler (paper Tables 1-4, Eq. 22).
 
     Parameters
@@ -363,7 +364,8 @@ def infer(e, de, e_mf, de_mf, rules, out_mf):
 
 
 @njit
-def infer_at(e, de, e_tab, ie, de_tab, ide, rules_tab, ir, out_tab, io):
+def infer_at(e: float, de: float, e_tab: np.ndarray, ie: int, de_tab: np.ndarray, ide: int,
+             rules_tab: np.ndarray, ir: int, out_tab: np.ndarray, io: int) -> float:
     """:func:`infer` on rows of stacked tables, without array views (the compiled loop's form).
 
     Parameters
@@ -393,7 +395,8 @@ def infer_at(e, de, e_tab, ie, de_tab, ide, rules_tab, ir, out_tab, io):
 
 
 @njit
-def rule_strengths(e, de, e_tab, ie, de_tab, ide, rules_tab, ir):
+def rule_strengths(e: float, de: float, e_tab: np.ndarray, ie: int, de_tab: np.ndarray, ide: int,
+                   rules_tab: np.ndarray, ir: int) -> tuple[float, ...]:
     """Firing strength of each output label: the max over its rules of
     ``min(mu_de_i(de), mu_e_j(e))`` (the first half of :func:`infer_at`).
 
@@ -414,7 +417,7 @@ def rule_strengths(e, de, e_tab, ie, de_tab, ide, rules_tab, ir):
         ``(w_S, w_MS, w_M, w_MB, w_B)`` in [0, 1]; the same for every output set of the
         scheduler, so one block's outputs share it (:mod:`hasctl.controllers.kernels.step`).
     """
-    me = _stack_array(N_SETS, 0)
+    me = _stack_array(N_SETS, 0)  # type: ignore[call-arg,var-annotated]  # numba intrinsic
     for j in range(5):
         me[j] = tri(e, e_tab[ie, j, 0], e_tab[ie, j, 1], e_tab[ie, j, 2])
     w0 = 0.0
@@ -446,7 +449,8 @@ def rule_strengths(e, de, e_tab, ie, de_tab, ide, rules_tab, ir):
 
 
 @njit
-def centroid_at(w0, w1, w2, w3, w4, out_tab, io):
+def centroid_at(w0: float, w1: float, w2: float, w3: float, w4: float, out_tab: np.ndarray, io: int
+               ) -> float:
     """Exact centroid of output sets ``out_tab[io]`` clipped at the strengths ``w0..w4``
     (the second half of :func:`infer_at`; NaN if no strength is positive).
 
@@ -466,14 +470,16 @@ def centroid_at(w0, w1, w2, w3, w4, out_tab, io):
     """
     if _is_chain(out_tab, io):
         return _centroid_chain(w0, w1, w2, w3, w4, out_tab, io)
-    w = _stack_array(N_SETS, 0)
+    w = _stack_array(N_SETS, 0)  # type: ignore[call-arg,var-annotated]  # numba intrinsic
     w[0], w[1], w[2], w[3], w[4] = w0, w1, w2, w3, w4
     return _centroid_general(w, out_tab[io])
 
 
 @njit
-def infer_array(e, de, e_mf, de_mf, rules, out_mf, e_lo, e_hi, de_lo, de_hi,
-                do_limit, out):
+def infer_array(e: np.ndarray, de: np.ndarray, e_mf: np.ndarray, de_mf: np.ndarray,
+                rules: np.ndarray, out_mf: np.ndarray,
+                e_lo: float, e_hi: float, de_lo: float, de_hi: float, do_limit: bool,
+                out: np.ndarray) -> tuple[int, int]:
     """Vectorised :func:`infer` over 1-D arrays, limiting inputs if requested.
 
     Parameters

@@ -7,9 +7,14 @@ is imported lazily inside it).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.figure import Figure
 
 __all__ = ["Evaluation", "FiredRule", "Firing", "ControlSurface"]
 
@@ -156,7 +161,8 @@ class ControlSurface:
 
     def to_dict(self) -> dict:
         """JSON-ready ``dict``: ``e``, ``de``, one 2-D list per output (rows = de)."""
-        d = {"scheduler": self.scheduler, "e_name": self.e_name, "de_name": self.de_name,
+        d: dict[str, Any] = {"scheduler": self.scheduler, "e_name": self.e_name,
+                             "de_name": self.de_name,
              "units": "table universe units (Tables 2/4), before any input scaling gain",
              "layout": "output[i][j] is the value at de[i], e[j]",
              "e": [float(x) for x in self.e], "de": [float(x) for x in self.de]}
@@ -192,7 +198,7 @@ class ControlSurface:
                      f"{self.e.size * self.de.size} grid points")
         return "\n".join(lines)
 
-    def plot(self, outputs=None, kind: str = "contour"):
+    def plot(self, outputs: Sequence[str] | None = None, kind: str = "contour") -> Figure:
         """Plot the control surfaces.
 
         Parameters

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,6 +41,11 @@ from ...errors import ParameterError, shorten
 from . import tables as _t
 from .core import infer, infer_array, limit, tri
 from .results import ControlSurface, Evaluation, FiredRule, Firing
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike
 
 __all__ = [
     "FuzzyScheduler", "POSITION", "FORCE", "SCHEDULERS", "infer", "limit", "tri",
@@ -184,7 +190,7 @@ class FuzzyScheduler:
             ``((("Kp", "Ki", "Kd"), table2_out),)``; force: the five standard-set
             gains, then ``(("Kpm",), kpm_out)``.
         """
-        groups = []
+        groups: list = []
         for name, mf in self.outputs.items():
             for names, gmf in groups:
                 if np.array_equal(gmf, mf):
@@ -194,7 +200,7 @@ class FuzzyScheduler:
                 groups.append(([name], mf))
         return tuple((tuple(n), m) for n, m in groups)
 
-    def stacked_outputs(self, names=None) -> np.ndarray:
+    def stacked_outputs(self, names: Sequence[str] | None = None) -> np.ndarray:
         """Output sets of several outputs as one float64 C-contiguous (n, 5, 3) array.
 
         ``stack[k]`` is a C-contiguous (5, 3) view that :func:`infer` accepts as
@@ -229,7 +235,8 @@ class FuzzyScheduler:
                     "are limited and counted)")
         return e_arr, de_arr
 
-    def evaluate(self, e, de, output: str = "Kp", limit: bool = True) -> Evaluation:
+    def evaluate(self, e: float | ArrayLike, de: float | ArrayLike, output: str = "Kp",
+                 limit: bool = True) -> Evaluation:
         """Crisp scheduler output for arrays of inputs (broadcasting), no hidden state.
 
         Parameters
@@ -327,8 +334,8 @@ class FuzzyScheduler:
         return Firing(self.name, self.e_name, self.de_name, e_raw, de_raw, e_used, de_used,
                       lim_e, lim_de, mu_e, mu_de, tuple(fired), agg, outputs)
 
-    def surface(self, n: int = 41, e_range=None, de_range=None, limit: bool = True
-                ) -> ControlSurface:
+    def surface(self, n: int = 41, e_range: tuple[float, float] | None = None,
+                de_range: tuple[float, float] | None = None, limit: bool = True) -> ControlSurface:
         """Control surface of every output on an ``n`` x ``n`` grid.
 
         Parameters
@@ -381,7 +388,7 @@ def _rules_from(table):
 #: Position scheduler (Tables 1, 2): inputs e_p, de_p; one output set for K'_p, K'_i, K'_d.
 POSITION = FuzzyScheduler(
     name="position", e_name="e_p", de_name="de_p",
-    e_mf=_t.TABLE2_E, de_mf=_t.TABLE2_DE, rules=_rules_from(_t.TABLE1_RULES),
+    e_mf=np.array(_t.TABLE2_E), de_mf=np.array(_t.TABLE2_DE), rules=_rules_from(_t.TABLE1_RULES),
     outputs={"Kp": _t.TABLE2_OUT, "Ki": _t.TABLE2_OUT, "Kd": _t.TABLE2_OUT},
     universe=((-15.0, 15.0), (-75.0, 75.0)),
     output_sources={k: "Table 2, K'_p/K'_i/K'_d set" for k in ("Kp", "Ki", "Kd")},
@@ -390,7 +397,7 @@ POSITION = FuzzyScheduler(
 #: Force scheduler (Tables 3, 4): inputs e_f, de_f; K'_pm has Table 4's separate set.
 FORCE = FuzzyScheduler(
     name="force", e_name="e_f", de_name="de_f",
-    e_mf=_t.TABLE4_E, de_mf=_t.TABLE4_DE, rules=_rules_from(_t.TABLE3_RULES),
+    e_mf=np.array(_t.TABLE4_E), de_mf=np.array(_t.TABLE4_DE), rules=_rules_from(_t.TABLE3_RULES),
     outputs={"Kph": _t.TABLE4_OUT, "Kih": _t.TABLE4_OUT, "Kdh": _t.TABLE4_OUT,
              "Kpm": _t.TABLE4_KPM, "Kim": _t.TABLE4_OUT, "Kdm": _t.TABLE4_OUT},
     universe=((-15.0, 15.0), (-12.0, 12.0)),
