@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import control
 import numpy as np
 
@@ -20,6 +22,10 @@ from ..plant import Plant
 from .frequency import bandwidth, freqresp, log_grid, phase_bandwidth
 from .interconnect import broken_loop, closed_loop, closed_loop_poles, is_stable, loop_label
 from .margins import json_float
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
 
 __all__ = ["GangOfFour", "gang_of_four", "CommandResponse", "command_response",
            "command_system", "dc_gain"]
@@ -45,7 +51,7 @@ class GangOfFour:
         Unit of each function.
     """
 
-    def __init__(self, name, w, P, C, units):
+    def __init__(self, name: Any, w: Any, P: Any, C: Any, units: Any) -> None:
         self.name, self.w, self.P, self.C = name, w, P, C
         L = P * C
         self.S = 1.0 / (1.0 + L)
@@ -68,7 +74,7 @@ class GangOfFour:
         return {"loop": self.name, "units": self.units,
                 "peaks": {k: {"max": v[0], "at_rad_s": v[1]} for k, v in self.peaks().items()}}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """2x2 magnitude plots of S, T, PS, CS; returns the figure."""
         import matplotlib.pyplot as plt
         fig = fig or plt.figure(figsize=(9, 6), layout="constrained")
@@ -86,7 +92,7 @@ class GangOfFour:
 
 
 def gang_of_four(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop: str = "sha",
-                 other: str = "closed", w=None) -> GangOfFour:
+                 other: str = "closed", w: ArrayLike | None = None) -> GangOfFour:
     """Gang of four of one PID loop, the other loop closed or detached.
 
     Parameters
@@ -162,7 +168,7 @@ def _command_from_closed(cl, rc):
                       inputs=["theta_ref"], outputs=outs, name="command_response")
 
 
-def dc_gain(sys: control.StateSpace, output) -> float:
+def dc_gain(sys: control.StateSpace, output: str | int) -> float:
     """Steady-state gain ``-C A^-1 B + D`` of one output of a stable SISO-input model.
 
     Parameters
@@ -215,7 +221,21 @@ class CommandResponse:
         steady-state response.
     """
 
-    def __init__(self, **kw):
+    w: np.ndarray
+    theta: np.ndarray
+    fight: np.ndarray
+    bandwidth_3db_rad_s: float
+    bandwidth_90deg_rad_s: float
+    dc_theta: float
+    fight_peak: tuple[float, float]
+    t: np.ndarray
+    step_theta: np.ndarray
+    step_fight: np.ndarray
+    step_info: dict
+    fight_step_peak: float
+    stable: bool
+
+    def __init__(self, **kw: Any) -> None:
         self.__dict__.update(kw)
 
     def to_dict(self) -> dict:
@@ -232,36 +252,48 @@ class CommandResponse:
                 "fight_step_final_n_per_rad": json_float(self.step_fight[-1]),
                 "step_horizon_s": float(self.t[-1])}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """Bode magnitude/phase of theta_c/theta_ref, ``|F_fight/theta_ref|``, step responses."""
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 6), layout="constrained")
+
+        from .._plotting import wrapped_phase_deg
+        fig = fig or plt.figure(figsize=(11, 7), layout="constrained")
         (a, b), (c, d) = fig.subplots(2, 2)
-        a.semilogx(self.w, 20 * np.log10(np.abs(self.theta)))
-        a.axhline(-3, color="k", lw=0.5)
+        a.semilogx(self.w, 20 * np.log10(np.abs(self.theta)), label="theta_c/theta_ref")
+        a.axhline(-3, color="k", lw=0.5, label="-3 dB")
         a.set_ylabel("|theta_c/theta_ref| [dB]")
-        c.semilogx(self.w, np.degrees(np.unwrap(np.angle(self.theta))))
-        c.axhline(-90, color="k", lw=0.5)
-        c.set_ylabel("phase [deg]")
-        c.set_xlabel("frequency [rad/s]")
-        for ax, v in ((a, self.bandwidth_3db_rad_s), (c, self.bandwidth_90deg_rad_s)):
+        c.semilogx(*wrapped_phase_deg(self.w, self.theta), label="theta_c/theta_ref")
+        c.axhline(-90, color="k", lw=0.5, label="-90 deg")
+        c.set_ylim(-360, 0)
+        c.set_yticks(np.arange(-360, 1, 90))
+        c.set_ylabel("phase [deg], wrapped to [-360, 0)")
+        for ax, v, what in ((a, self.bandwidth_3db_rad_s, "-3 dB bandwidth"),
+                            (c, self.bandwidth_90deg_rad_s, "-90 deg bandwidth")):
             if v:
-                ax.axvline(v, color="C1", ls="--")
+                ax.axvline(v, color="C1", ls="--", label=f"{what} {v:.3g} rad/s")
+            ax.legend(fontsize=7, loc="lower left")
         b.loglog(self.w, np.abs(self.fight))
         b.set_ylim(np.abs(self.fight).max() * 1e-6, np.abs(self.fight).max() * 3)
         b.set_ylabel("|F_fight/theta_ref| [N/rad]")
-        d.plot(self.t, self.step_theta, label="theta_c [rad/rad]")
+        for ax in (a, b, c):
+            ax.set_xlabel("frequency [rad/s]")
+            ax.grid(True, alpha=0.3)
+        d.plot(self.t, self.step_theta, label="theta_c [rad/rad] (left)")
         d2 = d.twinx()
-        d2.plot(self.t, self.step_fight / 1e3, "C1", label="F_fight [kN/rad]")
+        d2.plot(self.t, self.step_fight / 1e3, "C1", lw=0.8, label="F_fight [kN/rad] (right)")
         d.set_xlabel("time [s]")
         d.set_ylabel("theta_c [rad/rad]")
         d2.set_ylabel("F_fight [kN/rad]", color="C1")
+        h1, l1 = d.get_legend_handles_labels()
+        h2, l2 = d2.get_legend_handles_labels()
+        d.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
         fig.suptitle("closed-loop command response (unit step of theta_ref)")
         return fig
 
 
-def command_response(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, w=None,
-                     t_final: float = 2.0, dt: float = 1e-4) -> CommandResponse:
+def command_response(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS,
+                     w: ArrayLike | None = None, t_final: float = 2.0, dt: float = 1e-4
+                    ) -> CommandResponse:
     """Closed-loop response to the pilot command: Bode, bandwidths, step metrics.
 
     Parameters

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -34,6 +35,9 @@ from .frozen import (
 from .interconnect import broken_loop_direct, is_stable
 from .margins import closed_loop_from_broken, json_float, margins_from_response
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["GainEnvelope", "gain_envelope", "envelope_points", "STATEMENT"]
 
@@ -90,7 +94,8 @@ class GainEnvelope:
     requirements : Requirements
     """
 
-    def __init__(self, points, is_corner, gm_db, pm_deg, ms, stable, ranges, requirements):
+    def __init__(self, points: Any, is_corner: Any, gm_db: Any, pm_deg: Any, ms: Any, stable: Any,
+                 ranges: Any, requirements: Any) -> None:
         self.points, self.is_corner = points, is_corner
         self.gm_db, self.pm_deg, self.ms, self.stable = gm_db, pm_deg, ms, stable
         self.ranges, self.requirements = ranges, requirements
@@ -99,7 +104,7 @@ class GainEnvelope:
         """Worst case per loop: min GM, min PM, max Ms and the ``K'`` where each occurs."""
         out = {}
         for loop in ("sha", "ema"):
-            d = {}
+            d: dict[str, Any] = {}
             for key, arr, fn in (("gain_margin_db", self.gm_db[loop], np.argmin),
                                  ("phase_margin_deg", self.pm_deg[loop], np.argmin),
                                  ("sensitivity_peak", self.ms[loop], np.argmax)):
@@ -123,10 +128,12 @@ class GainEnvelope:
                 "kprime_universe": list(KPRIME_UNIVERSE), "statement": STATEMENT,
                 "sample_time_s": self.requirements.sample_time_s}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """PM vs GM of every frozen point for both loops (corners marked); returns the figure."""
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 4.5), layout="constrained")
+
+        from .._plotting import legend_below
+        fig = fig or plt.figure(figsize=(10, 5.2), layout="constrained")
         axs = fig.subplots(1, 2)
         for ax, loop in zip(axs, ("sha", "ema"), strict=True):
             gm = np.where(np.isfinite(self.gm_db[loop]), self.gm_db[loop], np.nan)
@@ -136,12 +143,15 @@ class GainEnvelope:
             if np.any(~self.stable):
                 ax.scatter(gm[~self.stable], self.pm_deg[loop][~self.stable], s=40,
                            facecolors="none", edgecolors="r", label="closed loop unstable")
-            ax.axvline(self.requirements.gain_margin_db, color="k", ls="--", lw=0.6)
-            ax.axhline(self.requirements.phase_margin_deg, color="k", ls="--", lw=0.6)
+            req = self.requirements
+            ax.axvline(req.gain_margin_db, color="k", ls="--", lw=0.6,
+                       label=f"required GM {req.gain_margin_db:g} dB")
+            ax.axhline(req.phase_margin_deg, color="k", ls=":", lw=0.8,
+                       label=f"required PM {req.phase_margin_deg:g} deg")
             ax.set_xlabel("gain margin [dB]")
             ax.set_ylabel("phase margin [deg]")
             ax.set_title(f"loop {loop} (other loop closed)")
-            ax.legend(fontsize=7)
+            legend_below(ax, ncol=2, fontsize=7)
         fig.suptitle("frozen-gain envelope (necessary, not sufficient, for the scheduled loop)")
         return fig
 

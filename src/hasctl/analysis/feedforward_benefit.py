@@ -29,6 +29,8 @@ wrong.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..controllers.gains import GainSet
@@ -39,6 +41,12 @@ from ..plant import Plant, PlantOptions
 from .frequency import freqresp, log_grid
 from .interconnect import closed_loop
 from .perturb import PERTURBATIONS, perturbed
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
 
 __all__ = ["TRAJECTORY_OMEGA_RAD_S", "TRAJECTORY_ZETA", "trajectory_filter",
            "feedforward_filters", "FeedforwardAnalysis", "feedforward_analysis",
@@ -57,7 +65,7 @@ EVAL_FREQUENCIES_RAD_S = (1.0, 10.0, 40.0)
 """Frequencies [rad/s] at which the report tabulates the feed-forward benefit."""
 
 
-def trajectory_filter(w, omega: float = TRAJECTORY_OMEGA_RAD_S,
+def trajectory_filter(w: ArrayLike, omega: float = TRAJECTORY_OMEGA_RAD_S,
                       zeta: float = TRAJECTORY_ZETA) -> np.ndarray:
     """``x_tr/x_r (jw) = omega^2/(s^2 + 2 zeta omega s + omega^2)`` (Eq. 17, linear part) [-].
 
@@ -79,7 +87,7 @@ def trajectory_filter(w, omega: float = TRAJECTORY_OMEGA_RAD_S,
     return omega ** 2 / (s ** 2 + 2 * zeta * omega * s + omega ** 2)
 
 
-def feedforward_filters(w, params: HASParameters = TABLE5,
+def feedforward_filters(w: ArrayLike, params: HASParameters = TABLE5,
                         options: PlantOptions | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Frequency responses of the SHA and EMA feed-forward, ``u_ff/x_tr``.
 
@@ -145,7 +153,8 @@ class FeedforwardAnalysis:
         Same keys, ``F_fight/x_r`` [N/m].
     """
 
-    def __init__(self, w, error, fight, omega_tr, zeta_tr, factors):
+    def __init__(self, w: Any, error: Any, fight: Any, omega_tr: Any, zeta_tr: Any, factors: Any
+                ) -> None:
         self.w, self.error, self.fight = w, error, fight
         self.omega_tr, self.zeta_tr, self.factors = omega_tr, zeta_tr, factors
 
@@ -180,10 +189,12 @@ class FeedforwardAnalysis:
                           "fight_n_per_m": "N/m (F_fight/x_r)"},
                 "cases": rows}
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> Figure:
         """Tracking error and force fight vs frequency: no FF, nominal FF, perturbed plants."""
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 4.5), layout="constrained")
+
+        from .._plotting import legend_outside
+        fig = fig or plt.figure(figsize=(12, 4.5), layout="constrained")
         a, b = fig.subplots(1, 2)
         for key in self.error:
             if key in ("none", "ff") or key.startswith("none "):
@@ -195,22 +206,25 @@ class FeedforwardAnalysis:
             b.loglog(self.w, np.abs(self.fight[key]), c, label=lab)
         a.plot([], [], color="0.7", label="PID + nominal FF, plant +-10/20 %")
         for ax in (a, b):
-            ax.axvline(self.omega_tr, color="k", lw=0.5, ls=":")
+            ax.axvline(self.omega_tr, color="k", lw=0.5, ls=":",
+                       label="" if ax is b else f"omega_tr = {self.omega_tr:.3g} rad/s")
             ax.set_xlabel("frequency [rad/s]")
             top = max(np.abs(v).max() for v in (self.error if ax is a else self.fight).values())
             ax.set_ylim(top * 1e-7, top * 3)
         a.set_ylabel("|(x_tr - x_c)/x_r| [-]")
         b.set_ylabel("|F_fight/x_r| [N/m]")
-        a.legend(fontsize=7)
+        legend_outside(b, handles=a.get_legend_handles_labels()[0], fontsize=7)
         fig.suptitle(f"feed-forward benefit (trajectory omega_tr = {self.omega_tr:g} rad/s, "
                      f"zeta_tr = {self.zeta_tr:g})")
         return fig
 
 
-def feedforward_analysis(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS, w=None,
-                         *, omega_tr: float = TRAJECTORY_OMEGA_RAD_S,
-                         zeta_tr: float = TRAJECTORY_ZETA, factors=(0.8, 0.9, 1.1, 1.2),
-                         perturbations=tuple(PERTURBATIONS)) -> FeedforwardAnalysis:
+def feedforward_analysis(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
+                         w: ArrayLike | None = None, *, omega_tr: float = TRAJECTORY_OMEGA_RAD_S,
+                         zeta_tr: float = TRAJECTORY_ZETA,
+                         factors: Sequence[float] = (0.8, 0.9, 1.1, 1.2),
+                         perturbations: Sequence[str] = tuple(PERTURBATIONS)
+                        ) -> FeedforwardAnalysis:
     """Tracking error and force fight with and without feed-forward, nominal and perturbed plant.
 
     Parameters

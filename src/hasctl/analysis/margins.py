@@ -26,6 +26,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import control
 import numpy as np
@@ -37,6 +38,12 @@ from ..plant import Plant, ss_to_tf
 from .frequency import log_grid, response_function
 from .interconnect import broken_loop, loop_label
 from .realisation import realisation_check
+
+if TYPE_CHECKING:
+    from matplotlib.figure import FigureBase
+    from numpy.typing import ArrayLike
+
+    from .realisation import RealisationCheck
 
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
            "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float",
@@ -51,7 +58,7 @@ N_FULL, N_QUICK = 4000, 1500
 resolve the narrowest resonance (surface mode, relative half-width ~ zeta = 0.05)."""
 
 
-def json_float(v):
+def json_float(v: float | None) -> float | None:
     """``float(v)`` or None for inf/nan (JSON has no infinity).
 
     Parameters
@@ -69,7 +76,7 @@ def json_float(v):
     return v if math.isfinite(v) else None
 
 
-def disk_margin_from_sensitivity(S) -> tuple[float, float, float, float]:
+def disk_margin_from_sensitivity(S: np.ndarray) -> tuple[float, float, float, float]:
     """Symmetric (skew 0) disk margin from the sensitivity on a grid.
 
     Parameters
@@ -170,11 +177,11 @@ class LoopMargins:
     L: np.ndarray = field(default_factory=lambda: np.zeros(0, complex), repr=False)
     gains: dict = field(default_factory=dict)
     open_loop_unstable: int = 0
-    realisation: object = None
+    realisation: RealisationCheck | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units; inf -> None with ``*_infinite`` flags)."""
-        d = {"gain_margin_db": json_float(self.gain_margin_db),
+        d: dict[str, Any] = {"gain_margin_db": json_float(self.gain_margin_db),
              "gain_margin_infinite": bool(math.isinf(self.gain_margin_db)),
              "phase_margin_deg": json_float(self.phase_margin_deg),
              "phase_margin_infinite": bool(math.isinf(self.phase_margin_deg)),
@@ -209,7 +216,7 @@ class LoopMargins:
         from ..display import margins_html
         return margins_html(self)
 
-    def plot(self, fig=None):
+    def plot(self, fig: FigureBase | None = None) -> FigureBase:
         """Bode (magnitude, phase) and Nyquist plot of ``L`` with the margins marked.
 
         Returns
@@ -217,39 +224,46 @@ class LoopMargins:
         matplotlib.figure.Figure
         """
         import matplotlib.pyplot as plt
-        fig = fig or plt.figure(figsize=(10, 5), layout="constrained")
+
+        from .._plotting import legend_outside
+        fig = fig or plt.figure(figsize=(12, 5), layout="constrained")
         gs = fig.add_gridspec(2, 2)
         a_m, a_p, a_n = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[1, 0]), \
             fig.add_subplot(gs[:, 1])
         mag = 20 * np.log10(np.abs(self.L))
         ph = np.degrees(np.unwrap(np.angle(self.L)))
         ph -= 360 * np.round((ph[np.argmin(np.abs(mag))] + 180) / 360) if mag.size else 0
-        a_m.semilogx(self.w, mag)
-        a_m.axhline(0, color="k", lw=0.5)
-        a_p.semilogx(self.w, ph)
-        a_p.axhline(-180, color="k", lw=0.5)
+        a_m.semilogx(self.w, mag, label="L")
+        a_m.axhline(0, color="k", lw=0.5, label="0 dB")
+        a_p.semilogx(self.w, ph, label="L")
+        a_p.axhline(-180, color="k", lw=0.5, label="-180 deg")
         if math.isfinite(self.gain_crossover_rad_s):
             a_m.axvline(self.gain_crossover_rad_s, color="C1", ls="--",
-                        label=f"PM {self.phase_margin_deg:.1f} deg")
+                        label=f"gain crossover: PM {self.phase_margin_deg:.1f} deg")
             a_p.axvline(self.gain_crossover_rad_s, color="C1", ls="--")
         if math.isfinite(self.phase_crossover_rad_s):
             a_m.axvline(self.phase_crossover_rad_s, color="C2", ls=":",
-                        label=f"GM {self.gain_margin_db:.1f} dB")
+                        label=f"phase crossover: GM {self.gain_margin_db:.1f} dB")
             a_p.axvline(self.phase_crossover_rad_s, color="C2", ls=":")
         a_m.set_ylabel("|L| [dB]")
-        a_m.legend(fontsize=8)
+        legend_outside(a_m, fontsize=7)
         a_p.set_ylabel("phase L [deg]")
         a_p.set_xlabel("frequency [rad/s]")
-        sel = np.abs(self.L) < 5
-        a_n.plot(self.L.real[sel], self.L.imag[sel], "C0.", ms=1)
-        a_n.plot(self.L.real[sel], -self.L.imag[sel], "C0.", ms=1, alpha=0.3)
-        a_n.plot([-1], [0], "r+", ms=10)
+        # |L| >= 5 is off the plot: NaN there breaks the line instead of joining across
+        near = np.where(np.abs(self.L) < 5, self.L, np.nan)
+        a_n.plot(near.real, near.imag, "C0", lw=0.9, label="L(jw), w > 0")
+        a_n.plot(near.real, -near.imag, "C0", lw=0.9, alpha=0.35, label="L(jw), w < 0")
+        a_n.plot([-1], [0], "r+", ms=10, label="-1")
         t = np.linspace(0, 2 * np.pi, 200)
-        a_n.plot(np.cos(t), np.sin(t), "k", lw=0.4)
+        a_n.plot(np.cos(t), np.sin(t), "k", lw=0.4, label="unit circle")
         a_n.set_xlim(-3, 2)
         a_n.set_ylim(-2.5, 2.5)
         a_n.set_aspect("equal")
+        a_n.set_xlabel("Re L [-]")
+        a_n.set_ylabel("Im L [-]")
+        a_n.grid(True, alpha=0.3)
         a_n.set_title("Nyquist (|L| < 5)")
+        legend_outside(a_n, fontsize=7)
         fig.suptitle(f"loop {self.name}: L = C P")
         return fig
 
@@ -267,8 +281,9 @@ def _crossings(w, vals, scalar):
     return out
 
 
-def margins_from_response(Lfun: Callable, w=None, *, name: str = "loop", quick: bool = False,
-                          poles=None, gains: dict | None = None) -> LoopMargins:
+def margins_from_response(Lfun: Callable, w: np.ndarray | None = None, *, name: str = "loop",
+                          quick: bool = False, poles: ArrayLike | None = None,
+                          gains: dict | None = None) -> LoopMargins:
     """Margins of a loop from its frequency response function.
 
     Parameters
@@ -425,7 +440,8 @@ def loop_margins(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
         open_loop_unstable=int(np.sum(ol.real > 1e-9 * np.maximum(1.0, np.abs(ol)))))
 
 
-def scaled_loop_tf(sys: control.StateSpace, output="L") -> tuple[control.TransferFunction, float]:
+def scaled_loop_tf(sys: control.StateSpace, output: str | int = "L"
+                  ) -> tuple[control.TransferFunction, float]:
     """Slycot-free, time-scaled transfer function of a broken loop.
 
     Returns ``(tf, w0)`` with ``tf(s') = L(w0 s')``: the loop converted with
@@ -458,7 +474,7 @@ def scaled_loop_tf(sys: control.StateSpace, output="L") -> tuple[control.Transfe
     return control.tf(ns / ds[0], ds / ds[0]), w0
 
 
-def python_control_margins(sys: control.StateSpace, output="L") -> dict:
+def python_control_margins(sys: control.StateSpace, output: str | int = "L") -> dict:
     """Margins by python-control's ``stability_margins`` on a time-scaled transfer function.
 
     The loop is converted by :func:`scaled_loop_tf` (slycot-free, ``s = w0 s'``

@@ -13,6 +13,8 @@ reports the loop-at-a-time margins of both loops (other loop closed) and the
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..controllers.gains import GainSet
@@ -25,11 +27,23 @@ from .interconnect import broken_loop_direct, is_stable
 from .margins import closed_loop_from_broken, json_float, margins_from_response
 from .perturb import PERTURBATIONS, perturbed
 
-__all__ = ["SensitivityResult", "parameter_sensitivity", "METRICS", "LOAD_FRACTIONS"]
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.figure import Figure
+
+__all__ = ["SensitivityResult", "parameter_sensitivity", "METRICS", "METRIC_LABELS",
+           "LOAD_FRACTIONS"]
 
 METRICS = ("sha_gm_db", "sha_pm_deg", "sha_ms", "ema_gm_db", "ema_pm_deg", "ema_ms",
            "bandwidth_rad_s")
 """Metrics per case: SHA and EMA GM [dB], PM [deg], Ms [-]; command bandwidth [rad/s]."""
+
+METRIC_LABELS = {"sha_gm_db": ("SHA GM", "dB"), "sha_pm_deg": ("SHA PM", "deg"),
+                 "sha_ms": ("SHA Ms", "-"), "ema_gm_db": ("EMA GM", "dB"),
+                 "ema_pm_deg": ("EMA PM", "deg"), "ema_ms": ("EMA Ms", "-"),
+                 "bandwidth_rad_s": ("bandwidth", "rad/s")}
+"""(readable name, unit) of each of :data:`METRICS`."""
 
 LOAD_FRACTIONS = (0.0, 0.2, 0.4, 0.6, 0.8)
 """SHA operating load pressure as a fraction of supply pressure [-] (orifice valve law)."""
@@ -77,7 +91,7 @@ class SensitivityResult:
         SHA operating load pressures as fractions of the supply pressure [-] (orifice law).
     """
 
-    def __init__(self, nominal, cases, factors, load_fractions):
+    def __init__(self, nominal: Any, cases: Any, factors: Any, load_fractions: Any) -> None:
         self.nominal, self.cases = nominal, cases
         self.factors, self.load_fractions = factors, load_fractions
 
@@ -89,7 +103,7 @@ class SensitivityResult:
         """JSON-ready table: ``nominal`` and ``cases[param][factor] -> metrics``."""
         def clean(m):
             return {k: (bool(v) if k == "stable" else json_float(v)) for k, v in m.items()}
-        cases = {}
+        cases: dict = {}
         for (p, f), m in self.cases.items():
             cases.setdefault(p, {})[f"{f:g}"] = clean(m)
         return {"metrics": list(METRICS), "units": {
@@ -105,8 +119,10 @@ class SensitivityResult:
         vals = [m[metric] for (p, _), m in self.cases.items() if p == param]
         return float(np.min(vals)), float(np.max(vals))
 
-    def plot(self, fig=None, metrics=("sha_pm_deg", "ema_gm_db", "ema_pm_deg",
-                                      "bandwidth_rad_s")):
+    def plot(self, fig: Figure | None = None,
+             metrics: Any = ("sha_pm_deg", "ema_gm_db", "ema_pm_deg",
+                                  "bandwidth_rad_s")
+            ) -> Figure:
         """Tornado plot: change of each metric from nominal over each parameter's range."""
         import matplotlib.pyplot as plt
         fig = fig or plt.figure(figsize=(11, 5), layout="constrained")
@@ -123,16 +139,18 @@ class SensitivityResult:
             ax.barh(y, np.subtract(hi, lo), left=lo, color="C0")
             ax.axvline(0, color="k", lw=0.6)
             ax.set_yticks(y, [params[i] for i in order])
-            ax.set_title(f"{met}\n(nominal {nom:.3g})", fontsize=9)
-            ax.set_xlabel("change from nominal")
+            name, unit = METRIC_LABELS[met]
+            ax.set_title(f"{name}\n(nominal {nom:.3g} {unit})", fontsize=9)
+            ax.set_xlabel(f"change from nominal [{unit}]")
         fig.suptitle(f"parameter sensitivity (factors {', '.join(f'{f:g}' for f in self.factors)}"
                      f"; orifice load pressure 0..{max(self.load_fractions):g} p_s)")
         return fig
 
 
 def parameter_sensitivity(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS, *,
-                          factors=(0.8, 0.9, 1.1, 1.2), load_fractions=LOAD_FRACTIONS,
-                          quick: bool = False) -> SensitivityResult:
+                          factors: Sequence[float] = (0.8, 0.9, 1.1, 1.2),
+                          load_fractions: Sequence[float] = LOAD_FRACTIONS, quick: bool = False
+                         ) -> SensitivityResult:
     """Margins and bandwidth as plant parameters vary one at a time.
 
     Parameters

@@ -8,9 +8,13 @@ the study's numbers.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..study.faults import STRATEGIES, steady_fight_reduction, strategy_summary
 from .figures import save_figure
+
+if TYPE_CHECKING:
+    from ..study.faults import FaultStudy
 
 __all__ = ["render_fault_report", "fault_lines", "fault_table", "FAULT_COLUMNS"]
 
@@ -75,7 +79,7 @@ def fault_table(kind: str, rows: dict) -> list[str]:
     return lines
 
 
-def fault_lines(study, figs: dict, small=None) -> list[str]:
+def fault_lines(study: FaultStudy, figs: dict, small: FaultStudy | None = None) -> list[str]:
     """The text of ``faults.md``.
 
     Parameters
@@ -210,7 +214,7 @@ def _meaning(study) -> list[str]:
 
 def _figure(kind: str, ser: dict, rows: dict):
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
     labels = (("theta_c", "theta_c [mrad]"), ("F_fight", "F_fight [kN]"),
               ("F_s", "F_s [kN]"), ("F_m", "F_m [kN]"))
     for s in STRATEGIES:
@@ -234,14 +238,18 @@ def _figure(kind: str, ser: dict, rows: dict):
     for ax, (_key, lab) in zip(axes, labels, strict=True):
         ax.set_ylabel(lab)
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=6, ncol=2)
     axes[-1].set_xlabel("t [s]  (dotted: reconfiguration)")
+    # one legend for the figure, under the axes (it covers no curve); the first axes hold
+    # every label, the healthy reference too
+    h, lab = axes[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=3, fontsize=7)
     fig.suptitle(f"{kind}: surface, force fight, actuator forces")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.07, 1.0, 1.0))
     return fig
 
 
-def render_fault_report(study, folder, small=None) -> dict:
+def render_fault_report(study: FaultStudy, folder: str | Path, small: FaultStudy | None = None
+                       ) -> dict:
     """Write ``faults.md`` and ``fault_<kind>.png`` into ``folder``.
 
     Parameters

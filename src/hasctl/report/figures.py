@@ -5,11 +5,18 @@ matplotlib is imported inside the functions (physics never imports plotting).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
 __all__ = ["PAPER_FIGURES", "comparison_figure", "write_paper_figures", "check_figure_path",
            "save_figure"]
 
 
-def check_figure_path(path, what: str = "--out") -> str:
+def check_figure_path(path: str | Path, what: str = "--out") -> str:
     """Refuse a figure file matplotlib cannot write, before any work.
 
     Parameters
@@ -44,7 +51,7 @@ def check_figure_path(path, what: str = "--out") -> str:
     return fmt
 
 
-def save_figure(fig, path, dpi: int = 110) -> None:
+def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> None:
     """Write a figure atomically (a temporary file in the same folder, then a rename).
 
     Parameters
@@ -91,10 +98,11 @@ PAPER_FIGURES = (
 )
 """(stem, paper figure number, scenario, quantity, title) of each comparison figure."""
 
-_STYLE = {"pid": {"color": "tab:red", "ls": "-", "label": "pid (PSO-tuned)"},
-          "classical": {"color": "tab:blue", "ls": "-.",
-                        "label": "classical (trajectory + feed-forward + PID)"},
-          "intelligent": {"color": "k", "ls": "--", "label": "intelligent (PSO-tuned ranges)"}}
+_STYLE: dict[str, dict[str, Any]] = {
+    "pid": {"color": "tab:red", "ls": "-", "label": "pid (PSO-tuned)"},
+    "classical": {"color": "tab:blue", "ls": "-.",
+                  "label": "classical (trajectory + feed-forward + PID)"},
+    "intelligent": {"color": "k", "ls": "--", "label": "intelligent (PSO-tuned ranges)"}}
 """Line style of each compared strategy (drawn in this order when present)."""
 
 
@@ -113,7 +121,7 @@ def _regions(ax, scenario):
         ax.text(x, y, txt, ha="center", va="top", fontsize="small", color="0.3")
 
 
-def comparison_figure(runs: dict, quantity: str, title: str = ""):
+def comparison_figure(runs: dict, quantity: str, title: str = "") -> Figure:
     """One paper-style comparison plot of a scenario.
 
     Parameters
@@ -133,7 +141,9 @@ def comparison_figure(runs: dict, quantity: str, title: str = ""):
         Regions: initial (before the load), jerk load (load window), after.
     """
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7.5, 3.6))
+
+    from .._plotting import legend_below
+    fig, ax = plt.subplots(figsize=(7.5, 4.4))
     first = runs["pid"]
     if quantity == "tracking":
         ax.plot(first.t, first.signal("theta_ref"), color="0.5", lw=1.0, label="command")
@@ -156,18 +166,24 @@ def comparison_figure(runs: dict, quantity: str, title: str = ""):
     if quantity == "error":
         # the step's initial 30 mrad error would hide the rest: scale to t > 0.2 s
         import numpy as np
-        late = [np.max(np.abs((runs[k].signal("theta_ref") - runs[k].signal("theta_c"))
-                              [runs[k].t > 0.2])) for k in _keys(runs)]
+        err = {k: runs[k].signal("theta_ref") - runs[k].signal("theta_c") for k in _keys(runs)}
+        late = [np.max(np.abs(e[runs[k].t > 0.2])) for k, e in err.items()]
         lim = 1.25 * max(max(late), 0.1)
         ax.set_ylim(-lim, lim)
+        peak = max(np.max(np.abs(e)) for e in err.values())
+        if peak > lim:  # say where and how far the curves leave the axes
+            ax.text(0.995, 0.02, f"clipped at +-{lim:.3g} mrad (scaled to t > 0.2 s); "
+                    f"largest error {peak:.3g} mrad", transform=ax.transAxes, ha="right",
+                    va="bottom", fontsize="x-small", color="0.25",
+                    bbox={"facecolor": "white", "edgecolor": "0.6", "alpha": 0.85})
     _regions(ax, first.scenario)
-    ax.legend(loc="lower right", fontsize="small")
+    legend_below(ax, ncol=2)
     ax.set_title(title, fontsize="medium")
     fig.tight_layout()
     return fig
 
 
-def write_paper_figures(runs: dict, out_dir, dpi: int = 100) -> dict:
+def write_paper_figures(runs: dict, out_dir: Path, dpi: int = 100) -> dict:
     """Write the six comparison PNGs of :data:`PAPER_FIGURES`.
 
     Parameters
