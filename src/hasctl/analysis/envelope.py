@@ -39,6 +39,8 @@ from .requirements import DEFAULT_REQUIREMENTS, Requirements
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from ..controllers.gains import GainSet
+
 __all__ = ["GainEnvelope", "gain_envelope", "envelope_points", "STATEMENT"]
 
 STATEMENT = ("Frozen-gain stability is necessary, not sufficient, for stability of the "
@@ -199,7 +201,7 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
     ms = {k: np.empty(len(points)) for k in ("sha", "ema")}
     stable = np.empty(len(points), bool)
     for j, kp in enumerate(points):
-        gains = ranges.gains_at(kp[:3], kp[3:])
+        gains: GainSet | LoopControllers = ranges.gains_at(kp[:3], kp[3:])
         if controllers:
             gains = LoopControllers.of(gains, **controllers)
         for loop in ("sha", "ema"):
@@ -217,7 +219,7 @@ def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGE
             gm[loop][j] = m.gain_margin_db
             pm[loop][j] = m.phase_margin_deg
             ms[loop][j] = m.sensitivity_peak
-    for d in (gm, pm):
-        for v in d.values():
+    for table in (gm, pm):
+        for v in table.values():
             v[~np.isfinite(v)] = math.inf
     return GainEnvelope(points, is_corner, gm, pm, ms, stable, ranges, requirements)

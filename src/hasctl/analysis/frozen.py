@@ -44,6 +44,7 @@ from .margins import margins_from_response
 if TYPE_CHECKING:
     import control
 
+    from ..controllers.lti import LoopControllers
     from ..controllers.strategies import Strategy
     from ..parameters import HASParameters
     from ..plant.options import PlantOptions
@@ -64,8 +65,9 @@ class FrozenGains:
 
     Attributes
     ----------
-    gains : GainSet
-        Position PIDs [A/m, V/m, ...] with their derivative corners [rad/s].
+    gains : GainSet or LoopControllers
+        Position PIDs [A/m, V/m, ...] with their derivative corners [rad/s], or a loop's
+        own LTI block in place of its PID (:class:`hasctl.controllers.lti.LoopControllers`).
     force : tuple or None
         ``((kp, ki, kd) SHA [A/N, A/(N s), A s/N], (kp, ki, kd) EMA [V/N, ...],
         omega_f [rad/s])`` when the force loops are on, else ``None``.
@@ -73,7 +75,7 @@ class FrozenGains:
         Which point of the envelope this is.
     """
 
-    gains: GainSet
+    gains: GainSet | LoopControllers
     force: tuple | None = None
     label: str = ""
 

@@ -43,6 +43,8 @@ from ..plant import Plant
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
+    from ..controllers.lti import LoopControllers
+
 __all__ = ["LOOPS", "OTHER", "PASSIVE", "loop_label", "pid_ss", "closed_loop", "broken_loop",
            "survivor_closed_loop",
            "broken_loop_direct",
@@ -295,7 +297,7 @@ def is_stable(poles: ArrayLike, tol: float = 1e-9) -> bool:
     return bool(np.all(poles.real < -tol * np.maximum(1.0, np.abs(poles))))
 
 
-def broken_loop_direct(lin: control.StateSpace, gains: GainSet, loop: str = "sha"
+def broken_loop_direct(lin: control.StateSpace, gains: GainSet | LoopControllers, loop: str = "sha"
                        ) -> control.StateSpace:
     """Same as ``broken_loop(..., other="closed")`` by direct matrix assembly (fast path).
 

@@ -27,6 +27,7 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -328,7 +329,7 @@ class LTIController:
 
     def to_dict(self) -> dict:
         """JSON/TOML-ready dict: ``A, B, C, D`` (lists), ``inputs``, ``dt`` when discrete."""
-        out = {"A": [list(r) for r in self.A], "B": [list(r) for r in self.B],
+        out: dict[str, Any] = {"A": [list(r) for r in self.A], "B": [list(r) for r in self.B],
                "C": [list(r) for r in self.C], "D": [list(r) for r in self.D],
                "inputs": list(self.inputs)}
         if self.dt is not None:
@@ -640,8 +641,8 @@ class LoopControllers:
         Label.
     """
 
-    sha: object
-    ema: object
+    sha: Any
+    ema: Any
     name: str = "custom"
 
     def __post_init__(self):
@@ -676,7 +677,7 @@ class LoopControllers:
             Label (default ``gains.name``).
         """
         return cls(sha if sha is not None else gains.sha, ema if ema is not None else gains.ema,
-                   name or getattr(gains, "name", "custom"))
+                   str(name or getattr(gains, "name", "custom")))
 
     @classmethod
     def from_strategy(cls, strategy) -> LoopControllers:

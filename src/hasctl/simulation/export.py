@@ -320,7 +320,7 @@ def _meta_checked(meta) -> dict:
     if meta.get("format") != FORMAT_ID:
         raise ParameterError(f"meta.format = {shorten(meta.get('format'))}; allowed "
                              f"'{FORMAT_ID}'")
-    out = {}
+    out: dict[str, object] = {}
     for key, kind in META_FIELDS:
         if key not in meta:
             continue
