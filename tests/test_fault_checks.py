@@ -141,8 +141,15 @@ def test_intelligent_sensor_bias_steady_fight_from_the_integrators(kind):
     hand_kn = hand * 1e-3
     # the healthy step has settled at the onset: within 0.1 % of its 30 mrad
     assert case.theta_healthy_onset == pytest.approx(30.0, rel=1e-3)
-    # no limit, no limited fuzzy input, no anti-windup: the linear derivation applies
-    assert not np.any(case.counts), dict(zip(COUNT_NAMES, case.counts, strict=True))
+    # no actuator limit and no anti-windup hold: the loop is linear but for the scheduling,
+    # whose gains the derivation reads at the end of the run. A fuzzy input may saturate
+    # for a few samples in a transient (the step or the fault onset; the set tuned under
+    # the discrete standard has a 40x larger derivative input gain g_de: 2-3 samples), which
+    # moves the gains only while it lasts; 10 samples (1 ms) of 30 000 bound it
+    counts = dict(zip(COUNT_NAMES, case.counts, strict=True))
+    assert not any(counts[k] for k in ("lim_isv", "lim_xsv", "lim_um", "lim_im", "aw_sha",
+                                       "aw_ema")), counts
+    assert all(v <= 10 for k, v in counts.items() if k.startswith("fzlim")), counts
     # Tolerance from the slowest plant-visible pole sigma of the loop frozen at the end
     # gains (-1.26 rad/s sha, -1.29 ema; the fight's tail is seen to shrink 3.5x per
     # second, the same rate): the deviation from the steady value decays like

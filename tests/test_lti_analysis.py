@@ -116,12 +116,16 @@ def _user_plant():
 def test_user_loop_margins_equal_python_control_on_the_users_own_loop():
     L = control.ss(LEAD_LAG) * _user_plant()
     r = loop_transfer_margins(L, name="ema-lead-lag")
-    gm, pm, _sm, _wpc, wgc, _ = control.stability_margins(control.tf(L))
-    # python-control's polynomial margins on the unscaled tf vs the frequency-response
-    # search: conditioning of a 10th-order polynomial in SI units, 1e-5
-    assert r.margins.gain_margin_db == pytest.approx(20 * np.log10(gm), rel=1e-5)
-    assert r.margins.phase_margin_deg == pytest.approx(pm, rel=1e-5)
-    assert r.margins.gain_crossover_rad_s == pytest.approx(wgc, rel=1e-5)
+    # python-control's margins of an frd of the user's own L, evaluated by python-control
+    # (StateSpace.__call__) on 5000 points per decade: its linear interpolation between
+    # points limits the agreement to ~1e-4 (tolerance 1e-3). (The polynomial method on
+    # control.tf(L) overflows in SI units for this 10th-order loop.)
+    w = np.logspace(-3, 5, 40001)
+    gm, pm, _sm, _wpc, wgc, _ = control.stability_margins(
+        control.frd(np.squeeze(L(1j * w)), w))
+    assert r.margins.gain_margin_db == pytest.approx(20 * np.log10(gm), rel=1e-3)
+    assert r.margins.phase_margin_deg == pytest.approx(pm, rel=1e-3)
+    assert r.margins.gain_crossover_rad_s == pytest.approx(wgc, rel=1e-3)
     # and hasctl's broken loop with the LTI controller gives the same loop
     _same_margins(r.margins, loop_margins(None, LoopControllers.of(GAINS, ema=LEAD_LAG), "ema"),
                   1e-6)

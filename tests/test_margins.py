@@ -120,14 +120,21 @@ def test_has_loops_against_python_control(loop, other):
     assert m.phase_margin_deg == pytest.approx(pm, rel=1e-3)
     assert m.gain_margin_db == pytest.approx(20 * math.log10(gm), rel=1e-3)
     assert m.stable
-    # (3) disk margin: python-control's disk_margins on the scaled TF vs ours from S, on
-    # the same grid (w/w0 for the scaled TF); the TF's ~1e-6 conversion error dominates
-    tf, w0 = scaled_loop_tf(sys)
+    # (3) disk margin: python-control's disk_margins on the scaled TF (w/w0) vs ours from
+    # S on the same grid. The TF conversion of the 12-state SI-scaled loop carries up to
+    # ~2e-3 relative error near 600 rad/s with the discrete-standard pid (asserted below;
+    # ~1e-6 with earlier sets), which moves the disk margin by ~1e-4 (measured 1.25e-4
+    # for closed-sha): 5e-4. The TF's own response gives python-control's value to 1e-9
     wd = w[::4]
+    Ld = freqresp(sys, wd, 0, "L")
+    alpha, _, _, ph = disk_margin_from_sensitivity(1 / (1 + Ld))
+    tf, w0 = scaled_loop_tf(sys)
+    Lt = np.squeeze(tf(1j * wd / w0))
+    assert np.max(np.abs(Lt / Ld - 1)) < 2.5e-3
     dm, _, dpm = control.disk_margins(tf, wd / w0, skew=0.0)
-    alpha, _, _, ph = disk_margin_from_sensitivity(1 / (1 + freqresp(sys, wd, 0, "L")))
-    assert alpha == pytest.approx(dm, rel=1e-4)
-    assert ph == pytest.approx(dpm, rel=1e-4)
+    assert disk_margin_from_sensitivity(1 / (1 + Lt))[0] == pytest.approx(dm, rel=1e-9)
+    assert alpha == pytest.approx(dm, rel=5e-4)
+    assert ph == pytest.approx(dpm, rel=5e-4)
 
 
 def test_hand_tuned_coupled_loop_physics():

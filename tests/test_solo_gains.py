@@ -65,15 +65,18 @@ def test_solo_gains_meet_requirement_second_path(loop):
 
 
 def test_stored_gains_fail_where_expected_and_mutation():
-    """Today's SHA gains fail with the EMA free-wheeling (PM 12.6 deg): the second path agrees.
+    """The tuned pair's SHA gains fail with the EMA free-wheeling (PM ~12 deg): the FRD path
+    agrees with the interconnect path of loop_margins (other = "passive").
 
     Mutations tried on the stored file: EMA solo kp x 1.2 -> PM 40.0 deg by this path,
     the requirement test above fails; SHA solo kd x 0.5 -> PM 45.9 deg, still meets the
     requirement, but the comparison with the stored margins (47.0 deg) fails.
     """
+    from hasctl.analysis.margins import loop_margins
     gm_db, pm, _ = _frd_margins("sha", DEFAULT_GAINS.sha)
     assert pm < DEFAULT_REQUIREMENTS.phase_margin_deg
-    assert pm == pytest.approx(12.59, abs=0.05)  # the value in results.json, 0.05 deg FRD
+    ref = loop_margins(Plant(), DEFAULT_GAINS, "sha", "passive").phase_margin_deg
+    assert pm == pytest.approx(ref, abs=0.05)   # FRD interpolation vs brentq: 0.05 deg
 
 
 def test_shaped_gains_is_a_c_of_s_over_b():

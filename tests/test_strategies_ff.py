@@ -104,9 +104,12 @@ def test_schedulers_update_at_schedule_rate_and_hold_in_between():
     p = pack_parameters(TABLE5, PlantOptions())
     out = np.zeros(N_OUT)
     gains = []
+    # the scaled error g_e e from 2 to 7.4: inside the fuzzy input universe [-10, 10] at
+    # every sample, so that K' moves with the error (a saturated input would hold it)
+    e0 = 2.0 / st.scaling.g_e
     for k in range(25):
         x = np.zeros(8)
-        x[0] = -2.0e-4 * (1 + 0.1 * k)        # error changes every sample
+        x[0] = -e0 * (1 + 0.1 * k)            # error changes every sample
         controller_step(0.0, _meas(x, p), p, cp, cs, *tables, out)
         gains.append(out[O_GAIN0])
     gains = np.array(gains)
@@ -119,7 +122,7 @@ def test_schedulers_update_at_schedule_rate_and_hold_in_between():
     g2 = []
     for k in range(5):
         x = np.zeros(8)
-        x[0] = -2.0e-4 * (1 + 0.1 * k)
+        x[0] = -e0 * (1 + 0.1 * k)
         controller_step(0.0, _meas(x, p), p, cp2, cs2, *tables2, out)
         g2.append(out[O_GAIN0])
     assert len(set(g2)) == 5

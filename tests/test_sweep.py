@@ -229,8 +229,13 @@ def test_frequency_report_has_discrete_margins_and_validation(tmp_path):
     res = json.loads((out / "results.json").read_text())
     for loop in ("sha", "ema"):
         d = res["loops"][loop]["discrete"]
-        # the continuous keys (the realisation check is of the continuous model only)
-        assert set(res["loops"][loop]) - {"discrete", "realisation"} == set(d)
+        # the continuous keys (the realisation check is of the continuous model only), and
+        # the robustness standard's verdict on this loop
+        assert set(res["loops"][loop]) - {"discrete", "realisation"} == set(d) - {
+            "requirement"}
+        rq = d["requirement"]
+        assert rq["passed"] == (d["gain_margin_db"] >= 6.0 and d["phase_margin_deg"] >= 45.0
+                                and d["closed_loop_stable"])
         # the discrete loop's margin, recomputed on the dense grid (the same function is
         # checked against the hand-assembled loop above); the half-sample delay costs gain
         # margin: discrete below continuous
