@@ -11,6 +11,18 @@ from __future__ import annotations
 
 import html
 import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
+
+    from .analysis.margins import LoopMargins
+    from .controllers.strategies import Strategy
+    from .parameters import HASParameters
+    from .plant.coupled import Plant
+    from .simulation.results import SimulationResult
+    from .simulation.timeseries import TimeSeries
+    from .study.comparison import ComparisonResult
 
 __all__ = ["table", "parameters_html", "plant_html", "strategy_html", "result_html",
            "series_html", "margins_html", "comparison_html", "signals_markdown"]
@@ -29,7 +41,8 @@ def _text(v) -> str:
     return html.escape(str(v))
 
 
-def table(rows, header, caption: str | None = None) -> str:
+def table(rows: Iterable[Sequence[object]], header: Sequence[str],
+          caption: str | None = None) -> str:
     """An HTML table.
 
     Parameters
@@ -57,7 +70,7 @@ def _details(summary: str, inner: str) -> str:
     return f"<details><summary>{html.escape(summary)}</summary>{inner}</details>"
 
 
-def parameters_html(params) -> str:
+def parameters_html(params: HASParameters) -> str:
     """Parameter set: every field (section.name, symbol, value, unit) and the derived
     quantities (:func:`hasctl.parameters.derived_quantities`).
 
@@ -83,7 +96,7 @@ def parameters_html(params) -> str:
             + _details("derived quantities", table(derived, ("quantity", "value", "unit"))))
 
 
-def plant_html(plant) -> str:
+def plant_html(plant: Plant) -> str:
     """Plant: its parameter set and options, and the linear plant's eigen-modes.
 
     Parameters
@@ -105,7 +118,7 @@ def plant_html(plant) -> str:
                     "modes of the linear plant (zero load pressure)"))
 
 
-def strategy_html(strategy) -> str:
+def strategy_html(strategy: Strategy) -> str:
     """Strategy: components, rates, the position PIDs (units from
     :func:`hasctl.controllers.gains.gain_unit`) and, when scheduled, the gain ranges.
 
@@ -155,7 +168,7 @@ def _signal_rows(names, units, values):
                                                                               strict=True)]
 
 
-def result_html(res) -> str:
+def result_html(res: SimulationResult) -> str:
     """Simulation result: what was run, the metrics (units in their names) and, folded,
     every signal with its unit and final value.
 
@@ -186,7 +199,7 @@ def result_html(res) -> str:
     return out
 
 
-def series_html(ts) -> str:
+def series_html(ts: TimeSeries) -> str:
     """Loaded time series: its facts and every signal with its unit and final value.
 
     Parameters
@@ -205,7 +218,7 @@ def series_html(ts) -> str:
             + table(rows, ("signal", "unit", "final value")))
 
 
-def margins_html(m) -> str:
+def margins_html(m: LoopMargins) -> str:
     """Loop margins: classical, delay, sensitivity-peak and disk margins with units.
 
     Parameters
@@ -235,7 +248,7 @@ def margins_html(m) -> str:
     return table(rows, ("", "value", "unit"), caption)
 
 
-def comparison_html(c) -> str:
+def comparison_html(c: ComparisonResult) -> str:
     """The comparison: the six headline metrics per scenario and strategy, and the paper's
     claims (paper and our intelligent/PID ratios, whether each holds here).
 

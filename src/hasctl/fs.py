@@ -28,6 +28,7 @@ from .errors import ParameterError
 
 if TYPE_CHECKING:
     from collections.abc import Iterator
+    from typing import IO
 
 __all__ = ["atomic_directory", "atomic_open", "atomic_write_text", "display_path",
            "output_folder", "check_file_target", "check_folder_target", "new_file_mode",
@@ -296,7 +297,7 @@ def atomic_write_text(path: str | Path, text: str) -> None:
 
 
 @contextlib.contextmanager
-def atomic_open(path, mode: str = "wb"):
+def atomic_open(path: str | Path, mode: str = "wb") -> Iterator[IO[Any]]:
     """Context manager: an open temporary file that replaces ``path`` on success.
 
     For writers that stream into a file object (``numpy.savez``, ``scipy.io.savemat``,

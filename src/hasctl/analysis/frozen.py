@@ -42,7 +42,10 @@ from .interconnect import is_stable
 from .margins import margins_from_response
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     import control
+    from numpy.typing import ArrayLike
 
     from ..controllers.lti import LoopControllers
     from ..controllers.strategies import Strategy
@@ -396,7 +399,7 @@ def plant_visible_poles(A_cl: np.ndarray, fg: FrozenGains, dt: float | None = No
     return _visible(A_cl, neutral_controller_modes(fg))
 
 
-def equivalent_poles(z, dt: float) -> np.ndarray:
+def equivalent_poles(z: ArrayLike, dt: float) -> np.ndarray:
     """Continuous poles ``log(z)/dt`` of discrete poles ``z`` [rad/s].
 
     Stable ``|z| < 1`` maps to ``Re < 0``. A pole at ``z = 0`` exactly (a state that one
@@ -444,7 +447,8 @@ def _visible(A_cl, N) -> np.ndarray:
     return np.linalg.eigvals(Bm[r:, r:])
 
 
-def loop_frequency_function(A, b, c, d, dt: float | None = None):
+def loop_frequency_function(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float,
+                            dt: float | None = None) -> Callable[[np.ndarray], np.ndarray]:
     """``w -> L(jw)`` (``L(e^{j w dt})`` with ``dt`` [s]) of ``L = c (xI - A)^-1 b + d``.
 
     Balanced (diagonal similarity, SI entries span 15 decades), then through an

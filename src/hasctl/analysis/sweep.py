@@ -290,7 +290,7 @@ def strategy_loop_response(loop: str, w: ArrayLike, strategy: Strategy,
                              "single loop; allowed a fixed-gain strategy")
     lin = Plant(params, PlantOptions() if options is None else options).linear()
     A, b, c, d, _ = frozen_loop(lin, params, frozen_gains(strategy), loop, dt)
-    return loop_frequency_function(A, b, c, d, dt)(w)
+    return loop_frequency_function(A, b, c, d, dt)(np.asarray(w, dtype=float))
 
 
 def command_response_linear(w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,

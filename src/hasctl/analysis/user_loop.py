@@ -80,7 +80,8 @@ def _hidden(full, reduced, tol=1e-6):
     return tuple(out)
 
 
-def loop_transfer_margins(L, *, name: str = "loop", quick: bool = False) -> UserLoopMargins:
+def loop_transfer_margins(L: control.StateSpace | control.TransferFunction, *, name: str = "loop",
+                          quick: bool = False) -> UserLoopMargins:
     """Margins of a user's SISO loop transfer ``L(s)`` (negative feedback, ``S = 1/(1+L)``).
 
     Parameters

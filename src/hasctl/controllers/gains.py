@@ -229,7 +229,8 @@ def pid_matrices(kp: float, ki: float, kd: float, omega_d: float
             np.array([[ki, -kd * wd * wd]]), np.array([[kp + kd * wd]]))
 
 
-def discrete_pid_matrices(kp: float, ki: float, kd: float, omega_d: float, dt: float):
+def discrete_pid_matrices(kp: float, ki: float, kd: float, omega_d: float, dt: float
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Discrete state-space matrices of the PID exactly as the compiled kernel runs it.
 
     ``u_k = kp e_k + I_k + kd d_k`` with ``d_k = a d_{k-1} + b (e_k - e_{k-1})`` (Tustin

@@ -27,11 +27,20 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import HasctlWarning, ParameterError, shorten
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    import control
+    from numpy.typing import ArrayLike
+
+    from .gains import GainSet
+    from .strategies import Strategy
 
 __all__ = ["LTIController", "LoopControllers", "lti_controller", "controller_from_table",
            "minimal_realisation", "INPUTS", "LOOP_SIGNALS", "CONTROLLER_KEYS"]
@@ -81,7 +90,9 @@ def _orth_krylov(A, B, tol):
     return basis
 
 
-def minimal_realisation(A, B, C, D, tol: float = MINREAL_TOL):
+def minimal_realisation(A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike,
+                        tol: float = MINREAL_TOL
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
     """Remove the uncontrollable and unobservable states of ``(A, B, C, D)``.
 
     Parameters
@@ -224,7 +235,7 @@ class LTIController:
         """Number of states of the (minimal) realisation."""
         return len(self.A)
 
-    def matrices(self):
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(A, B, C, D)`` as float arrays (shapes (n, n), (n, m), (1, n), (1, m))."""
         n, m = self.n_states, len(self.inputs)
         return (np.array(self.A, dtype=float).reshape(n, n),
@@ -232,7 +243,7 @@ class LTIController:
                 np.array(self.C, dtype=float).reshape(1, n),
                 np.array(self.D, dtype=float).reshape(1, m))
 
-    def discrete(self, dt: float):
+    def discrete(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The block run by the compiled loop at sample period ``dt``.
 
         Parameters
@@ -272,7 +283,7 @@ class LTIController:
         Ad, Bd, Cd, Dd, _ = cont2discrete((A, B, C, D), dt, method="bilinear")
         return Ad, Bd, Cd, Dd
 
-    def ss(self, name: str | None = None):
+    def ss(self, name: str | None = None) -> control.StateSpace:
         """The controller as a named ``control.StateSpace`` for the linear analyses.
 
         Inputs ``e_s`` (``F_s``, ``v_s``) or ``e_m`` (...), output ``c_sv`` [A] or ``c_m`` [V]
@@ -304,7 +315,7 @@ class LTIController:
         return control.ss(A, B, C, D, inputs=[sig[i] for i in self.inputs],
                           outputs=[sig["u"]], name=name or f"lti_{self.loop}")
 
-    def freqresp(self, w):
+    def freqresp(self, w: ArrayLike) -> np.ndarray:
         """``C(j w)`` from the error [A/m or V/m] at frequencies ``w`` [rad/s].
 
         Parameters
@@ -414,7 +425,8 @@ def _tf_realisation(loop, num, den, source):
     return A, B, C, np.array([[d0]])
 
 
-def lti_controller(sys, loop: str, inputs=("e",), *, source: str = "controller"
+def lti_controller(sys: control.StateSpace | control.TransferFunction | LTIController,
+                   loop: str, inputs: Sequence[str] = ("e",), *, source: str = "controller"
                    ) -> LTIController:
     """An :class:`LTIController` from a python-control LTI object.
 
@@ -501,7 +513,7 @@ def _real_list(loop, key, v, source):
     return arr
 
 
-def controller_from_table(table, loop: str, source: str = "strategy",
+def controller_from_table(table: dict, loop: str, source: str = "strategy",
                           base_dir: Path | None = None) -> LTIController:
     """An :class:`LTIController` from a strategy TOML ``[controllers.<loop>]`` table.
 
@@ -664,7 +676,8 @@ class LoopControllers:
                                      "loop; allowed: one for this loop")
 
     @classmethod
-    def of(cls, gains, sha=None, ema=None, name: str | None = None) -> LoopControllers:
+    def of(cls, gains: GainSet | LoopControllers, sha: Any = None, ema: Any = None,
+           name: str | None = None) -> LoopControllers:
         """``gains``' PIDs with the loops given replaced (a strategy's: :meth:`from_strategy`).
 
         Parameters
@@ -680,7 +693,7 @@ class LoopControllers:
                    str(name or getattr(gains, "name", "custom")))
 
     @classmethod
-    def from_strategy(cls, strategy) -> LoopControllers:
+    def from_strategy(cls, strategy: Strategy) -> LoopControllers:
         """The position controllers a (fixed-gain) strategy runs: its LTI blocks or PIDs."""
         return cls.of(strategy.gains, strategy.sha_controller, strategy.ema_controller,
                       strategy.name)

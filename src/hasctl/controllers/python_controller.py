@@ -106,7 +106,7 @@ class PythonController:
         """The hold block's input (the loop's error; its weight is zero)."""
         return ("e",)
 
-    def discrete(self, dt: float):
+    def discrete(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The hold block through which the callable's command enters the compiled loop.
 
         One state ``h``, ``h[k+1] = h[k]``, output ``u[k] = h[k]`` (``A = C = 1``,
@@ -154,7 +154,7 @@ def _qualified(obj) -> str:
     return f"{mod}.{name}" if mod else name
 
 
-def checked_command(u, loop: str, name: str, t: float) -> float:
+def checked_command(u: object, loop: str, name: str, t: float) -> float:
     """The callable's return value as a float, or a one-line error (never clipped).
 
     Parameters

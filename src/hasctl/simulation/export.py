@@ -86,7 +86,7 @@ def check_matlab_name(name: str) -> str:
 
 # ------------------------------------------------------------------ writers
 
-def write(series: TimeSeries, path, fmt: str | None = None) -> Path:
+def write(series: TimeSeries, path: str | Path, fmt: str | None = None) -> Path:
     """Write ``series`` in ``fmt`` (default: from the suffix of ``path``).
 
     Parameters
@@ -110,7 +110,7 @@ def write(series: TimeSeries, path, fmt: str | None = None) -> Path:
     return {"csv": write_csv, "npz": write_npz, "mat": write_mat}[fmt](series, path)
 
 
-def write_csv(series: TimeSeries, path) -> Path:
+def write_csv(series: TimeSeries, path: str | Path) -> Path:
     """Write the CSV layout (module docstring; 9 significant digits).
 
     Parameters
@@ -133,7 +133,7 @@ def write_csv(series: TimeSeries, path) -> Path:
     return path
 
 
-def write_npz(series: TimeSeries, path) -> Path:
+def write_npz(series: TimeSeries, path: str | Path) -> Path:
     """Write the ``.npz`` layout (module docstring; exact float64, compressed).
 
     Parameters
@@ -158,7 +158,7 @@ def write_npz(series: TimeSeries, path) -> Path:
     return path
 
 
-def write_mat(series: TimeSeries, path) -> Path:
+def write_mat(series: TimeSeries, path: str | Path) -> Path:
     """Write the ``.mat`` layout (module docstring; exact float64, compressed).
 
     Parameters
@@ -190,7 +190,7 @@ def write_mat(series: TimeSeries, path) -> Path:
 
 # ------------------------------------------------------------------ reader
 
-def load_result(path) -> TimeSeries:
+def load_result(path: str | Path) -> TimeSeries:
     """Read a time series written by :func:`write` (``.npz``, ``.mat`` or ``.csv``).
 
     Parameters

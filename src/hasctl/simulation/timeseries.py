@@ -10,9 +10,17 @@ run (:data:`META_FIELDS`). :meth:`SimulationResult.series
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ParameterError, shorten, suggest
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    import pandas as pd
+    from numpy.typing import ArrayLike
 
 __all__ = ["TimeSeries", "META_FIELDS", "TIME_NAME"]
 
@@ -50,7 +58,8 @@ class TimeSeries:
         Names not unique, ``t`` not first, sizes that do not match.
     """
 
-    def __init__(self, names, units, data, meta=None):
+    def __init__(self, names: Iterable[str], units: Iterable[str], data: ArrayLike,
+                 meta: dict | None = None) -> None:
         names, units = tuple(str(n) for n in names), tuple(str(u) for u in units)
         data = np.asarray(data, dtype=float)
         if not names or names[0] != TIME_NAME:
@@ -98,7 +107,7 @@ class TimeSeries:
             raise ParameterError(unknown_signal_message(name, self.names))
         return self.data[self.names.index(name)]
 
-    def to_pandas(self):
+    def to_pandas(self) -> pd.DataFrame:
         """The series as a :class:`pandas.DataFrame`: one column per signal (``t`` first),
         the units in ``df.attrs["units"]`` and :attr:`meta` in ``df.attrs["meta"]``.
 
