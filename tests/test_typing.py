@@ -15,16 +15,10 @@ from pathlib import Path
 
 import hasctl
 
-# Files being edited on other branches while the API was annotated (issue 16): their
-# signatures are annotated when those branches are merged (the lead removes them from this
-# list and from the mypy override in pyproject.toml at the same time).
-ALLOWED_UNANNOTATED = (
-    "hasctl.simulation.results",
-    "hasctl.simulation.engine",
-    "hasctl.controllers.strategies",
-    "hasctl.controllers.kernels",  # the package and every module in it
-    "hasctl.commands.simulate",
-)
+# Modules exempt from the check (none: every public callable is annotated, the compiled
+# kernels included - numba ignores annotations). A module added here needs a comment saying
+# why, and the same exemption in pyproject.toml's [tool.mypy] overrides.
+ALLOWED_UNANNOTATED: tuple[str, ...] = ()
 
 
 def _modules():

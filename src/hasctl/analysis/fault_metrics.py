@@ -171,6 +171,7 @@ def fault_metrics(faulted: SimulationResult, healthy: SimulationResult) -> dict:
         Metric name -> value ([mrad], [kN], [s]; None where the module docstring says).
     """
     _check_pair(faulted, healthy)
+    assert faulted.scenario.fault is not None  # for the type checker: _check_pair refused None
     t = faulted.t
     t_f = faulted.scenario.fault.time
     after = t >= t_f - 1e-9 * faulted.scenario.dt

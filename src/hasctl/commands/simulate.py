@@ -39,6 +39,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from .._toml import read_toml
 from ..controllers.strategies import STRATEGIES, get_strategy, load_strategy, strategy_from_dict
@@ -49,12 +50,15 @@ from ..simulation.export import FORMATS
 from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario, scenario_from_dict
 from . import add_params_option
 
+if TYPE_CHECKING:
+    import argparse
+
 __all__ = ["register", "prepare", "run", "run_config", "log_every_for_rate"]
 
 _CONFIG_KEYS = ("scenario", "strategy", "params", "log_every", "options", "design")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``simulate`` subcommand.
 
     Parameters
@@ -136,8 +140,9 @@ def _resolve(value, names, getter, loader, from_dict, kind, base_dir):
                          f"{suggest(value, names)} nor a file; names: {', '.join(names)}")
 
 
-def run_config(scenario=None, strategy=None, params_file=None, config=None, log_every=None,
-               design_params=None):
+def run_config(scenario: str | None = None, strategy: str | None = None,
+               params_file: str | None = None, config: str | None = None,
+               log_every: int | None = None, design_params: str | None = None) -> tuple:
     """Resolve a run from command-line values and an optional config file.
 
     Parameters
@@ -183,6 +188,7 @@ def run_config(scenario=None, strategy=None, params_file=None, config=None, log_
             raise ParameterError(f"config: params = {shorten(cfg['params'])} must be a "
                                  "parameter file "
                                  "name (a string, relative to the config file)")
+        assert base is not None  # for the type checker: cfg is read only with its folder
         params = load_parameters(base / cfg["params"])
     else:
         params = TABLE5
@@ -233,7 +239,7 @@ def _options(opts, where) -> PlantOptions:
     return PlantOptions(**opts)
 
 
-def prepare(args):
+def prepare(args: argparse.Namespace) -> tuple:
     """Check every input of ``hasctl simulate`` before the run (files, values, output folder).
 
     Parameters
@@ -328,7 +334,7 @@ def _from_montecarlo(args):
     return sc, st, params, PlantOptions(), le, None
 
 
-def log_every_for_rate(sample_rate: float, log_rate, n_samples: int) -> int:
+def log_every_for_rate(sample_rate: float, log_rate: float, n_samples: int) -> int:
     """The logging decimation that keeps the time series at ``log_rate``.
 
     Parameters
@@ -414,7 +420,7 @@ def _precheck(strategy, params, options, force: bool) -> None:
                           "run gives meaningless numbers); --force runs it anyway")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Entry point of ``hasctl simulate``.
 
     Parameters
@@ -438,7 +444,8 @@ def run(args) -> int:
     from ..simulation.engine import simulate
     from ..simulation.export import write as write_series
     from ..study.paper import PAPER_METRICS
-    folder = output_folder(args.out, "simulate") if args.out else contextlib.nullcontext()
+    folder: contextlib.AbstractContextManager[Any] = (
+        output_folder(args.out, "simulate") if args.out else contextlib.nullcontext())
     with folder as out:
         res = simulate(sc, st, params, opts, log_every=le, design=design)
         met = res.to_dict(series=False)

@@ -59,6 +59,7 @@ import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from .._toml import read_toml, replace_from_table
 from ..errors import (
@@ -223,7 +224,7 @@ class Strategy:
         flags = (self.trajectory, self.feedforward, self.fuzzy, self.force_loop)
         return tuple(c for c, f in zip(COMPONENTS, flags, strict=True) if f)
 
-    def replace(self, **changes) -> Strategy:
+    def replace(self, **changes: Any) -> Strategy:
         """Return a copy with fields replaced (validated again; unknown names refused)."""
         return checked_replace(self, changes)
 
@@ -392,7 +393,7 @@ _KEYS = ("base", "name", "trajectory", "feedforward", "fuzzy", "force_loop", "ff
 _DESIGN_KEYS = ("name", "params", "options")
 
 
-def design_from_dict(data, source: str = "design") -> DesignModel:
+def design_from_dict(data: dict, source: str = "design") -> DesignModel:
     """Build a design model from a ``[design]`` table.
 
     Parameters
@@ -461,8 +462,8 @@ def _controllers(table, source, base_dir) -> dict:
     return out
 
 
-def strategy_from_dict(data: dict, source: str = "strategy", bases=None,
-                       base_dir=None) -> Strategy:
+def strategy_from_dict(data: dict, source: str = "strategy", bases: dict | None = None,
+                       base_dir: str | Path | None = None) -> Strategy:
     """Build a strategy from a dict (the TOML layout of the module docstring).
 
     Parameters
@@ -520,7 +521,7 @@ def strategy_from_dict(data: dict, source: str = "strategy", bases=None,
     return base.replace(**kw)
 
 
-def load_strategy(path) -> Strategy:
+def load_strategy(path: str | Path) -> Strategy:
     """Read a strategy from a TOML file (layout in the module docstring).
 
     Parameters

@@ -23,6 +23,7 @@ the same sampled-data loop in ``tests/test_engine_reference.py``.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 from llvmlite import ir
@@ -91,7 +92,7 @@ from ..plant.layout import (
 from ..plant.options import PlantOptions
 from ..plant.rhs import connection_forces, held, limit_flags
 from ..plant.sensors import corrupt, measure
-from .discrete import N_Z, Z_DF, Z_F, Z_UM, Z_XSV
+from .discrete import N_Z, Z_DF, Z_F, Z_UM, Z_XSV, Discretisation
 from .divergence import describe_crossing
 from .job import DEFAULT_OPTIONS, MIN_SAMPLES_PER_MODE, NO_NOISE, Job, fastest_mode_hz, prepare
 from .layout import (
@@ -123,6 +124,9 @@ from .load import trapezoid
 from .metrics import accumulate, new_accumulators
 from .plant_step import Q_TAYLOR, fault_rk4_step, hybrid_step, rk4_step
 from .scenarios import Scenario
+
+if TYPE_CHECKING:
+    from .results import SimulationResult
 
 __all__ = ["simulate", "prepare", "Job", "MIN_SAMPLES_PER_MODE", "fastest_mode_hz",
            "DEFAULT_OPTIONS"]
@@ -534,9 +538,10 @@ class _PythonLoops:
 
 
 def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TABLE5,
-             options: PlantOptions = DEFAULT_OPTIONS, log_every: int = 1,
+             options: PlantOptions = DEFAULT_OPTIONS, log_every: int | None = 1,
              max_wall_time: float = 600.0, max_samples: int = 100_000_000,
-             design: DesignModel | None = None, monitor: MonitorSettings | None = None):
+             design: DesignModel | None = None, monitor: MonitorSettings | None = None
+             ) -> SimulationResult:
     """Simulate one scenario with one strategy on the nonlinear plant.
 
     Parameters
@@ -602,7 +607,7 @@ def simulate(scenario: Scenario, strategy: Strategy, params: HASParameters = TAB
     acc = new_accumulators()
     stats = np.zeros(N_STATS)
     lim = np.zeros(1, dtype=np.int64)
-    dc = job.disc if job.disc is not None else _NO_DISC
+    dc: Discretisation | _NoDisc = job.disc if job.disc is not None else _NO_DISC
     r_c = params.surface.radius
     sens_on = job.sensors_on
     noise = job.sensor_noise if sens_on else NO_NOISE

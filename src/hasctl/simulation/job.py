@@ -26,7 +26,7 @@ from ..plant.faults import F_BYPASS, F_INHIBIT, FAULT_CODES, PLANT_FAULTS
 from ..plant.layout import N_STATES, pack_parameters
 from ..plant.options import PlantOptions
 from ..plant.sensor_model import N_SENSOR, noise_samples
-from .discrete import discretise
+from .discrete import Discretisation, discretise
 from .divergence import divergence_bounds
 from .faults import PRESSURE_FAULTS, pack_fault
 from .injection import pack_injection
@@ -148,18 +148,18 @@ class Job:
     lp: np.ndarray
     dt: float
     x0: np.ndarray
-    mode: int = 1
-    disc: object = None
-    bounds: np.ndarray | None = None
-    sensors_on: int = 0
-    sensor_noise: np.ndarray | None = None
-    sensor_quanta: np.ndarray | None = None
-    fault: np.ndarray | None = None
-    monitor: np.ndarray | None = None
-    cp_solo: np.ndarray | None = None
-    reference: np.ndarray | None = None
-    injection: np.ndarray | None = None
-    inject_channel: int = 0
+    mode: int
+    disc: Discretisation | None
+    bounds: np.ndarray
+    sensors_on: int
+    sensor_noise: np.ndarray
+    sensor_quanta: np.ndarray
+    fault: np.ndarray
+    monitor: np.ndarray
+    cp_solo: np.ndarray
+    reference: np.ndarray
+    injection: np.ndarray
+    inject_channel: int
 
     @property
     def n_samples(self) -> int:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,14 @@ from ..errors import ParameterError, shorten, suggest
 from ..plant.layout import P_IM_MAX, P_ISV_MAX, P_UM_MAX, STATE_NAMES
 from .layout import COUNT_NAMES, LOG_COLUMNS, STAT_NAMES
 from .metrics import compute_metrics, finish_metrics
+
+if TYPE_CHECKING:
+    import control
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from .job import Job
+    from .timeseries import TimeSeries
 
 __all__ = ["SimulationResult", "SIGNALS", "STATE_LABELS", "INPUT_LABELS", "OUTPUT_LABELS"]
 
@@ -86,8 +95,10 @@ class SimulationResult:
         :attr:`events` reads it.
     """
 
-    def __init__(self, job, log, counts, log_every, final_state, wall_time, accumulators=None,
-                 stats=None, monitor_state=None):
+    def __init__(self, job: Job, log: np.ndarray | None, counts: np.ndarray, log_every: int,
+                 final_state: np.ndarray, wall_time: float,
+                 accumulators: np.ndarray, stats: np.ndarray,
+                 monitor_state: np.ndarray | None = None) -> None:
         self.job = job
         self.monitor_state = monitor_state
         self.accumulators = accumulators
@@ -187,7 +198,7 @@ class SimulationResult:
     def __contains__(self, name) -> bool:
         return isinstance(name, str) and name in UNITS
 
-    def series(self):
+    def series(self) -> TimeSeries:
         """The logged signals as a :class:`~hasctl.simulation.timeseries.TimeSeries`
         (every row of :data:`SIGNALS`, in its unit) with the run's facts in ``meta``
         (scenario, strategy, loop and log rates [Hz], decimation, provenance)."""
@@ -201,7 +212,7 @@ class SimulationResult:
         return TimeSeries(names, [UNITS[n] for n in names],
                           np.vstack([self.signal(n) for n in names]), meta)
 
-    def to_pandas(self):
+    def to_pandas(self) -> pd.DataFrame:
         """The signals as a :class:`pandas.DataFrame` (python-control's ``to_pandas``): one
         column per row of :data:`SIGNALS` (time is column ``t`` [s]), units in
         ``df.attrs["units"]``, the run's facts in ``df.attrs["meta"]``.
@@ -213,7 +224,7 @@ class SimulationResult:
         """
         return self.series().to_pandas()
 
-    def to_npz(self, path) -> Path:
+    def to_npz(self, path: str | Path) -> Path:
         """Write the signals to a NumPy ``.npz`` file, atomically (exact float64;
         layout in :mod:`hasctl.simulation.export`; read back with
         :func:`~hasctl.simulation.export.load_result`).
@@ -230,7 +241,7 @@ class SimulationResult:
         from .export import write_npz
         return write_npz(self.series(), path)
 
-    def to_mat(self, path) -> Path:
+    def to_mat(self, path: str | Path) -> Path:
         """Write the signals to a MATLAB ``.mat`` file, atomically: one column vector per
         signal named as in :data:`SIGNALS` (``t``, ``theta_c``, ...), a struct ``units``
         and a struct ``meta`` (layout in :mod:`hasctl.simulation.export`).
@@ -353,7 +364,7 @@ class SimulationResult:
         """``{"name [unit]": array}`` of every signal in :data:`SIGNALS`."""
         return {f"{n} [{u}]": self.signal(n) for n, u, _s, _c in SIGNALS}
 
-    def to_csv(self, path) -> Path:
+    def to_csv(self, path: str | Path) -> Path:
         """Write one column per signal, header ``name [unit]`` (e.g. ``theta_c [mrad]``),
         then one comment line (``# ...``) naming what was run (:meth:`provenance`);
         written atomically (:mod:`hasctl.simulation.export`).
@@ -410,7 +421,7 @@ class SimulationResult:
             d["series"] = {k: v.tolist() for k, v in self.columns().items()}
         return d
 
-    def plot(self, fig=None):
+    def plot(self, fig: Figure | None = None) -> control.ControlPlot:
         """Surface angle, tracking error, force fight and commands against time.
 
         Parameters

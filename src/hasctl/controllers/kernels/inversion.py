@@ -23,6 +23,8 @@ of the surface's inertia and air-spring load (:func:`predicted_share`).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..._jit import njit
 from ...plant.layout import (
     P_AREA,
@@ -46,11 +48,14 @@ from ...plant.layout import (
     P_SHARE_S,
 )
 
+if TYPE_CHECKING:
+    import numpy as np
+
 __all__ = ["ff_sha", "ff_ema", "predicted_share"]
 
 
 @njit
-def ff_sha(v, a, j, f, df, d):
+def ff_sha(v: float, a: float, j: float, f: float, df: float, d: np.ndarray) -> float:
     """SHA feed-forward valve current [A] (corrected Eq. 18).
 
     Parameters
@@ -77,7 +82,7 @@ def ff_sha(v, a, j, f, df, d):
 
 
 @njit
-def ff_ema(v, a, j, f, df, d):
+def ff_ema(v: float, a: float, j: float, f: float, df: float, d: np.ndarray) -> float:
     """EMA feed-forward motor voltage [V] (corrected Eq. 19).
 
     Parameters
@@ -105,7 +110,8 @@ def ff_ema(v, a, j, f, df, d):
 
 
 @njit
-def predicted_share(x, v, a, j, d):
+def predicted_share(x: float, v: float, a: float, j: float, d: np.ndarray
+                    ) -> tuple[float, float, float, float]:
     """Predicted load force of each actuator and its rate along the trajectory.
 
     Parameters

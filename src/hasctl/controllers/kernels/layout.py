@@ -10,10 +10,14 @@ declared by name and size; the indices follow from the declarations.
 from __future__ import annotations
 
 import functools
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...errors import ParameterError
+
+if TYPE_CHECKING:
+    from ..strategies import Strategy
 
 __all__ = ["CP_BLOCKS", "CS_BLOCKS", "OUTPUT_NAMES", "OUTPUT_UNITS", "N_CP", "N_CSTATE",
            "N_OUT", "OUT_GAINS", "OUT_AW", "OUT_FZLIM", "FZ_BLOCKS", "pack_controller",
@@ -118,7 +122,7 @@ FZ_BLOCKS = (("position", ("Kp", "Ki", "Kd")),
 rows of the fuzzy output table ``fz_out`` in this order (9 rows)."""
 
 
-def fuzzy_tables():
+def fuzzy_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The fuzzy schedulers as arrays for the compiled step.
 
     Returns
@@ -170,7 +174,8 @@ def _shared_fuzzy_tables():
     return out
 
 
-def pack_controller(strategy, dt: float):
+def pack_controller(strategy: Strategy, dt: float
+                    ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...]]:
     """Pack a strategy for :func:`~hasctl.controllers.kernels.step.controller_step`.
 
     Parameters

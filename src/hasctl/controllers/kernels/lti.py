@@ -16,7 +16,12 @@ set. docs/controllers.md.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..._jit import njit
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["lti_output", "lti_update"]
 
@@ -30,7 +35,8 @@ def _input(j, sel2, sel3, e, f, v):
 
 
 @njit
-def lti_output(cp, h, cs, e, f, v):
+def lti_output(cp: np.ndarray, h: int, cs: np.ndarray, e: float, f: float, v: float
+               ) -> float:
     """Output ``u = C x + D w`` of the block whose header starts at ``cp[h]``.
 
     Parameters
@@ -64,7 +70,8 @@ def lti_output(cp, h, cs, e, f, v):
 
 
 @njit
-def lti_update(cp, h, cs, e, f, v, u_total, u_max, limits_on):
+def lti_update(cp: np.ndarray, h: int, cs: np.ndarray, e: float, f: float, v: float,
+               u_total: float, u_max: float, limits_on: bool) -> bool:
     """Advance the block's state by one sample, with conditional state hold.
 
     Parameters

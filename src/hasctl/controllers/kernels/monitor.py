@@ -82,7 +82,8 @@ def _count(c, above):
 
 
 @njit(inline="always")
-def monitor_step(k, y, xs_hat, xm_hat, act_s, act_m, mp, ms):
+def monitor_step(k: int, y: np.ndarray, xs_hat: float, xm_hat: float, act_s: bool,
+                 act_m: bool, mp: np.ndarray, ms: np.ndarray) -> int:
     """One sample of the monitors; returns the action (:data:`ACT_NONE`, ``ACT_SHA``,
     ``ACT_EMA``: the lane to passivate now).
 

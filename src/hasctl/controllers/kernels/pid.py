@@ -35,7 +35,7 @@ __all__ = ["tustin_coefficients", "filtered_rate", "pid_output", "pid_integrate"
 
 
 @njit
-def tustin_coefficients(omega_d, dt):
+def tustin_coefficients(omega_d: float, dt: float) -> tuple[float, float]:
     """Coefficients ``(a, b)`` of the Tustin derivative filter ``omega_d s/(s + omega_d)``.
 
     Parameters
@@ -55,7 +55,7 @@ def tustin_coefficients(omega_d, dt):
 
 
 @njit
-def filtered_rate(d_prev, e, e_prev, a, b):
+def filtered_rate(d_prev: float, e: float, e_prev: float, a: float, b: float) -> float:
     """The filtered error rate of this sample: ``d = a d_prev + b (e - e_prev)``.
 
     Parameters
@@ -76,7 +76,7 @@ def filtered_rate(d_prev, e, e_prev, a, b):
 
 
 @njit
-def pid_output(e, integral, d, kp, kd):
+def pid_output(e: float, integral: float, d: float, kp: float, kd: float) -> float:
     """PID output ``K_p e + I + K_d d`` for this sample (paper Eq. 20).
 
     Parameters
@@ -99,7 +99,8 @@ def pid_output(e, integral, d, kp, kd):
 
 
 @njit
-def pid_integrate(integral, e, ki, dt, u_total, u_max, limits_on):
+def pid_integrate(integral: float, e: float, ki: float, dt: float, u_total: float,
+                  u_max: float, limits_on: bool) -> tuple[float, bool]:
     """Advance the integral unless the command is saturated in the error's direction.
 
     Parameters

@@ -143,7 +143,8 @@ def _range(cp, i, kq):
 
 
 @njit(inline="always")
-def position_errors(x_r, y, cp, cs):
+def position_errors(x_r: float, y: np.ndarray, cp: np.ndarray, cs: np.ndarray
+                    ) -> tuple[float, float]:
     """The position errors ``(e_s, e_m)`` [m] of the sample :func:`controller_step` is about
     to run: ``x_ref - x_s``, ``x_ref - x_m`` with ``x_ref`` the trajectory state
     ``cs[S_TR]`` (trajectory on) or the command ``x_r`` [m], ``y`` the measurements.
@@ -156,7 +157,9 @@ def position_errors(x_r, y, cp, cs):
 
 
 @njit(inline="always")
-def controller_step(x_r, y, d, cp, cs, fz_in, fz_rules, fz_out, fz_same, out):
+def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs: np.ndarray,
+                    fz_in: np.ndarray, fz_rules: np.ndarray, fz_out: np.ndarray,
+                    fz_same: np.ndarray, out: np.ndarray) -> None:
     """One controller sample: commands ``out[O_USV] = u_sv`` [A], ``out[O_UM] = u_m`` [V].
 
     Parameters

@@ -14,7 +14,7 @@ __all__ = ["trajectory_gains", "trajectory_derivs", "sample_jerk", "trajectory_s
 
 
 @njit
-def trajectory_gains(omega, zeta):
+def trajectory_gains(omega: float, zeta: float) -> tuple[float, float]:
     """The generator's gains ``(omega / (2 zeta), 2 zeta omega)`` [1/s, rad/s].
 
     Packed once per run (:func:`hasctl.controllers.kernels.layout.pack_controller`), so
@@ -24,7 +24,8 @@ def trajectory_gains(omega, zeta):
 
 
 @njit
-def trajectory_derivs(x_tr, v_tr, x_r, omega, zeta, v_max, a_max, r_rate=0.0):
+def trajectory_derivs(x_tr: float, v_tr: float, x_r: float, omega: float, zeta: float,
+                      v_max: float, a_max: float, r_rate: float = 0.0) -> tuple[float, float]:
     """Acceleration and jerk of the generator at state ``(x_tr, v_tr)`` (Eq. 17).
 
     Parameters
@@ -65,7 +66,8 @@ def _derivs(x_tr, v_tr, x_r, kv, ka, v_max, a_max, r_rate):
 
 
 @njit(inline="always")
-def sample_jerk(x_tr, v_tr, x_r, x_r_prev, dt, kv, ka, vm, am):
+def sample_jerk(x_tr: float, v_tr: float, x_r: float, x_r_prev: float, dt: float, kv: float,
+                ka: float, vm: float, am: float) -> tuple[float, float]:
     """Acceleration and sample-averaged jerk at a controller sample.
 
     Parameters
@@ -94,7 +96,8 @@ def sample_jerk(x_tr, v_tr, x_r, x_r_prev, dt, kv, ka, vm, am):
 
 
 @njit(inline="always")
-def trajectory_step(x0, v0, x_r, dt, dt6, kv, ka, vm, am):
+def trajectory_step(x0: float, v0: float, x_r: float, dt: float, dt6: float, kv: float,
+                    ka: float, vm: float, am: float) -> tuple[float, float]:
     """The generator's state one sample later (classical RK4).
 
     Parameters
@@ -127,7 +130,7 @@ def trajectory_step(x0, v0, x_r, dt, dt6, kv, ka, vm, am):
 
 
 @njit
-def generate(x_r, dt, tp):
+def generate(x_r: np.ndarray, dt: float, tp: np.ndarray) -> np.ndarray:
     """Run the generator over ``x_r`` [m]: rows ``x_tr, v_tr, a_tr, j_tr`` [SI] per sample;
     ``tp = [omega, zeta, v_max, a_max]`` (:meth:`TrajectoryParams.as_array`)."""
     n = x_r.shape[0]
