@@ -28,7 +28,7 @@ from hasctl.analysis.margins import loop_margins
 from hasctl.controllers import LoopControllers, get_strategy, lti_controller
 from hasctl.simulation.scenarios import get_scenario
 
-parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+parser = argparse.ArgumentParser(description="Lead-lag controller for the EMA loop")
 parser.add_argument("--out", type=Path, default=None,
                     help="output folder (default: a new temporary folder)")
 args, _unknown = parser.parse_known_args()      # sphinx-gallery passes its own arguments
