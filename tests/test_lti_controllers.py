@@ -168,3 +168,19 @@ def test_anti_windup_holds_state_at_the_limit():
                           duration=0.3), st)
     aw = dict(zip(COUNT_NAMES, r.counts, strict=True))
     assert aw["aw_sha"] > 0
+
+
+def test_provenance_names_the_loop_that_runs_its_own_controller():
+    """A run's provenance (simulate --json, the CSV comment line) says which loop ran the
+    user's block instead of the PID it would otherwise name."""
+    s = control.tf("s")
+    blk = lti_controller(15000.0 * (1 + s / 300.0) / (1 + s / 3000.0), "ema", source="test")
+    st = get_strategy("pid").replace(name="pid+ema-lead", ema_controller=blk)
+    sc = Scenario("tiny", Command("step", amplitude=1e-4), JerkLoad(enabled=False),
+                  duration=0.002)
+    p = simulate(sc, st, TABLE5, log_every=0).provenance()
+    assert p["controllers"]["sha"] == "pid"
+    assert p["controllers"]["ema"].startswith(f"lti ({blk.n_states} states")
+    assert "ema loop: lti" in simulate(sc, st, TABLE5, log_every=0).provenance_line()
+    assert "controllers" not in simulate(sc, get_strategy("pid"), TABLE5,
+                                         log_every=0).provenance()

@@ -385,16 +385,23 @@ class SimulationResult:
         """What was run, by name: scenario, strategy, gain set (with its source file),
         design model (with where it came from), plant parameters and options."""
         g = self.strategy.gains
-        return {"scenario": self.scenario.name, "strategy": self.strategy.name,
-                "gains": {"name": g.name, "source": g.source},
-                "design_model": {"name": self.design.name, "source": self.job.design_source},
-                "plant": {"name": self.params.name, "options": self.options.to_dict()}}
+        out = {"scenario": self.scenario.name, "strategy": self.strategy.name,
+               "gains": {"name": g.name, "source": g.source},
+               "design_model": {"name": self.design.name, "source": self.job.design_source},
+               "plant": {"name": self.params.name, "options": self.options.to_dict()}}
+        if self.strategy.has_lti:       # a loop runs the user's own controller, not its PID
+            out["controllers"] = {loop: _controller_label(getattr(self.strategy,
+                                                                  f"{loop}_controller"))
+                                  for loop in ("sha", "ema")}
+        return out
 
     def provenance_line(self) -> str:
         """:meth:`provenance` as one line (the CSV's comment line, the CLI's text)."""
         p = self.provenance()
         o = p["plant"]["options"]
-        return (f"scenario {p['scenario']}; strategy {p['strategy']}; gains "
+        own = "".join(f"; {k} loop: {v}" for k, v in p.get("controllers", {}).items()
+                      if v != "pid")
+        return (f"scenario {p['scenario']}; strategy {p['strategy']}{own}; gains "
                 f"{p['gains']['name']} ({p['gains']['source']}); design model "
                 f"{p['design_model']['name']} (from the {p['design_model']['source']}); "
                 f"plant {p['plant']['name']} (valve law {o['valve_law']}, efficiency "
@@ -466,3 +473,13 @@ class SimulationResult:
 
 
 assert set(STATE_LABELS) <= set(UNITS) and set(INPUT_LABELS) <= set(UNITS)
+
+
+def _controller_label(c) -> str:
+    """What runs a position loop: ``"pid"``, or the user's controller and where it came from."""
+    if c is None:
+        return "pid"
+    if hasattr(c, "n_states"):
+        kind = "discrete" if c.dt is not None else "continuous, Tustin at the loop period"
+        return f"lti ({c.n_states} states, {kind}; {c.source or 'given'})"
+    return f"python callable ({getattr(c, 'fn', c)!r})"
