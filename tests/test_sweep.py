@@ -257,3 +257,21 @@ def test_closed_loop_figures_by_hand():
     f = closed_loop_figures(w, T)
     assert f["bandwidth_3db_rad_s"] == pytest.approx(10 * np.sqrt(10 ** 0.3 - 1), rel=1e-5)
     assert f["peak_rad_s"] == w[0]
+
+
+def test_points_whose_snap_is_not_idempotent():
+    """Snapping is not idempotent (0.3427 Hz: N_p = 29283 = 227 x 129; snapping 1e4/29283
+    again gives 228 x 128): the analysis takes the run's own N_p and decimation. Found by
+    the contract check's default-grid sweep (an IndexError before the fix)."""
+    from hasctl.analysis.sweep import frequency_grid, point_scenario
+    f_bad = frequency_grid(1e4, 16)[2]
+    f1, n1, d1 = snap_frequency(f_bad, 1e4)
+    assert snap_frequency(f1, 1e4)[1:] != (n1, d1)          # the case exists
+    sc, d = point_scenario("ema", 0.5, f_bad, 1e4)
+    assert d == d1 and round(1e4 / sc.injection.frequency) == n1
+    sw = sine_stream("ema", 0.5, frequencies=[f_bad], workers=1)
+    ld = loop_response("ema", sw.omega, GAINS, dt=DT)[0]
+    p = sw.points[0]
+    assert p.limited_fraction == 0.0
+    # the tolerance of the small-amplitude check above
+    assert abs(20 * np.log10(abs(p.response) / abs(ld))) < 0.1

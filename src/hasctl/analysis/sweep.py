@@ -484,8 +484,15 @@ def analyse_point(loop: str, r) -> SweepPoint:
     """
     sc = r.scenario
     sample_rate = sc.sample_rate
-    f_hz = sc.command.frequency if loop == "command" else sc.injection.frequency
-    f, n_p, d = snap_frequency(f_hz, sample_rate)
+    f = sc.command.frequency if loop == "command" else sc.injection.frequency
+    # f is already snapped (f = f_s / N_p): recover N_p by rounding and take the run's own
+    # decimation; snapping again could pick another d (N_p / 128 floors differently)
+    n_p = int(round(sample_rate / f))
+    d = r.log_every
+    if n_p % d:
+        raise ParameterError(f"sweep point at {f:g} Hz: {n_p} samples per period is not a "
+                             f"multiple of the log decimation {d}; allowed: the scenario "
+                             "and decimation of point_scenario")
     settle = max(3, math.ceil(SETTLE_TIME_S * f))
     m = n_p // d
     k = np.arange(r.log.shape[0]) * d
