@@ -1,5 +1,6 @@
 """Fuzzing the loaders of a strategy's own controllers: ``[controllers.<loop>]`` tables
-(num/den, ``ss = "file.npz"``, inline A, B, C, D, dt, inputs) and ``gains = "file.toml"``.
+(num/den, ``ss = "file.npz"``, inline A, B, C, D, dt, inputs; position and force loops) and
+``gains = "file.toml"``.
 
 Asserted for every case: :func:`hasctl.controllers.load_strategy` returns a strategy or
 raises a one-line :class:`~hasctl.ParameterError` (nothing else); a strategy it returns
@@ -104,7 +105,8 @@ def _check(path):
 @given(data=st.data())
 def test_fuzz_controller_tables(data, tmp_path):
     doc = {"base": data.draw(st.sampled_from(["pid", "intelligent"])), "name": "fz",
-           "controllers": {data.draw(st.sampled_from(["sha", "ema", "x"])): data.draw(table())}}
+           "controllers": {data.draw(st.sampled_from(["sha", "ema", "sha_force", "ema_force",
+                                                      "x"])): data.draw(table())}}
     if data.draw(st.booleans()):
         np.savez(tmp_path / "ctrl.npz", **data.draw(npz_arrays()))
     elif (tmp_path / "ctrl.npz").exists():
@@ -155,3 +157,38 @@ def test_bad_inputs_each_give_one_line(tmp_path):
             assert needle in str(exc) and "\n" not in str(exc), (key, str(exc))
         else:
             raise AssertionError(f"{key}: accepted")
+
+
+def test_bad_force_tables_each_give_one_line(tmp_path):
+    """An own force controller's documented refusals: no force loop in the strategy, extra
+    inputs (a force controller is error-only), a discrete dt other than the loop's, an
+    unknown loop name; each one line naming the table."""
+    cases = {
+        "no-force-loop": ("pid", "sha_force", {"num": [1e-4], "den": [1.0]}, "force_loop"),
+        "inputs": ("intelligent", "ema_force", {"A": [[-10.0]], "B": [[1.0, 0.0]],
+                                                "C": [[5.0]], "D": [[1e-3, 0.0]],
+                                                "inputs": ["e", "F"]}, "error-only"),
+        "inputs-tf": ("intelligent", "sha_force", {"num": [1e-4], "den": [1.0],
+                                                   "inputs": ["e", "v"]}, "error-only"),
+        "loop": ("intelligent", "sha_forse", {"num": [1e-4], "den": [1.0]}, "sha_force"),
+        "improper": ("intelligent", "sha_force", {"num": [1.0, 2.0], "den": [1.0]},
+                     "improper"),
+    }
+    for key, (base, loop, tbl, needle) in cases.items():
+        path = tmp_path / f"{key}.toml"
+        path.write_text(dumps({"base": base, "controllers": {loop: tbl}}), encoding="utf-8")
+        try:
+            load_strategy(path)
+        except ParameterError as exc:
+            assert needle in str(exc) and "\n" not in str(exc), (key, str(exc))
+        else:
+            raise AssertionError(f"{key}: accepted")
+    path = tmp_path / "dt.toml"
+    path.write_text(dumps({"base": "intelligent", "controllers": {"ema_force": {
+        "num": [1e-3, -0.9e-3], "den": [1.0, -0.5], "dt": 2e-4}}}), encoding="utf-8")
+    try:
+        pack_controller(load_strategy(path), 1e-4)
+    except ParameterError as exc:
+        assert "ema_force.dt" in str(exc) and "\n" not in str(exc), str(exc)
+    else:
+        raise AssertionError("dt: accepted")

@@ -76,11 +76,31 @@ class FrozenGains:
         omega_f [rad/s])`` when the force loops are on, else ``None``.
     label : str
         Which point of the envelope this is.
+    force_controllers : tuple or None
+        ``(SHA, EMA)``: an actuator's own LTI force controller
+        (:class:`hasctl.controllers.lti.LTIController` of loop ``"sha_force"`` or
+        ``"ema_force"``) in place of its force PID, or None for the PID (whose gains
+        ``force`` still gives); None (default): both force PIDs. Needs ``force``.
     """
 
     gains: GainSet | LoopControllers
     force: tuple | None = None
     label: str = ""
+    force_controllers: tuple | None = None
+
+    def __post_init__(self):
+        fc = self.force_controllers
+        if fc is None:
+            return
+        from ..errors import ParameterError
+        if self.force is None:
+            raise ParameterError("FrozenGains.force_controllers needs the force loops on "
+                                 "(force = the force PID gains); allowed: None without them")
+        if len(fc) != 2 or any(c is not None and getattr(c, "loop", None) != loop
+                               for c, loop in zip(fc, ("sha_force", "ema_force"),
+                                                  strict=False)):
+            raise ParameterError("FrozenGains.force_controllers must be (SHA, EMA): an "
+                                 "LTIController of loop 'sha_force', 'ema_force' or None each")
 
 
 def frozen_gains(strategy: Strategy) -> FrozenGains:
@@ -100,7 +120,15 @@ def frozen_gains(strategy: Strategy) -> FrozenGains:
     force = None
     if strategy.force_loop:
         force = _force_at(strategy.force, 0.5, 0.5)
-    return FrozenGains(_own_controllers(strategy, strategy.gains), force, "fixed gains")
+    return FrozenGains(_own_controllers(strategy, strategy.gains), force, "fixed gains",
+                       _own_force(strategy))
+
+
+def _own_force(strategy):
+    """``(SHA, EMA)`` own LTI force controllers of a strategy, or None when it has none."""
+    fc = (getattr(strategy, "sha_force_controller", None),
+          getattr(strategy, "ema_force_controller", None))
+    return None if fc == (None, None) else fc
 
 
 def _own_controllers(strategy, gains):
@@ -157,13 +185,13 @@ def reachable_gain_sets(strategy: Strategy, n_interior: int = 16, seed: int = 20
             ftag = "" if fc is None else (" force " + ("max" if fc[0] == hi_k else "min"))
             out.append(FrozenGains(_own_controllers(
                 strategy, _with_corners(position(ks), strategy.gains)), force,
-                f"K' corner {tag}{ftag}"))
+                f"K' corner {tag}{ftag}", _own_force(strategy)))
     mid = 0.5 * (lo_k + hi_k)
     out.append(FrozenGains(_own_controllers(strategy,
                                             _with_corners(position((mid,) * 6),
                                                           strategy.gains)),
                            _force_at(strategy.force, mid, mid) if strategy.force_loop
-                           else None, "centre"))
+                           else None, "centre", _own_force(strategy)))
     rng = np.random.default_rng(seed)
     n = int(n_interior)
     if n > 0:
@@ -180,7 +208,7 @@ def reachable_gain_sets(strategy: Strategy, n_interior: int = 16, seed: int = 20
                                for i, z in enumerate(("kp", "ki", "kd"))), fp.omega_d)
             out.append(FrozenGains(_own_controllers(
                 strategy, _with_corners(position(ks[:6]), strategy.gains)), force,
-                f"interior {j}"))
+                f"interior {j}", _own_force(strategy)))
     return out
 
 
@@ -205,6 +233,11 @@ def _controller(fg: FrozenGains, dt: float | None = None):
     state (the minimal realisation of the same transfer functions): two integrators of
     ``e_fs`` and ``-e_fs`` would add a mode at s = 0 (their sum) that no input reaches
     and no gain moves, and would make every frozen loop look marginally unstable.
+    An actuator's own LTI force controller (``fg.force_controllers``) is its own block
+    instead, driven by ``e_fs`` or ``e_fm`` as the kernel defines them, continuous by its
+    matrices or discrete by :meth:`~hasctl.controllers.lti.LTIController.discrete` (Tustin
+    at ``dt``, as the compiled loop runs it); the other actuator's force PID, if any, is then
+    a block of its own too.
 
     ``dt`` [s]: the discrete controller as the kernel runs it
     (:func:`~hasctl.controllers.gains.discrete_pid_matrices`, the integral state without
@@ -222,13 +255,25 @@ def _controller(fg: FrozenGains, dt: float | None = None):
         else:                       # a user's LTI block (hasctl.controllers.lti)
             A, B, C, D = _lti_block(act, dt)
         blocks.append((A, B @ np.array([row]), [(k, C[0], D[0] @ np.array([row]))]))
-    if fg.force is not None:
+    fc = fg.force_controllers
+    if fg.force is not None and fc is None:
         (s_kp, s_ki, s_kd), (m_kp, m_ki, m_kd), wf = fg.force
         f_row = np.array([[0.0, 0.0, -0.5, 0.5]])                # e_fs; e_fm = -e_fs
         A, B, Cs, Ds = block(s_kp, s_ki, s_kd, wf)
         _A, _B, Cm, Dm = block(m_kp, m_ki, m_kd, wf)    # same A, B (gain-free)
         blocks.append((A, B @ f_row, [(0, Cs[0], Ds[0] @ f_row),
                                       (1, -Cm[0], -(Dm[0] @ f_row))]))
+    elif fg.force is not None and fc is not None:
+        wf = fg.force[2]
+        e_rows = (np.array([[0.0, 0.0, -0.5, 0.5]]),      # e_fs = (F_m - F_s)/2
+                  np.array([[0.0, 0.0, 0.5, -0.5]]))      # e_fm = -e_fs
+        for k, (own, (kp, ki, kd), e_row) in enumerate(zip(fc, fg.force[:2], e_rows,
+                                                            strict=True)):
+            if own is None:
+                A, B, C, D = block(kp, ki, kd, wf)
+            else:
+                A, B, C, D = _lti_block(own, dt)
+            blocks.append((A, B @ e_row, [(k, C[0], D[0] @ e_row)]))
     n = sum(b[0].shape[0] for b in blocks)
     Ak, Bk, Ck, Dk = np.zeros((n, n)), np.zeros((n, 4)), np.zeros((2, n)), np.zeros((2, 4))
     o = 0

@@ -1,4 +1,4 @@
-"""Your own position controller as a linear time-invariant (LTI) block.
+"""Your own position or force controller as a linear time-invariant (LTI) block.
 
 :class:`LTIController` holds one loop's controller as a state-space realisation
 ``(A, B, C, D)``, continuous (``dt = None``) or discrete (``dt`` [s]), from the loop's
@@ -7,7 +7,11 @@ error and optional extra measurements to the loop's command:
 - loop ``"sha"``: inputs ``e_s = x_ref - x_s`` [m] (then optionally ``F_s`` [N], ``v_s``
   [m/s]), output the valve current command [A];
 - loop ``"ema"``: inputs ``e_m`` [m] (then optionally ``F_m`` [N], ``v_m`` [m/s]), output
-  the motor voltage command [V].
+  the motor voltage command [V];
+- loop ``"sha_force"``: input the SHA's force error ``e_fs = (F_s + F_m)/2 - F_s`` [N]
+  only (SISO), output the force-loop command ``u_11`` [A] (replacing the SHA's force PID);
+- loop ``"ema_force"``: input ``e_fm = (F_s + F_m)/2 - F_m = -e_fs`` [N] only, output
+  ``u_21`` [V] (replacing the EMA's force PID).
 
 Build one with :func:`lti_controller` from a ``control.StateSpace`` or
 ``control.TransferFunction`` (or with :func:`controller_from_table` from a strategy
@@ -43,7 +47,8 @@ if TYPE_CHECKING:
     from .strategies import Strategy
 
 __all__ = ["LTIController", "LoopControllers", "lti_controller", "controller_from_table",
-           "minimal_realisation", "INPUTS", "LOOP_SIGNALS", "CONTROLLER_KEYS"]
+           "minimal_realisation", "INPUTS", "LOOP_SIGNALS", "FORCE_LOOP_SIGNALS",
+           "CONTROLLER_KEYS", "CONTROLLER_LOOPS"]
 
 INPUTS = ("e", "F", "v")
 """Allowed controller inputs, in this order: the loop's position error [m], the loop's own
@@ -52,6 +57,16 @@ LOOP_SIGNALS = {"sha": {"e": "e_s", "F": "F_s", "v": "v_s", "u": "c_sv", "unit":
                 "ema": {"e": "e_m", "F": "F_m", "v": "v_m", "u": "c_m", "unit": "V"}}
 """Signal names of each loop's controller in the linear interconnections
 (:mod:`hasctl.analysis.interconnect`) and the unit of its command."""
+FORCE_LOOP_SIGNALS = {"sha_force": {"e": "e_fs", "u": "u_11", "unit": "A",
+                                    "actuator": "sha"},
+                      "ema_force": {"e": "e_fm", "u": "u_21", "unit": "V",
+                                    "actuator": "ema"}}
+"""The force loops an LTI controller may replace the PID of: the name of its input, the force
+error [N] (as :func:`hasctl.controllers.kernels.step.controller_step` defines it), of its
+output and the unit of its command, and the actuator it drives."""
+CONTROLLER_LOOPS = (*LOOP_SIGNALS, *FORCE_LOOP_SIGNALS)
+"""Every loop an :class:`LTIController` may command: ``"sha"``, ``"ema"`` (position),
+``"sha_force"``, ``"ema_force"`` (force)."""
 CONTROLLER_KEYS = ("num", "den", "dt", "ss", "A", "B", "C", "D", "inputs")
 """Keys of a ``[controllers.<loop>]`` table of a strategy TOML."""
 MINREAL_TOL = 1e-9
@@ -164,22 +179,24 @@ def _same_response(full, reduced, rtol=1e-6):
 
 @dataclass(frozen=True)
 class LTIController:
-    """One position loop's controller as a minimal state-space block (module docstring).
+    """One loop's controller as a minimal state-space block (module docstring).
 
     Attributes
     ----------
-    loop : {"sha", "ema"}
+    loop : {"sha", "ema", "sha_force", "ema_force"}
         The loop it commands (output [A] for the SHA valve current, [V] for the EMA
-        motor voltage).
+        motor voltage): a position loop (error [m]) or a force loop (force error [N],
+        error-only).
     A, B, C, D : tuple of tuple of float
         Minimal realisation ``x' = A x + B w`` (or ``x[k+1] = A x[k] + B w[k]``),
-        ``u = C x + D w``, ``w = [e, F, v][:m]`` in the order of ``inputs`` (SI units).
+        ``u = C x + D w``, ``w = [e, F, v][:m]`` in the order of ``inputs`` (SI units;
+        ``w = [e_f]`` [N] for a force loop).
     dt : float or None
         None: continuous (discretised by Tustin at the loop period); otherwise the sample
         period [s] of a discrete controller (must equal the loop's).
     inputs : tuple of str
         ``("e",)`` (SISO) or ``("e", "F")``, ``("e", "v")``, ``("e", "F", "v")``
-        (:data:`INPUTS`).
+        (:data:`INPUTS`); a force loop's is ``("e",)``, its force error.
     removed_states : int
         States removed by :func:`minimal_realisation` when the controller was built.
     source : str
@@ -197,10 +214,15 @@ class LTIController:
     source: str = field(default="", compare=False)
 
     def __post_init__(self):
-        if self.loop not in LOOP_SIGNALS:
+        if self.loop not in CONTROLLER_LOOPS:
             raise ParameterError(f"controller loop = {shorten(self.loop)} is not allowed; "
-                                 "allowed: 'sha', 'ema'")
+                                 "allowed: 'sha', 'ema' (position), 'sha_force', "
+                                 "'ema_force' (force)")
         inputs = tuple(self.inputs)
+        if self.is_force and inputs != ("e",):
+            raise ParameterError(
+                f"controllers.{self.loop}.inputs = {shorten(list(inputs))} is not allowed; "
+                "allowed: ['e'] (a force controller is error-only: its force error [N])")
         if not inputs or inputs[0] != "e" or any(i not in INPUTS for i in inputs) or \
                 list(inputs) != sorted(inputs, key=INPUTS.index) or len(set(inputs)) != len(
                     inputs):
@@ -229,6 +251,11 @@ class LTIController:
                                      "not allowed; allowed: a finite period > 0 s (or none: "
                                      "continuous)")
             object.__setattr__(self, "dt", float(self.dt))
+
+    @property
+    def is_force(self) -> bool:
+        """True for a force-loop controller (``"sha_force"``, ``"ema_force"``)."""
+        return self.loop in FORCE_LOOP_SIGNALS
 
     @property
     def n_states(self) -> int:
@@ -287,7 +314,9 @@ class LTIController:
         """The controller as a named ``control.StateSpace`` for the linear analyses.
 
         Inputs ``e_s`` (``F_s``, ``v_s``) or ``e_m`` (...), output ``c_sv`` [A] or ``c_m`` [V]
-        (the names :mod:`hasctl.analysis.interconnect` connects).
+        (the names :mod:`hasctl.analysis.interconnect` connects); a force controller: input
+        ``e_fs`` or ``e_fm`` [N], output ``u_11`` [A] or ``u_21`` [V]
+        (:data:`FORCE_LOOP_SIGNALS`).
 
         Parameters
         ----------
@@ -310,13 +339,13 @@ class LTIController:
                 f"controllers.{self.loop} is discrete (dt = {self.dt:g} s); the continuous "
                 "linear analyses take continuous controllers (use hasctl.analysis.sweep for "
                 "the discrete loop)")
-        sig = LOOP_SIGNALS[self.loop]
+        sig = {**LOOP_SIGNALS, **FORCE_LOOP_SIGNALS}[self.loop]
         A, B, C, D = self.matrices()
         return control.ss(A, B, C, D, inputs=[sig[i] for i in self.inputs],
                           outputs=[sig["u"]], name=name or f"lti_{self.loop}")
 
     def freqresp(self, w: ArrayLike) -> np.ndarray:
-        """``C(j w)`` from the error [A/m or V/m] at frequencies ``w`` [rad/s].
+        """``C(j w)`` from the error [A/m or V/m; A/N or V/N for a force loop] at ``w`` [rad/s].
 
         Parameters
         ----------
@@ -434,11 +463,16 @@ def lti_controller(sys: control.StateSpace | control.TransferFunction | LTIContr
     ----------
     sys : control.StateSpace or control.TransferFunction or LTIController
         The controller: from ``inputs`` (error [m] first) to the loop's command ([A] for
-        ``"sha"``, [V] for ``"ema"``); continuous (``dt = 0``) or discrete (``dt`` [s]).
-    loop : {"sha", "ema"}
-        The loop it replaces the position controller of.
+        ``"sha"``, [V] for ``"ema"``); for a force loop from the force error [N] to
+        ``u_11`` [A] (``"sha_force"``) or ``u_21`` [V] (``"ema_force"``); continuous
+        (``dt = 0``) or discrete (``dt`` [s]).
+    loop : {"sha", "ema", "sha_force", "ema_force"}
+        The loop whose PID it replaces: a position loop, or an actuator's force loop
+        (:data:`FORCE_LOOP_SIGNALS`; ``Strategy.sha_force_controller`` /
+        ``ema_force_controller``, which need ``force_loop = True``).
     inputs : sequence of str
-        :data:`INPUTS` used, error first (default SISO ``("e",)``).
+        :data:`INPUTS` used, error first (default SISO ``("e",)``; a force loop takes
+        ``("e",)`` only).
     source : str
         Label for messages.
 
@@ -452,9 +486,13 @@ def lti_controller(sys: control.StateSpace | control.TransferFunction | LTIContr
     ------
     ParameterError
         Not an LTI object, wrong input/output count, non-finite values, an improper
-        transfer function, an unspecified discrete period (``dt = True``).
+        transfer function, an unspecified discrete period (``dt = True``), an unknown
+        loop, extra inputs of a force controller.
     """
     import control
+    if loop not in CONTROLLER_LOOPS:
+        raise ParameterError(f"controller loop = {shorten(loop)} is not allowed; allowed: "
+                             "'sha', 'ema' (position), 'sha_force', 'ema_force' (force)")
     if isinstance(sys, LTIController):
         if sys.loop != loop:
             raise ParameterError(f"controller for loop '{sys.loop}' given for loop "
@@ -522,8 +560,9 @@ def controller_from_table(table: dict, loop: str, source: str = "strategy",
     table : dict
         Either ``num``, ``den`` (lists, descending powers of s, or of z with ``dt``) or
         ``ss = "file.npz"`` (arrays ``A, B, C, D``; ``dt`` optional), and optionally
-        ``inputs`` (default ``["e"]``). SI units: error [m] -> [A] (SHA) or [V] (EMA).
-    loop : {"sha", "ema"}
+        ``inputs`` (default ``["e"]``). SI units: error [m] -> [A] (SHA) or [V] (EMA); force
+        error [N] -> [A] or [V] for a force loop (inputs ``["e"]`` only).
+    loop : {"sha", "ema", "sha_force", "ema_force"}
         The loop.
     source : str
         Origin for messages (the TOML file).
@@ -550,6 +589,10 @@ def controller_from_table(table: dict, loop: str, source: str = "strategy",
         raise ParameterError(f"{source}: controllers.{loop}.inputs = {shorten(inputs)} must "
                              "be a list of names from 'e', 'F', 'v'")
     inputs = tuple(inputs)
+    if loop in FORCE_LOOP_SIGNALS and inputs != ("e",):
+        raise ParameterError(f"{source}: controllers.{loop}.inputs = {shorten(list(inputs))} "
+                             "is not allowed; allowed: ['e'] (a force controller is "
+                             "error-only: its force error [N])")
     dt = table.get("dt")
     if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float))
                            or not math.isfinite(dt) or dt <= 0):

@@ -51,6 +51,13 @@ docs/controllers.md)::
     den = [0.001, 1.0, 0.0]        # dt = 1e-4 for a discrete controller (powers of z)
     [controllers.ema]
     ss = "ema.npz"                 # arrays A, B, C, D (relative to the strategy file)
+
+and an actuator's own LTI force controller (needs ``force_loop = true``; error-only: the
+force error e_fs or e_fm [N] -> u_11 [A] or u_21 [V])::
+
+    [controllers.sha_force]
+    num = [2e-4, 0.05]             # descending powers of s: force error [N] -> [A]
+    den = [1.0, 0.0]
 """
 
 from __future__ import annotations
@@ -135,6 +142,12 @@ class Strategy:
         state-space block in the compiled loop (:mod:`hasctl.controllers.lti`), or a
         Python callable called every sample, slowly
         (:mod:`hasctl.controllers.python_controller`); docs/controllers.md. None: the PID.
+    sha_force_controller, ema_force_controller : LTIController or None
+        A user's force controller (loop ``"sha_force"`` or ``"ema_force"``,
+        :func:`hasctl.controllers.lti.lti_controller`) replacing that actuator's force PID
+        (fixed at mid-range or scheduled: it is then no longer scheduled): error-only, from
+        the force error ``e_fs`` or ``e_fm`` [N] to ``u_11`` [A] or ``u_21`` [V], run as a
+        discrete state-space block in the compiled loop. Needs ``force_loop``. None: the PID.
     """
 
     name: str = "custom"
@@ -152,6 +165,8 @@ class Strategy:
     design: DesignModel | None = None
     sha_controller: LTIController | PythonController | None = None
     ema_controller: LTIController | PythonController | None = None
+    sha_force_controller: LTIController | None = None
+    ema_force_controller: LTIController | None = None
 
     def __post_init__(self):
         check_text("strategy.name", self.name)
@@ -185,6 +200,18 @@ class Strategy:
                 raise ParameterError(f"strategy.{loop}_controller must be an LTIController "
                                      f"(hasctl.controllers.lti_controller) or a "
                                      f"PythonController of loop '{loop}', or None")
+        for loop in ("sha_force", "ema_force"):
+            c = getattr(self, f"{loop}_controller")
+            if c is None:
+                continue
+            if not isinstance(c, LTIController) or c.loop != loop:
+                raise ParameterError(f"strategy.{loop}_controller must be an LTIController of "
+                                     f"loop '{loop}' (hasctl.controllers.lti_controller(sys, "
+                                     f"'{loop}')), or None")
+            if not self.force_loop:
+                raise ParameterError(f"strategy '{self.name}': {loop}_controller needs "
+                                     "force_loop = true (it replaces that actuator's force "
+                                     "PID); allowed: force_loop = true, or no force controller")
 
     def check_rates(self, sample_rate: float) -> None:
         """Refuse settings that contradict the controller's sample rate.
@@ -263,8 +290,16 @@ class Strategy:
 
     @property
     def has_lti(self) -> bool:
-        """True when a loop runs a user's own controller (LTI or Python) instead of its PID."""
-        return self.sha_controller is not None or self.ema_controller is not None
+        """True when a loop (position or force) runs a user's own controller (LTI or Python)
+        instead of its PID."""
+        return any(c is not None for c in self.own_controllers.values())
+
+    @property
+    def own_controllers(self) -> dict[str, LTIController | PythonController | None]:
+        """``{loop: controller or None}`` for ``"sha"``, ``"ema"``, ``"sha_force"``,
+        ``"ema_force"`` (None: that loop's PID)."""
+        return {loop: getattr(self, f"{loop}_controller")
+                for loop in ("sha", "ema", "sha_force", "ema_force")}
 
     @property
     def python_loops(self) -> tuple[str, ...]:
@@ -274,9 +309,7 @@ class Strategy:
 
     def controllers_dict(self) -> dict:
         """The ``[controllers]`` table: ``{loop: controller.to_dict()}`` of the own loops."""
-        return {loop: c.to_dict() for loop, c in (("sha", self.sha_controller),
-                                                   ("ema", self.ema_controller))
-                if c is not None}
+        return {loop: c.to_dict() for loop, c in self.own_controllers.items() if c is not None}
 
 
 def _structures() -> dict[str, Strategy]:
@@ -451,13 +484,15 @@ def _gains_file(name, base, source, base_dir) -> GainSet:
 
 def _controllers(table, source, base_dir) -> dict:
     if not isinstance(table, dict):
-        raise ParameterError(f"{source}: [controllers] must be a table with [controllers.sha] "
-                             f"and/or [controllers.ema], got {type(table).__name__}")
+        raise ParameterError(f"{source}: [controllers] must be a table with [controllers.sha], "
+                             "[controllers.ema], [controllers.sha_force] and/or "
+                             f"[controllers.ema_force], got {type(table).__name__}")
     out = {}
+    loops = ("sha", "ema", "sha_force", "ema_force")
     for loop, t in table.items():
-        if loop not in ("sha", "ema"):
+        if loop not in loops:
             raise ParameterError(f"{source}: unknown table [controllers.{shorten(loop)}]"
-                                 f"{suggest(str(loop), ('sha', 'ema'))}; allowed: sha, ema")
+                                 f"{suggest(str(loop), loops)}; allowed: {', '.join(loops)}")
         out[f"{loop}_controller"] = controller_from_table(t, loop, source, base_dir)
     return out
 

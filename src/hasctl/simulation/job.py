@@ -297,7 +297,8 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     cp_solo = cp
     if (standby or scenario.monitoring) and strategy.has_lti:
         raise ParameterError(
-            f"strategy '{strategy.name}' has its own (LTI or Python) position controller(s), "
+            f"strategy '{strategy.name}' has its own (LTI or Python) position or force "
+            "controller(s), "
             "which the survivor's "
             "reconfiguration does not cover; allowed: operation = 'active-active' without "
             "monitoring (docs/controllers.md)")

@@ -390,9 +390,9 @@ class SimulationResult:
                "design_model": {"name": self.design.name, "source": self.job.design_source},
                "plant": {"name": self.params.name, "options": self.options.to_dict()}}
         if self.strategy.has_lti:       # a loop runs the user's own controller, not its PID
-            out["controllers"] = {loop: _controller_label(getattr(self.strategy,
-                                                                  f"{loop}_controller"))
-                                  for loop in ("sha", "ema")}
+            own = self.strategy.own_controllers
+            out["controllers"] = {loop: _controller_label(c) for loop, c in own.items()
+                                  if loop in ("sha", "ema") or c is not None}
         return out
 
     def provenance_line(self) -> str:
@@ -476,7 +476,8 @@ assert set(STATE_LABELS) <= set(UNITS) and set(INPUT_LABELS) <= set(UNITS)
 
 
 def _controller_label(c) -> str:
-    """What runs a position loop: ``"pid"``, or the user's controller and where it came from."""
+    """What runs a loop (position or force): ``"pid"``, or the user's controller and where it
+    came from."""
     if c is None:
         return "pid"
     if hasattr(c, "n_states"):

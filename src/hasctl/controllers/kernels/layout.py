@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
 __all__ = ["CP_BLOCKS", "CS_BLOCKS", "OUTPUT_NAMES", "OUTPUT_UNITS", "N_CP", "N_CSTATE",
            "N_OUT", "OUT_GAINS", "OUT_AW", "OUT_FZLIM", "FZ_BLOCKS", "pack_controller",
-           "C_LTI_S", "C_LTI_M",
+           "C_LTI_S", "C_LTI_M", "C_LTI_FS", "C_LTI_FM",
            "fuzzy_tables"]
 
 
@@ -50,6 +50,8 @@ CP_BLOCKS = (
     ("lti", 12),          # user LTI position controllers, SHA then EMA (6 each): inputs m
                           # (0: none, the PID runs), states n, offset of A, B, C, D in cp,
                           # offset of x (and n scratch entries) in cs, input selectors 2, 3
+    ("lti_force", 12),    # user LTI force controllers, SHA then EMA: the same 6-entry header
+                          # (inputs 1: the force error [N]; 0: none, the force PID runs)
 )
 """(name, size) of the blocks of ``cp``, in order."""
 _CP, N_CP = _offsets(CP_BLOCKS)
@@ -67,6 +69,8 @@ C_TUS_S, C_TUS_M, C_TUS_F = C_TUS, C_TUS + 2, C_TUS + 4
 C_SCHED = _CP["sched_every"]
 C_LTI_S = _CP["lti"]
 C_LTI_M = C_LTI_S + 6
+C_LTI_FS = _CP["lti_force"]
+C_LTI_FM = C_LTI_FS + 6
 L_M, L_N, L_CP, L_CS, L_SEL = range(5)
 """Offsets in a 6-entry LTI header: inputs, states, cp offset, cs offset, selectors (2)."""
 SEL_F, SEL_V = 1.0, 2.0
@@ -189,7 +193,7 @@ def pack_controller(strategy: Strategy, dt: float
     -------
     cp : ndarray, shape (N_CP + tail,)
         Controller parameter vector (:data:`CP_BLOCKS`; the discrete matrices of the
-        strategy's LTI controllers appended, :func:`_pack_lti`).
+        strategy's LTI controllers, position and force, appended, :func:`_pack_lti`).
     cs : ndarray, shape (N_CSTATE + 2 n_lti,)
         Initial controller state (at rest, zero command; :data:`CS_BLOCKS`, then each LTI
         controller's state and scratch).
@@ -243,11 +247,14 @@ def _pack_lti(strategy, dt, cp):
 
     Each controller's discrete ``(A, B, C, D)`` (:meth:`LTIController.discrete`) is appended
     to ``cp`` row-major; its state (n entries) and a scratch copy (n entries) follow the fixed
-    controller state. No controller: header all zero, nothing appended (the packed arrays of
-    every other strategy are unchanged but for the 12 zero header entries).
+    controller state, in the order SHA, EMA position, SHA, EMA force. No controller: header
+    all zero, nothing appended (the packed arrays of every other strategy are unchanged but
+    for the 24 zero header entries).
     """
     tail, off, n_cs = [], N_CP, 0
-    for h, ctrl in ((C_LTI_S, strategy.sha_controller), (C_LTI_M, strategy.ema_controller)):
+    for h, ctrl in ((C_LTI_S, strategy.sha_controller), (C_LTI_M, strategy.ema_controller),
+                    (C_LTI_FS, strategy.sha_force_controller),
+                    (C_LTI_FM, strategy.ema_force_controller)):
         if ctrl is None:
             continue
         A, B, C, D = ctrl.discrete(dt)

@@ -16,7 +16,8 @@ Signal flow (flags from the strategy)::
     u_ff  = Eq. 18 / 19 along (v_tr, a_tr, j_tr)    (feed-forward on)
     u_11  = PID_fs(e_fs), u_21 = PID_fm(e_fm)        (force loop on), e_f = F_ref - F_own
     u_sv  = u_1 + u_ff_s + u_11,   u_m = u_2 + u_ff_m + u_21
-    (u_1 or u_2 from a user's LTI block instead of the PID: :mod:`.lti`)
+    (u_1 or u_2 from a user's LTI block instead of the PID: :mod:`.lti`; u_11 or u_21
+    likewise, from the force error, instead of the force PID)
 
 Layouts of ``cp``, ``cs`` and ``out``, and the packing: :mod:`.layout`.
 
@@ -59,6 +60,8 @@ from .layout import (
     C_GE,
     C_LIM0,
     C_LIM_FORCE,
+    C_LTI_FM,
+    C_LTI_FS,
     C_LTI_M,
     C_LTI_S,
     C_MG,
@@ -294,6 +297,7 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
     # force loops (Figure 5): e_f = (F_s + F_m)/2 - F_own
     u11 = 0.0
     u21 = 0.0
+    lti_fs = lti_fm = False
     if force:
         f_s = y[IY_FS]
         f_m = y[IY_FM]
@@ -330,6 +334,21 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
             _range(cp, C_F0 + 10, k11)
         u11 = pid_output(e_fs, cs[S_FS], fs_d, gf0, gf2)
         u21 = pid_output(e_fm, cs[S_FM], fm_d, gf3, gf5)
+        # a user's LTI block replaces an actuator's force PID (gains 0, not scheduled)
+        lti_fs = cp[C_LTI_FS] != 0.0
+        lti_fm = cp[C_LTI_FM] != 0.0
+        if lti_fs:
+            u11 = lti_output(cp, C_LTI_FS, cs, e_fs, 0.0, 0.0)
+            gf0 = gf1 = gf2 = 0.0
+            if fuzzy:
+                out[O_FZ0 + 4] = 0.0
+                out[O_FZ0 + 5] = 0.0
+        if lti_fm:
+            u21 = lti_output(cp, C_LTI_FM, cs, e_fm, 0.0, 0.0)
+            gf3 = gf4 = gf5 = 0.0
+            if fuzzy:
+                out[O_FZ0 + 6] = 0.0
+                out[O_FZ0 + 7] = 0.0
         out[O_GAIN_F] = gf0
         out[O_GAIN_F + 1] = gf1
         out[O_GAIN_F + 2] = gf2
@@ -359,6 +378,10 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
         fm_i, hfm = pid_integrate(cs[S_FM], e_fm, gf4, dt, u_m, d[P_UM_MAX], lim_on)
         cs[S_FS], cs[S_FS + 1], cs[S_FS + 2] = fs_i, e_fs, fs_d
         cs[S_FM], cs[S_FM + 1], cs[S_FM + 2] = fm_i, e_fm, fm_d
+        if lti_fs:
+            hfs = lti_update(cp, C_LTI_FS, cs, e_fs, 0.0, 0.0, u_sv, d[P_ISV_MAX], lim_on)
+        if lti_fm:
+            hfm = lti_update(cp, C_LTI_FM, cs, e_fm, 0.0, 0.0, u_m, d[P_UM_MAX], lim_on)
         hs = hfs or hs
         hm = hfm or hm
     out[O_AW0] = 1.0 if hs else 0.0
