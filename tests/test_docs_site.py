@@ -27,6 +27,12 @@ DOCS = ROOT / "docs"
 ANALYSES = ROOT / "analyses"
 
 
+# the site's own extension imports Sphinx and docutils (the `docs` extra, which .ci/run
+# installs); without them this file is skipped with that reason (pytest -ra lists it)
+pytest.importorskip("sphinx", reason="the docs site checks need the docs extra: "
+                    "pip install -e '.[docs]'")
+
+
 def _load_ext():
     spec = importlib.util.spec_from_file_location("hasctl_docs",
                                                   DOCS / "_ext" / "hasctl_docs.py")
