@@ -430,6 +430,21 @@ _LIMITS = ("lim_isv", "lim_xsv", "lim_um", "lim_im", "aw_sha", "aw_ema")
 "limited" (the loop is then not the linear one, whichever lane it is in)."""
 
 
+def settling_periods(f_hz: float) -> int:
+    """Periods a point settles before its analysed periods: ``max(3, ceil(T_s f))`` [-].
+
+    Parameters
+    ----------
+    f_hz : float
+        Snapped frequency [Hz]; ``T_s`` = :data:`SETTLE_TIME_S` [s].
+
+    Returns
+    -------
+    int
+    """
+    return max(3, math.ceil(SETTLE_TIME_S * f_hz))
+
+
 def point_scenario(loop: str, amplitude: float, f_hz: float, sample_rate: float):
     """The run of one frequency: scenario and log decimation (module docstring).
 
@@ -453,7 +468,7 @@ def point_scenario(loop: str, amplitude: float, f_hz: float, sample_rate: float)
     from ..simulation.injection import Injection
     from ..simulation.scenarios import Command, JerkLoad, Scenario
     f, n_p, d = snap_frequency(f_hz, sample_rate)
-    settle = max(3, math.ceil(SETTLE_TIME_S * f))
+    settle = settling_periods(f)
     duration = (settle + AVERAGE_PERIODS) * n_p / sample_rate
     if loop == "command":
         sc = Scenario("sweep", Command("sine", amplitude=amplitude, frequency=f),
@@ -493,7 +508,7 @@ def analyse_point(loop: str, r) -> SweepPoint:
         raise ParameterError(f"sweep point at {f:g} Hz: {n_p} samples per period is not a "
                              f"multiple of the log decimation {d}; allowed: the scenario "
                              "and decimation of point_scenario")
-    settle = max(3, math.ceil(SETTLE_TIME_S * f))
+    settle = settling_periods(f)
     m = n_p // d
     k = np.arange(r.log.shape[0]) * d
     if loop == "command":
