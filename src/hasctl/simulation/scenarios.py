@@ -139,7 +139,11 @@ class Command:
             y = a * np.sin(2 * np.pi * (self.frequency * tau + 0.5 * k * tau**2))
         else:
             n = len(self.frequencies)
-            y = sum(a / n * np.sin(2 * np.pi * f * tau) for f in self.frequencies)
+            # summed term by term from zero: the same additions, in the same order, as the
+            # built-in sum() this replaced (bit-identical), with an array type for mypy
+            y = np.zeros_like(t)
+            for f in self.frequencies:
+                y = y + a / n * np.sin(2 * np.pi * f * tau)
         return np.where(on, y, 0.0)
 
     def to_dict(self) -> dict:
