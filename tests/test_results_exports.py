@@ -126,21 +126,49 @@ def test_load_result_round_trip(res, tmp_path, fmt):
             np.testing.assert_allclose(ts[n], res[n], rtol=5e-9, atol=0.0)
         else:
             assert np.array_equal(ts[n], res[n])
-    assert ts.meta["provenance"] == res.provenance_line()
     if fmt != "csv":
+        assert ts.meta["provenance"] == res.provenance_line()
         assert ts.meta["log_every"] == 3 and ts.meta["loop_rate_hz"] == 10000.0
+    else:
+        assert ts.meta == {}            # plain CSV: the provenance lives beside the file
     assert len(ts) == len(res.time) and np.array_equal(ts.time, ts["t"])
 
 
-def test_csv_layout_unchanged(res, tmp_path):
-    """to_csv writes what it wrote before the exports existed (header, comment, %.9g)."""
+def test_csv_layout_is_plain_csv(res, tmp_path):
+    """to_csv writes one header row and the rows only (%.9g), nothing else."""
     path = res.to_csv(tmp_path / "run.csv")
     cols = res.columns()
     expected = tmp_path / "expected.csv"
     np.savetxt(expected, np.column_stack(list(cols.values())), delimiter=",",
+               header=",".join(cols), comments="", fmt="%.9g")
+    assert path.read_bytes() == expected.read_bytes()
+    assert not any(line.startswith("#") for line in path.read_text().splitlines())
+
+
+def test_csv_reads_as_numbers_with_pandas(res, tmp_path):
+    # the issue's check: pandas.read_csv(path) gives numeric columns, one row per sample
+    pd = pytest.importorskip("pandas")
+    path = res.to_csv(tmp_path / "timeseries.csv")
+    df = pd.read_csv(path)
+    assert list(df.columns) == list(res.columns())
+    # numbers, not text (flags such as a limit indicator read as integers)
+    assert all(pd.api.types.is_numeric_dtype(df[c]) for c in df.columns)
+    assert len(df) == len(res.time)
+    # %.9g: 9 significant digits, a relative rounding of at most 5e-9
+    np.testing.assert_allclose(df["theta_c [mrad]"].to_numpy(), res["theta_c"], rtol=5e-9)
+
+
+def test_csv_of_the_older_layout_still_reads(res, tmp_path):
+    # files written before the CSV became plain carry '# <provenance>' after the header
+    cols = res.columns()
+    old = tmp_path / "old.csv"
+    np.savetxt(old, np.column_stack(list(cols.values())), delimiter=",",
                header=",".join(cols) + "\n# " + res.provenance_line(), comments="",
                fmt="%.9g")
-    assert path.read_bytes() == expected.read_bytes()
+    ts = load_result(old)
+    assert ts.meta == {"provenance": res.provenance_line()}
+    assert len(ts) == len(res.time)
+    np.testing.assert_allclose(ts["theta_c"], res["theta_c"], rtol=5e-9)   # %.9g
 
 
 def test_failed_write_leaves_nothing(res, tmp_path, monkeypatch):

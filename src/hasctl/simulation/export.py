@@ -9,8 +9,13 @@ same names and units.
 Layouts (names and units: :data:`hasctl.simulation.results.SIGNALS`; docs/results.md):
 
 ``.csv``
-    Header ``name [unit],...``, then one comment line ``# <provenance>``, then one row
-    per sample (``%.9g``: 9 significant digits).
+    Plain CSV: one header row ``name [unit],...``, then one row per sample (``%.9g``: 9
+    significant digits); no comment line, so ``pandas.read_csv(path)`` and spreadsheet
+    programs read every column as numbers. What was run is not repeated here: its home is
+    ``metrics.json`` / ``scenario.toml`` beside the file (``hasctl simulate --out``) and
+    the ``meta`` of ``.npz`` / ``.mat``. Files of hasctl 0.1.0.dev0 releases before this
+    change carry a ``# <provenance>`` line after the header; :func:`load_result` still
+    reads them (the provenance into ``meta``).
 ``.npz`` (:func:`numpy.savez_compressed`)
     One float64 array per signal, ``names`` and ``units`` (string arrays, in order),
     ``meta`` (a JSON string: :data:`~hasctl.simulation.timeseries.META_FIELDS` and
@@ -125,9 +130,7 @@ def write_csv(series: TimeSeries, path: str | Path) -> Path:
     pathlib.Path
     """
     path = Path(path)
-    prov = series.meta.get("provenance", "")
-    header = (",".join(f"{n} [{series.units[n]}]" for n in series.names) + "\n# "
-              + prov.replace("\r", " ").replace("\n", " "))
+    header = ",".join(f"{n} [{series.units[n]}]" for n in series.names)
     with atomic_open(path, "w") as f:
         np.savetxt(f, series.data.T, delimiter=",", header=header, comments="", fmt="%.9g")
     return path
@@ -204,7 +207,8 @@ def load_result(path: str | Path) -> TimeSeries:
     TimeSeries
         The same names, units (e.g. ``theta_c`` [mrad]) and numbers (exact for ``.npz``
         and ``.mat``; 9 significant digits for ``.csv``); :attr:`~TimeSeries.meta` as
-        written (``.csv``: the provenance line only).
+        written (``.csv``: none; a file with the older ``# provenance`` line gives that
+        line as ``meta["provenance"]``).
 
     Raises
     ------
@@ -247,9 +251,13 @@ def _read_csv(path: Path):
         raise ParameterError("is not UTF-8 text; allowed a CSV file written by hasctl") \
             from None
     lines = text.splitlines()
-    if len(lines) < 3 or not lines[1].startswith("#"):
+    # the older layout has one '# <provenance>' line after the header (still read)
+    meta = {"provenance": lines[1][1:].strip()} if len(lines) > 1 and \
+        lines[1].startswith("#") else {}
+    first_row = 2 if meta else 1
+    if len(lines) <= first_row:
         raise ParameterError("is not a hasctl CSV time series (a header 'name [unit],...', "
-                             "a '# ...' line, then one row per sample)")
+                             "then one row per sample)")
     names, units = [], []
     for col in lines[0].split(","):
         m = _CSV_HEADER.match(col)
@@ -258,14 +266,14 @@ def _read_csv(path: Path):
         names.append(m.group(1))
         units.append(m.group(2))
     try:
-        rows = np.loadtxt(lines[2:], delimiter=",", ndmin=2, dtype=float)
+        rows = np.loadtxt(lines[first_row:], delimiter=",", ndmin=2, dtype=float)
     except ValueError as exc:
         raise ParameterError(f"a row is not {len(names)} numbers ({one_line(str(exc), 120)})") \
             from None
     if rows.shape[1] != len(names):
         raise ParameterError(f"rows of {rows.shape[1]} values under {len(names)} header "
                              "columns; allowed one value per column")
-    return names, units, list(rows.T), {"provenance": lines[1][1:].strip()}
+    return names, units, list(rows.T), meta
 
 
 def _read_npz(path: Path):

@@ -365,9 +365,11 @@ class SimulationResult:
         return {f"{n} [{u}]": self.signal(n) for n, u, _s, _c in SIGNALS}
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write one column per signal, header ``name [unit]`` (e.g. ``theta_c [mrad]``),
-        then one comment line (``# ...``) naming what was run (:meth:`provenance`);
-        written atomically (:mod:`hasctl.simulation.export`).
+        """Write plain CSV: one column per signal, one header row ``name [unit]`` (e.g.
+        ``theta_c [mrad]``), one row per sample; written atomically
+        (:mod:`hasctl.simulation.export`). What was run (:meth:`provenance`) is not in the
+        file: ``hasctl simulate --out`` writes it to ``metrics.json`` beside it, and the
+        ``.npz`` / ``.mat`` exports keep it in their ``meta``.
 
         Parameters
         ----------
