@@ -39,6 +39,31 @@ def test_local_cluster_matches_local_pool(tmp_path):
     assert a == b                   # bit-identical: repr of every float, same run order
 
 
+def test_local_cluster_starts_when_the_default_dashboard_port_is_taken():
+    # another Dask on the machine holds 8787 (here: this test, if the port is free; if it
+    # is not, someone else does - the condition under test either way). With warnings as
+    # errors, distributed's "Port 8787 is already in use" warning would stop the cluster.
+    import socket
+
+    from hasctl.simulation.cluster import dask_client
+    holder = socket.socket()
+    try:
+        holder.bind(("127.0.0.1", 8787))
+        holder.listen(1)
+    except OSError:
+        holder.close()
+        holder = None
+    try:
+        client, close = dask_client(n_local=1)
+        try:
+            assert client.submit(abs, -3).result(timeout=120) == 3
+        finally:
+            close()
+    finally:
+        if holder is not None:
+            holder.close()
+
+
 def test_dask_arguments():
     with pytest.raises(ParameterError, match="exclude each other"):
         monte_carlo(2, SHORT, ("pid",), uncertainty=UNC, dask="tcp://x:1", dask_local=2)

@@ -24,6 +24,7 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ._testhooks import pause_point
 from .errors import ParameterError
 
 if TYPE_CHECKING:
@@ -193,6 +194,7 @@ def output_folder(path: str | Path, command: str,
     try:
         stage = Path(tempfile.mkdtemp(prefix=f".hasctl-{command}-stage-", dir=final))
         try:
+            pause_point("output.staged")      # tests that interrupt here (_testhooks)
             yield stage
             _publish(stage, final, command, last)
         finally:

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import pytest
 
+from _interrupt import pause_env, wait_for_pause
 from hasctl import ParameterError
 from hasctl.cli import main
 
@@ -436,14 +437,14 @@ def test_signal_removes_the_staging_folder(tmp_path, sig, code):
     out = tmp_path / "freq"
     out.mkdir()
     (out / "keep.md").write_text("mine\n")
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    # the command pauses once its staging folder exists and says so (a marker file), so
+    # the signal arrives while the folder is there - no sleep to guess (tests/_interrupt)
+    marker = tmp_path / "paused"
     p = subprocess.Popen([sys.executable, "-m", "hasctl", "frequency", "--out", str(out)],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
-    t0 = time.time()
-    while not [q for q in out.iterdir() if "stage" in q.name] and time.time() - t0 < 120:
-        time.sleep(0.05)
-    assert p.poll() is None, "the command ended before it could be interrupted"
-    time.sleep(0.3)
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                         env=pause_env("output.staged", marker))
+    wait_for_pause(p, marker)
+    assert [q for q in out.iterdir() if "stage" in q.name], "no staging folder at the pause"
     p.send_signal(sig)
     _out, err = p.communicate(timeout=120)
     rc = p.returncode

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .._testhooks import pause_point
 from ..errors import ParameterError, check_choice, check_int, shorten
 from .runs import NOISE_CHOICES, StudySpec, columns, engine_metrics, run_chunk
 
@@ -478,6 +479,8 @@ def _run_rows(spec, n, out, state, chunk, nw, dask, dask_local, progress, stop_a
                     state.update(done=done, csv_bytes=f.tell())
                     _write_state(out, state)
                     update(done)
+                    pause_point("montecarlo.rows", done)   # tests interrupt here
+
                     if stop_after is not None and done >= stop_after and done < n:
                         return True
                 return False

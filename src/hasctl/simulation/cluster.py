@@ -1,7 +1,9 @@
 """Dask clusters for batches of runs (``pip install "hasctl[dask]"``).
 
 ``--dask ADDRESS`` connects to an existing scheduler; ``--dask-local N`` starts a
-``distributed.LocalCluster`` of N single-threaded worker processes without a dashboard.
+``distributed.LocalCluster`` of N single-threaded worker processes without a dashboard,
+on free ports only (another cluster on the machine, e.g. on the default 8787, is no
+obstacle).
 :func:`dask_client` gives the client (a frequency sweep maps its frequencies over the
 client's ``get_executor()`` through :func:`~hasctl.simulation.simulate_many`);
 :func:`dask_executor` gives the submit/wait interface of a Monte Carlo study, whose tasks
@@ -48,8 +50,13 @@ def dask_client(address: str | None = None, n_local: int | None = None) -> tuple
         if address is not None:
             client = distributed.Client(address, timeout="20s")
         else:
-            cluster = distributed.LocalCluster(n_workers=n_local, threads_per_worker=1,
-                                               processes=True, dashboard_address=None)
+            # no dashboard; the scheduler's small HTTP server (health routes), which
+            # distributed otherwise puts on the fixed port 8787 and moves with a warning
+            # when another cluster holds it, listens on a free loopback port instead
+            cluster = distributed.LocalCluster(
+                n_workers=n_local, threads_per_worker=1, processes=True,
+                dashboard_address=None,
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
             client = distributed.Client(cluster)
     except OSError as exc:
         if cluster is not None:
