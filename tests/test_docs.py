@@ -46,6 +46,21 @@ def _hasctl_lines(text):
                 yield seg
 
 
+OPTIONAL = {
+    "pandas": ("to_frame()", "to_pandas()", "read_csv("),
+    "SALib": ("hasctl sensitivity --method sobol",),
+}
+"""Optional extras an example needs, by what its text calls (docs/installation.md): an
+example that needs one that is not installed is skipped with the reason, not failed."""
+
+
+def _skip_without_extras(text: str) -> None:
+    for module, calls in OPTIONAL.items():
+        if any(c in text for c in calls):
+            pytest.importorskip(module, reason=f"the example calls {module} (an optional "
+                                f"extra: docs/installation.md), which is not installed")
+
+
 PY = [(p, s, code) for p in DOCS for lang, s, code in _blocks(p) if lang == "python"]
 SH = [(p, s, cmd) for p in DOCS for lang, s, code in _blocks(p)
       if lang in ("bash", "sh", "console", "shell") for cmd in _hasctl_lines(code)]
@@ -61,6 +76,7 @@ def test_python_blocks_run(path, tmp_path, monkeypatch):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     monkeypatch.chdir(tmp_path)
+    _skip_without_extras("\n".join(c for p, _s, c in PY if p == path))
     ns = {"__name__": "__doc_example__"}
     for p, start, code in PY:
         if p != path:
@@ -76,6 +92,7 @@ def test_python_blocks_run(path, tmp_path, monkeypatch):
 @pytest.mark.parametrize("doc, start, cmd", SH, ids=[f"{p.name}:{s}" for p, s, _c in SH])
 def test_hasctl_lines_run(doc, start, cmd, tmp_path, monkeypatch, capsys):
     from hasctl.cli import build_parser, main
+    _skip_without_extras(cmd)
     monkeypatch.chdir(tmp_path)
     argv = shlex.split(cmd)[1:]
     sub = build_parser()._subparsers._group_actions[0].choices[argv[0]]

@@ -402,6 +402,9 @@ def test_cli_at_and_errors(capsys, tmp_path):
 # scikit-fuzzy's DeprecationWarning under numpy >= 2.4, as above
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
 def test_benchmark_script_quick(capsys):
+    # the benchmark times scikit-fuzzy beside the compiled engine (the test extra)
+    pytest.importorskip("skfuzzy.control", reason="benchmarks/bench_fuzzy.py compares "
+                        "with scikit-fuzzy (and its networkx), not installed")
     import importlib.util
     from pathlib import Path
     path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_fuzzy.py"

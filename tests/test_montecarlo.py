@@ -70,7 +70,19 @@ def test_rows_do_not_depend_on_workers_or_chunks(tmp_path):
                  "fig_scatter.png"):
         assert (tmp_path / "a" / name).is_file()
     json.loads((tmp_path / "a" / "summary.json").read_text())      # strict JSON (no NaN)
-    assert list(a.to_frame().columns)[:4] == ["index", "strategy", "status", "message"]
+
+
+
+def test_to_frame_one_row_per_run_and_strategy(tmp_path):
+    pd = pytest.importorskip("pandas", reason="to_frame() needs pandas (the sensitivity "
+                             "extra), not installed")
+    unc = uncertainty_from_dict(SMALL_UNC)
+    r = monte_carlo(2, SHORT, ("pid",), seed=3, uncertainty=unc, out=tmp_path / "f",
+                    workers=1, linear=False, progress=False)
+    df = r.to_frame()
+    assert isinstance(df, pd.DataFrame) and len(df) == 2
+    assert list(df.columns)[:4] == ["index", "strategy", "status", "message"]
+    assert list(df["index"]) == [0, 1] and set(df["strategy"]) == {"pid"}
 
 
 def test_resume_gives_identical_rows(tmp_path):
