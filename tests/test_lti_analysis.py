@@ -69,6 +69,7 @@ def test_envelope_with_an_lti_loop_matches_pointwise_margins():
             assert env.pm_deg[loop][j] == pytest.approx(m.phase_margin_deg, rel=1e-6)
 
 
+@pytest.mark.slow  # 18-23 s loaded
 def test_discrete_envelope_with_an_lti_loop_matches_a_transfer_function_assembly():
     """The discrete standard runs the user's block as the compiled loop does (Tustin at
     1e-4 s): against L = C_own(z) (P_ii - P_io C_o P_oi / (1 + P_oo C_o)) built from the
@@ -113,6 +114,7 @@ def _user_plant():
     return control.ss(A, B, C, D)
 
 
+@pytest.mark.slow  # 18-23 s loaded
 def test_user_loop_margins_equal_python_control_on_the_users_own_loop():
     L = control.ss(LEAD_LAG) * _user_plant()
     r = loop_transfer_margins(L, name="ema-lead-lag")

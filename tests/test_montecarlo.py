@@ -45,6 +45,7 @@ def _rows(out):
     return [r[:i] + r[i + 1:] for r in rows]
 
 
+@pytest.mark.slow  # two studies each: 35-60 s loaded
 def test_rows_do_not_depend_on_workers_or_chunks(tmp_path):
     unc = uncertainty_from_dict(SMALL_UNC)
     a = monte_carlo(12, SHORT, ("pid", "intelligent"), seed=3, uncertainty=unc,
@@ -224,6 +225,7 @@ def _spawn(out, scenario, marker):
         env=pause_env("montecarlo.rows:10", marker))
 
 
+@pytest.mark.slow  # two studies each: 35-60 s loaded
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, code):
     (tmp_path / "short.toml").write_text(SHORT.to_toml())

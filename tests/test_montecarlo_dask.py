@@ -29,6 +29,7 @@ def _rows(out):
     return [r[:i] + r[i + 1:] for r in rows]
 
 
+@pytest.mark.slow  # a cluster start: 40-70 s on a loaded 2-core machine
 def test_local_cluster_matches_local_pool(tmp_path):
     kw = dict(n=16, scenario=SHORT, strategies=("pid", "intelligent"), seed=21,
               uncertainty=UNC, chunk=3, progress=False)
@@ -39,6 +40,7 @@ def test_local_cluster_matches_local_pool(tmp_path):
     assert a == b                   # bit-identical: repr of every float, same run order
 
 
+@pytest.mark.slow  # a cluster start: 40-70 s on a loaded 2-core machine
 def test_local_cluster_starts_when_the_default_dashboard_port_is_taken():
     # another Dask on the machine holds 8787 (here: this test, if the port is free; if it
     # is not, someone else does - the condition under test either way). With warnings as
@@ -69,6 +71,7 @@ def test_dask_arguments():
         monte_carlo(2, SHORT, ("pid",), uncertainty=UNC, dask="tcp://x:1", dask_local=2)
 
 
+@pytest.mark.slow  # a cluster start: 40-70 s on a loaded 2-core machine
 def test_sweep_on_a_local_cluster_matches_serial():
     """Each frequency of a sine-stream sweep is one job of simulate_many: the Dask
     executor gives the same points, bit for bit, as the serial run."""

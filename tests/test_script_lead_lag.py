@@ -8,6 +8,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 import scipy.io
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,6 +23,7 @@ def _run(args, cwd):
     return r.stdout
 
 
+@pytest.mark.slow  # runs the gallery script: 16-19 s loaded
 def test_script_writes_the_three_runs(tmp_path):
     out = _run(["--out", str(tmp_path / "ex")], cwd=tmp_path)
     assert "EMA loop, lead-lag" in out
@@ -40,6 +42,7 @@ def test_script_writes_the_three_runs(tmp_path):
     assert not np.allclose(runs["lead_lag"]["u_m"], runs["pid"]["u_m"])
 
 
+@pytest.mark.slow  # runs the gallery script: 16-19 s loaded
 def test_script_default_writes_outside_the_working_folder(tmp_path):
     out = _run([], cwd=tmp_path)
     assert list(tmp_path.iterdir()) == []

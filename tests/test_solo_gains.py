@@ -45,6 +45,7 @@ def _frd_margins(loop, g):
     return 20 * np.log10(gm), pm, wgc
 
 
+@pytest.mark.slow  # 17-29 s loaded
 @pytest.mark.parametrize("loop", ["sha", "ema"])
 def test_solo_gains_meet_requirement_second_path(loop):
     g = getattr(solo_gains(), loop)
@@ -64,6 +65,7 @@ def test_solo_gains_meet_requirement_second_path(loop):
     assert np.all(ev.real < 0)
 
 
+@pytest.mark.slow  # 17-29 s loaded
 def test_stored_gains_fail_where_expected_and_mutation():
     """The tuned pair's SHA gains fail with the EMA free-wheeling (PM ~12 deg): the FRD path
     agrees with the interconnect path of loop_margins (other = "passive").
