@@ -3,7 +3,7 @@
 - :func:`atomic_write_text` replaces one file atomically (a reader sees the old
   file or the new one, never a partial one);
 - :func:`output_folder` is how a command writes into a folder it shares with
-  others (``reports/``, ``--out DIR``, ``--out .``): it takes an exclusive lock on
+  others (``hasctl-report/``, ``--out DIR``, ``--out .``): it takes an exclusive lock on
   the folder (a second concurrent writer is refused), stages the command's files
   in a hidden folder inside it, and on success moves each of them into place; it
   owns only the files it writes (recorded in ``.hasctl-<command>.files.json``),
@@ -30,9 +30,15 @@ if TYPE_CHECKING:
     from collections.abc import Iterator
     from typing import IO
 
-__all__ = ["atomic_directory", "atomic_open", "atomic_write_text", "display_path",
+__all__ = ["DEFAULT_REPORT_FOLDER", "atomic_directory", "atomic_open", "atomic_write_text", "display_path",
            "output_folder", "check_file_target", "check_folder_target", "new_file_mode",
            "LOCK_NAME"]
+
+DEFAULT_REPORT_FOLDER = "hasctl-report"
+"""The folder ``hasctl report`` writes without ``--out`` (in the working folder; git-ignored
+in the repository, so that a report run from a checkout never modifies tracked files: the
+committed ``reports/`` is written only by its own command, ``hasctl report --montecarlo
+--out reports``)."""
 
 LOCK_NAME = ".hasctl.lock"
 """Lock file every writing command holds (``flock``, exclusive) inside its output folder

@@ -1,8 +1,10 @@
 """``hasctl report``: the main job - model summary, linear analyses and the paper's comparison.
 
 Writes ``README.md``, ``frequency_response.md``, ``time_domain.md``, PNG figures,
-``results.json`` and ``manifest.json`` into ``--out`` (default ``reports``),
-atomically: an interrupted or failed run leaves the previous report untouched.
+``results.json`` and ``manifest.json`` into ``--out`` (default ``hasctl-report`` in the
+working folder, :data:`hasctl.fs.DEFAULT_REPORT_FOLDER`; never the committed ``reports/``
+unless named: ``hasctl report --montecarlo --out reports`` regenerates it), atomically: an
+interrupted or failed run leaves the previous report untouched.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING
 
+from ..fs import DEFAULT_REPORT_FOLDER
 from . import add_params_option, params_from_args
 
 if TYPE_CHECKING:
@@ -32,8 +35,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Run the model summary, the linear analyses and the time-domain "
                     "comparison of the paper's Section 5, made fair (docs/assumptions.md), "
                     "and write them into --out.")
-    p.add_argument("--out", default="reports", metavar="DIR", help="report folder "
-                                                                   "(default: reports)")
+    p.add_argument("--out", default=DEFAULT_REPORT_FOLDER, metavar="DIR",
+                   help="report folder (default: %(default)s in the working folder; the "
+                        "committed reports/ is written by: hasctl report --montecarlo "
+                        "--out reports)")
     p.add_argument("--quick", action="store_true",
                    help="short horizons and coarse grids (all files and keys; for tests)")
     p.add_argument("--retune", action="store_true",

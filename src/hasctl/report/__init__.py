@@ -6,7 +6,7 @@ only writes them.
 Public API
 ----------
 write_report
-    ``hasctl report``: every file of ``reports/`` written atomically.
+    ``hasctl report``: every file of the report folder written atomically.
 render_frequency_report, write_frequency_report
     The frequency-response report (into a folder / published atomically on its own).
 render_time_domain_report

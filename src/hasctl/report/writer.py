@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 from ..analysis.linear_study import linear_study
 from ..controllers.tuned import WEIGHTS
 from ..errors import ParameterError, shorten
-from ..fs import output_folder
+from ..fs import DEFAULT_REPORT_FOLDER, output_folder
 from ..parameters import TABLE5
 from ..study.comparison import ABLATION, LOAD_FACTORS, comparison_strategies, run_comparison
 from ..study.paper import SIX_METRICS
@@ -175,7 +175,7 @@ mode): the step scenario, pid, classical and intelligent, study seed 0, the pack
 uncertainty file, ideal sensors."""
 
 
-def write_report(out: str | Path = "reports", params: HASParameters = TABLE5, quick: bool = False,
+def write_report(out: str | Path = DEFAULT_REPORT_FOLDER, params: HASParameters = TABLE5, quick: bool = False,
                  retune: bool = False, progress: Callable[..., Any] | None = None, workers: int = 2,
                  argv: list[str] | None = None, _hook: Callable[..., Any] | None = None,
                  montecarlo: bool = False) -> dict:
@@ -185,7 +185,8 @@ def write_report(out: str | Path = "reports", params: HASParameters = TABLE5, qu
     Parameters
     ----------
     out : str or pathlib.Path
-        Report folder (replaced only when the run completes).
+        Report folder (replaced only when the run completes; default ``hasctl-report``
+        in the working folder, :data:`hasctl.fs.DEFAULT_REPORT_FOLDER`).
     params : HASParameters
         Plant parameters (default Table 5).
     quick : bool
