@@ -30,9 +30,9 @@ if TYPE_CHECKING:
     from collections.abc import Iterator
     from typing import IO
 
-__all__ = ["DEFAULT_REPORT_FOLDER", "atomic_directory", "atomic_open", "atomic_write_text", "display_path",
-           "output_folder", "check_file_target", "check_folder_target", "new_file_mode",
-           "LOCK_NAME"]
+__all__ = ["DEFAULT_REPORT_FOLDER", "atomic_directory", "atomic_open", "atomic_write_text",
+           "display_path", "output_folder", "check_file_target", "check_folder_target",
+           "new_file_mode", "LOCK_NAME"]
 
 DEFAULT_REPORT_FOLDER = "hasctl-report"
 """The folder ``hasctl report`` writes without ``--out`` (in the working folder; git-ignored

@@ -41,10 +41,14 @@ Strategies are read from TOML with :func:`load_strategy`::
     [scaling]   g_e = 1e4, g_de = 500
     [force]     d_f1 = 2e-3 ...
 
-or ``gains = "file.toml"`` (a gain file in its own layout, ``[sha]``/``[ema]`` as
-``hasctl tune`` writes it; relative to the strategy file) instead of a ``[gains]``
-table, and a loop's own LTI position controller (:mod:`hasctl.controllers.lti`,
-docs/controllers.md)::
+A file written by ``hasctl tune`` is a strategy file too: its ``[tuning]`` table (the
+record of how it was made) is read past, and a tuned PID gain file (``name``, ``source``,
+``[sha]``, ``[ema]``, as ``pid_gains.toml``) is the ``pid`` strategy with those gains
+(:func:`tuned_file_as_strategy`).
+
+Instead of a ``[gains]`` table, ``gains = "file.toml"`` (a gain file in its own layout,
+``[sha]``/``[ema]`` as ``hasctl tune`` writes it; relative to the strategy file); and a
+loop's own LTI position controller (:mod:`hasctl.controllers.lti`, docs/controllers.md)::
 
     [controllers.sha]
     num = [0.05, 40.0, 2000.0]     # descending powers of s: error [m] -> [A]
@@ -89,7 +93,7 @@ from .ranges import DEFAULT_RANGES, GainRanges
 from .trajectory import TrajectoryParams
 
 __all__ = ["Strategy", "STRATEGIES", "COMPONENTS", "get_strategy", "load_strategy",
-           "strategy_from_dict", "design_from_dict", "structure"]
+           "strategy_from_dict", "design_from_dict", "structure", "tuned_file_as_strategy"]
 
 COMPONENTS = ("traj", "ff", "fuzzy", "force")
 _FF_LOADS = ("predicted", "measured")
@@ -556,13 +560,42 @@ def strategy_from_dict(data: dict, source: str = "strategy", bases: dict | None 
     return base.replace(**kw)
 
 
+_GAIN_FILE_KEYS = ("name", "source", "sha", "ema")
+"""Top-level keys of a gain file (``hasctl tune``'s PID output, ``solo_gains.toml``)."""
+
+
+def tuned_file_as_strategy(data: dict) -> dict:
+    """The strategy table of a file written by ``hasctl tune`` (or of any gain file).
+
+    Parameters
+    ----------
+    data : dict
+        The file's TOML content.
+
+    Returns
+    -------
+    dict
+        ``data`` without its ``[tuning]`` table (the record of the tuning, not a
+        controller setting); a gain file (only ``name``, ``source``, ``[sha]``,
+        ``[ema]`` besides ``[tuning]``) becomes ``base = "pid"`` with ``[gains]`` =
+        the file's gains [A/m, V/m, ...]. Any other table is returned unchanged.
+    """
+    if not isinstance(data.get("tuning"), dict):
+        return data
+    out = {k: v for k, v in data.items() if k != "tuning"}
+    if ("sha" in out or "ema" in out) and set(out) <= set(_GAIN_FILE_KEYS):
+        return {"base": "pid", "name": "pid", "gains": out}
+    return out
+
+
 def load_strategy(path: str | Path) -> Strategy:
     """Read a strategy from a TOML file (layout in the module docstring).
 
     Parameters
     ----------
     path : str or pathlib.Path
-        TOML file.
+        TOML file: the strategy layout, or a file written by ``hasctl tune``
+        (:func:`tuned_file_as_strategy`).
 
     Returns
     -------
@@ -572,8 +605,16 @@ def load_strategy(path: str | Path) -> Strategy:
     p = Path(path)
     data = read_toml(p, "strategy", f"is empty; expected at least one of {', '.join(_KEYS)} "
                                     "(an empty or truncated file is rejected)")
+    # a tuned file is read onto the bare structures (hand-tuned values), as the tuned
+    # readers of hasctl.controllers.tuned do: the file alone defines the tuned values
+    tuned = isinstance(data.get("tuning"), dict)
     try:
-        return strategy_from_dict(data, source=str(p), base_dir=p.parent)
+        st = strategy_from_dict(tuned_file_as_strategy(data), source=str(p),
+                                base_dir=p.parent, bases=_STRUCTURES if tuned else None)
+        if tuned:     # the gains name their file, as the tuned readers' do
+            from .gains import with_file_source
+            st = st.replace(gains=with_file_source(st.gains, p))
+        return st
     except ParameterError as exc:
         raise with_source(exc, p) from None
 

@@ -175,8 +175,9 @@ mode): the step scenario, pid, classical and intelligent, study seed 0, the pack
 uncertainty file, ideal sensors."""
 
 
-def write_report(out: str | Path = DEFAULT_REPORT_FOLDER, params: HASParameters = TABLE5, quick: bool = False,
-                 retune: bool = False, progress: Callable[..., Any] | None = None, workers: int = 2,
+def write_report(out: str | Path = DEFAULT_REPORT_FOLDER, params: HASParameters = TABLE5,
+                 quick: bool = False, retune: bool = False,
+                 progress: Callable[..., Any] | None = None, workers: int = 2,
                  argv: list[str] | None = None, _hook: Callable[..., Any] | None = None,
                  montecarlo: bool = False) -> dict:
     """Write the whole report (README.md, frequency_response.md, time_domain.md, PNGs,
