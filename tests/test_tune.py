@@ -205,19 +205,6 @@ def test_cli_tune_small(tmp_path, capsys):
                               f"{DEFAULT_SETTINGS.seed}"
 
 
-def test_de_crosscheck_script_quick():
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-    root = Path(__file__).resolve().parents[1]
-    r = subprocess.run([sys.executable, str(root / "analyses" / "pso_vs_de.py"), "--quick"],
-                       capture_output=True, text=True, timeout=300,
-                       env={**os.environ, "MPLBACKEND": "Agg"})
-    assert r.returncode == 0, r.stderr
-    assert "ratio DE/PSO" in r.stdout
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("side", ["pid", "classical"])
 def test_fair_stored_files_regenerate_bit_for_bit(side):

@@ -21,7 +21,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..controllers.tuned import WEIGHTS
-from ..tuning.settings import DEFAULT_SETTINGS, STRATEGY_NAMES, TUNE_SCENARIOS, TuneSettings
+from ..tuning.settings import (
+    DEFAULT_SETTINGS,
+    QUICK_SCENARIOS,
+    STRATEGY_NAMES,
+    TUNE_SCENARIOS,
+    TuneSettings,
+)
 from . import add_params_option, params_from_args
 
 if TYPE_CHECKING:
@@ -175,8 +181,7 @@ def prepare(args: argparse.Namespace) -> tuple:
     scenario: tuple[Scenario, ...] = TUNE_SCENARIOS
     if args.quick:
         settings = dataclasses.replace(settings, n_particles=4, max_iter=1)
-        scenario = tuple(sc.replace(duration=1.0, load=dataclasses.replace(
-            sc.load, start_time=0.5, hold_time=0.2)) for sc in TUNE_SCENARIOS)
+        scenario = QUICK_SCENARIOS
     if args.protocol == "step-only" and (args.all or args.strategy == "classical"):
         raise ParameterError("--protocol step-only tunes pid or intelligent (one --strategy); "
                              "classical and --all are fair-protocol only")

@@ -12,7 +12,8 @@ from ..simulation.scenarios import get_scenario
 if TYPE_CHECKING:
     from ..analysis.requirements import Requirements
 
-__all__ = ["TUNE_SCENARIO", "TUNE_DYNAMIC", "TUNE_SCENARIOS", "SCENARIO_WEIGHTS",
+__all__ = ["TUNE_SCENARIO", "TUNE_DYNAMIC", "TUNE_SCENARIOS", "QUICK_SCENARIOS",
+           "SCENARIO_WEIGHTS",
            "STRATEGY_NAMES", "TuneSettings", "DEFAULT_SETTINGS"]
 
 TUNE_SCENARIO = get_scenario("step").replace(name="tune-step", duration=4.0)
@@ -24,6 +25,11 @@ TUNE_DYNAMIC = get_scenario("dynamic").replace(name="tune-dynamic", duration=4.0
 
 TUNE_SCENARIOS = (TUNE_SCENARIO, TUNE_DYNAMIC)
 """The scenarios of the fair-comparison cost ``J = sum_s c_s (ITAE_s + w IAF_s)``."""
+
+QUICK_SCENARIOS = tuple(sc.replace(duration=1.0, load=dataclasses.replace(
+    sc.load, start_time=0.5, hold_time=0.2)) for sc in TUNE_SCENARIOS)
+"""The scenarios of ``hasctl tune --quick`` (and ``analyses/pso_vs_de.py --quick``):
+:data:`TUNE_SCENARIOS` cut at 1 s, their jerk load at 0.5 s held 0.2 s (same names)."""
 
 SCENARIO_WEIGHTS = (1.0, 1.0)
 """The weights ``c_s`` [-] of :data:`TUNE_SCENARIOS` in the cost (step 1, dynamic 1)."""
