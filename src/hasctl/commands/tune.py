@@ -23,10 +23,13 @@ from typing import TYPE_CHECKING
 from ..controllers.tuned import WEIGHTS
 from ..tuning.settings import (
     DEFAULT_SETTINGS,
+    QUICK_ITERATIONS,
+    QUICK_PARTICLES,
     QUICK_SCENARIOS,
     STRATEGY_NAMES,
     TUNE_SCENARIOS,
     TuneSettings,
+    quick_settings,
 )
 from . import add_params_option, params_from_args
 
@@ -82,7 +85,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out-dir", metavar="DIR", default=".",
                    help="folder of the files written by --all (default: the working folder)")
     p.add_argument("--quick", action="store_true",
-                   help="tiny budget (4 particles, 1 iteration) on 1-s scenarios (tests)")
+                   help=f"small budget ({QUICK_PARTICLES} particles, {QUICK_ITERATIONS} "
+                        "iteration; replaces --particles/--iterations) on the 1-s scenarios "
+                        "(tests); the result is never worse than the starting point")
     p.add_argument("--checkpoint", metavar="FILE", help="PSO checkpoint, rewritten every "
                                                        "iteration")
     p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
@@ -90,16 +95,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run, prepare=prepare)
 
 
-def _one(args, strategy, weight, settings, params, out, scenario, workers, pid_gains=None):
+def _one(args, strategy, weight, settings, params, out, scenario, workers, pid_gains=None,
+         all_dir=None):
     from ..tuning.progress import TerminalProgress
-    from ..tuning.run import tune
+    from ..tuning.run import command_line, tune
     t0 = time.perf_counter()
+    cmd = command_line(strategy, weight, settings, args.protocol, quick=args.quick,
+                       params_file=args.params, all_dir=all_dir)
     with TerminalProgress(f"tune {strategy} ({weight})", every=5) as bar:
         r = tune(strategy, weight, settings, out=out, params=params, workers=workers,
                  progress=bar, checkpoint=args.checkpoint, resume=args.resume,
                  scenario=scenario if args.protocol == "fair" else scenario[:1],
-                 pid_gains=pid_gains, protocol=args.protocol)
+                 pid_gains=pid_gains, protocol=args.protocol, command=cmd)
     res = r["result"]
+    if r["note"]:
+        print(f"{strategy}: {r['note']}"
+              + ("; the file holds the starting point" if r["kept_start"] else ""))
     print(f"{strategy} (weight {weight} = {r['weight']:g} mrad s/kN): cost "
           f"{r['cost_before']['cost']:.4g} -> {res.cost_best:.4g} mrad s^2 in "
           f"{res.n_evaluations} evaluations ({res.n_rejected} rejected by the "
@@ -107,6 +118,11 @@ def _one(args, strategy, weight, settings, params, out, scenario, workers, pid_g
           f"{res.n_nonfinite} non-finite, {r['n_failed']} diverged); {res.stop_message}; "
           f"{time.perf_counter() - t0:.1f} s; wrote {r['path']}")
     return r
+
+
+def _same_gains(a, b) -> bool:
+    """Whether two gain sets hold the same values (names and sources aside)."""
+    return all(a.to_dict()[k] == b.to_dict()[k] for k in ("sha", "ema"))
 
 
 def output_path(args: argparse.Namespace) -> Path:
@@ -169,8 +185,6 @@ def prepare(args: argparse.Namespace) -> tuple:
         without ``--checkpoint``, an output or checkpoint path that is a folder, an output
         in the data folder of an installed (not source-checkout) package.
     """
-    import dataclasses
-
     from ..errors import ParameterError
     from ..fs import check_file_target, check_folder_target
     from ..simulation.workers import local_workers
@@ -180,7 +194,7 @@ def prepare(args: argparse.Namespace) -> tuple:
                             phase_margin_deg=args.phase_margin)
     scenario: tuple[Scenario, ...] = TUNE_SCENARIOS
     if args.quick:
-        settings = dataclasses.replace(settings, n_particles=4, max_iter=1)
+        settings = quick_settings(settings)
         scenario = QUICK_SCENARIOS
     if args.protocol == "step-only" and (args.all or args.strategy == "classical"):
         raise ParameterError("--protocol step-only tunes pid or intelligent (one --strategy); "
@@ -219,16 +233,21 @@ def run(args: argparse.Namespace) -> int:
     from ..controllers.tuned import data_path
     settings, scenario, params, workers = prepare(args)
     if args.all:
+        from ..tuning.run import default_centre
         w = args.weight
         _one(args, "pid", w, settings, params,
                   Path(args.out_dir) / data_path("pid", w).name, scenario, workers)
         rc = _one(args, "classical", w, settings, params,
                   Path(args.out_dir) / data_path("classical", w).name, scenario, workers)
         # the protocol's order: the intelligent ranges are centred on the tuned classical
-        # gains (docs/assumptions.md, "Fair comparison protocol", Budget)
+        # gains (docs/assumptions.md, "Fair comparison protocol", Budget); the file's
+        # command is the single one when that centre is the stored classical set (which
+        # hasctl tune --strategy intelligent centres on), else this --all run
+        centre = rc["strategy"].gains
+        same = _same_gains(centre, default_centre(w, args.protocol))
         _one(args, "intelligent", w, settings, params,
              Path(args.out_dir) / data_path("intelligent", w).name, scenario,
-             workers, pid_gains=rc["strategy"].gains)
+             workers, pid_gains=centre, all_dir=None if same else args.out_dir)
         return 0
     _one(args, args.strategy, args.weight, settings, params, output_path(args), scenario,
          workers)

@@ -29,7 +29,8 @@ from ..parameters import TABLE5
 from ..study.comparison import ABLATION, LOAD_FACTORS, comparison_strategies, run_comparison
 from ..study.paper import SIX_METRICS
 from ..study.tuning_summary import tuning_summary
-from ..tuning.run import DEFAULT_SETTINGS, TuneSettings, tune
+from ..tuning.run import DEFAULT_SETTINGS, tune
+from ..tuning.settings import quick_settings
 from .frequency import render_frequency_report
 from .text import readme_lines
 from .time_domain import render_time_domain_report
@@ -230,10 +231,8 @@ def write_report(out: str | Path = DEFAULT_REPORT_FOLDER, params: HASParameters 
         strategies = comparison_strategies()
         fresh = None
         if retune:
-            # quick: the full swarm for one iteration (a 4-particle swarm finds no point
-            # meeting the robustness standard for the intelligent strategy)
-            st = TuneSettings(n_particles=DEFAULT_SETTINGS.n_particles, max_iter=1,
-                              seed=DEFAULT_SETTINGS.seed) if quick else DEFAULT_SETTINGS
+            # quick: the quick budget of hasctl tune --quick (the full swarm, 1 iteration)
+            st = quick_settings(DEFAULT_SETTINGS) if quick else DEFAULT_SETTINGS
             fresh, strategies = {}, {}
             centre = None
             for side in ("pid", "classical", "intelligent"):   # the protocol's order

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
@@ -116,6 +117,11 @@ class Problem:
         The starting point reported beside the optimum.
     constraint : str
         Statement of the constraint (enters the checkpoint fingerprint).
+    x_start : ndarray or None
+        The starting point in search coordinates (``build(x_start)`` is ``start`` up to
+        the round-off of ``10**log10``), or None where the start is no point of the
+        space; :func:`hasctl.tuning.run.tune` keeps it when the swarm finds nothing
+        better.
     """
 
     name: str
@@ -124,6 +130,7 @@ class Problem:
     feasible: Callable
     start: Strategy
     constraint: str = "linear closed-loop stability"
+    x_start: np.ndarray | None = None
 
 
 def pid_strategy(gains: GainSet) -> Strategy:
@@ -382,7 +389,7 @@ def pid_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
         return robust_feasible(build(x), lin, params, req)
 
     return Problem("pid", space, build, feasible, pid_strategy(HAND_TUNED),
-                   _constraint_text(req))
+                   _constraint_text(req), space.from_gains(HAND_TUNED))
 
 
 def classical_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
@@ -420,7 +427,9 @@ def classical_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
         return robust_feasible(build(x), lin, params, req)
 
     start = classical_strategy(HAND_TUNED, min(OMEGA_TR, w_max), ZETA_TR)
-    return Problem("classical", space, build, feasible, start, _constraint_text(req))
+    x_start = np.r_[PID_SPACE.from_gains(HAND_TUNED), math.log10(min(OMEGA_TR, w_max)),
+                    ZETA_TR]
+    return Problem("classical", space, build, feasible, start, _constraint_text(req), x_start)
 
 
 def intelligent_problem(lin: control.StateSpace, pid_gains: GainSet, params: HASParameters = TABLE5,
@@ -461,7 +470,12 @@ def intelligent_problem(lin: control.StateSpace, pid_gains: GainSet, params: HAS
     start = structure("intelligent").replace(
         gains=pid_gains, ranges=ranges_around(pid_gains, 0.5, 1.5),
         trajectory_params=TrajectoryParams(omega=min(OMEGA_TR, w_max), zeta=ZETA_TR))
-    return Problem("intelligent", space, build, feasible, start, _constraint_text(req))
+    # the same point in search coordinates: ranges 0.5-1.5, the structure's scheduler
+    # input gains and force-loop settings (force_scale 1), the start's trajectory
+    sc, f0 = start.scaling, start.force
+    x_start = np.r_[0.5, 1.5, np.log10([sc.g_e, sc.g_de, f0.d_f1, f0.d_f2, 1.0]),
+                    math.log10(min(OMEGA_TR, w_max)), ZETA_TR]
+    return Problem("intelligent", space, build, feasible, start, _constraint_text(req), x_start)
 
 
 def make_problem(strategy: str, lin: control.StateSpace, params: HASParameters = TABLE5,

@@ -19,6 +19,7 @@ trajectory strategies, its omega_tr and zeta_tr.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -40,11 +41,13 @@ from .problems import make_problem
 from .pso import pso_minimize
 from .settings import (
     DEFAULT_SETTINGS,
+    QUICK_SCENARIOS,
     SCENARIO_WEIGHTS,
     STRATEGY_NAMES,
     TUNE_SCENARIO,
     TUNE_SCENARIOS,
     TuneSettings,
+    quick_settings,
 )
 from .store import append_history, write_strategy_tuning, write_tuned_gains
 
@@ -58,9 +61,10 @@ if TYPE_CHECKING:
 
 __all__ = ["TUNE_SCENARIO", "TUNE_SCENARIOS", "SCENARIO_WEIGHTS", "TuneSettings",
            "DEFAULT_SETTINGS", "STRATEGY_NAMES", "tune", "evaluate_cost",
-           "evaluate_protocol_cost", "cost_terms", "problem_fingerprint"]
+           "evaluate_protocol_cost", "cost_terms", "problem_fingerprint", "command_line",
+           "default_centre"]
 
-def _default_centre(weight: str, protocol: str):
+def default_centre(weight: str, protocol: str = "fair") -> GainSet:
     """Centre of the intelligent ranges: the tuned classical gains (fair protocol, tuning
     order pid -> classical -> intelligent), the tuned PID gains (step-only protocol, or
     before the classical file exists)."""
@@ -241,7 +245,11 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
         ``cost_after`` (cost terms of the starting point and of the best point [mrad s^2],
         per scenario under ``scenarios``), ``robustness`` (worst-case margins of the
         optimum, :meth:`hasctl.analysis.frozen.Robustness.to_dict`), ``n_failed``
-        (diverged runs in this session), ``path`` (written file or None), ``weight``.
+        (diverged runs in this session), ``path`` (written file or None), ``weight``,
+        ``kept_start`` (bool: the starting point is the result, since the swarm found
+        nothing better; a result is never worse than a feasible start) and ``note``
+        (why, or why a result worse than an infeasible start is returned; None when
+        the swarm beat the start; the file's ``notes`` say it too).
 
     Notes
     -----
@@ -269,7 +277,7 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
     req = settings.requirements
     lin = Plant(params).linear()
     if strategy == "intelligent" and pid_gains is None:
-        pid_gains = _default_centre(weight, protocol)
+        pid_gains = default_centre(weight, protocol)
     prob = make_problem(strategy, lin, params, req,
                         pid_gains=pid_gains if strategy == "intelligent" else None,
                         protocol=protocol)
@@ -306,17 +314,27 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
                            patience=settings.patience, names=names, progress=progress,
                            checkpoint=checkpoint, resume=resume, constraint=constraint,
                            problem=problem)
-        if not res.feasible:
-            raise SimulationError(f"hasctl tune: no feasible candidate in {res.n_evaluations} "
-                                  f"evaluations ({res.n_rejected} rejected by the constraint "
-                                  f"'{prob.constraint}', {res.n_nonfinite} non-finite)")
+        keep, note = _against_start(res, before["cost"], prob)
+        if keep:
+            res = dataclasses.replace(res, x_best=np.array(prob.x_start, dtype=float),
+                                      stop_message=f"{res.stop_message}; {note}")
+        if not res.feasible and not keep:
+            raise SimulationError(
+                f"no feasible candidate among {res.n_evaluations + res.n_rejected} "
+                f"({res.n_rejected} rejected by the constraint '{prob.constraint}', "
+                f"{res.n_nonfinite} non-finite) and the starting point does not meet it "
+                "either; allowed: a larger swarm or more iterations")
         best = build(res.x_best)
         after = cost_of([best], pool)[0]
+        if keep:
+            res = dataclasses.replace(res, cost_best=after["cost"])
     finally:
         if hasattr(pool, "shutdown"):
             pool.shutdown()
     rob = robustness(best, params, requirements=req).to_dict()
-    cmd = command or _command(strategy, weight, settings, protocol)
+    cmd = command or command_line(strategy, weight, settings, protocol,
+                                  quick=scenarios == QUICK_SCENARIOS and
+                                  settings == quick_settings(settings))
     definition = (f"{definition0}; weight_ff = {w:g} mrad s/kN (tag '{weight}'); "
                   f"scenarios {', '.join(f'{sc.name} ({sc.duration:g} s)' for sc in scenarios)}"
                   f"; constraint {prob.constraint}")
@@ -327,7 +345,8 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
                 "scenario": " + ".join(sc.name for sc in scenarios),
                 "notes": f"weight_ff = {w!r}; scenario weights = {list(cw)}; cost at the "
                          f"starting point = {before['cost']:.6g}; n_particles = "
-                         f"{settings.n_particles}, max_iter = {settings.max_iter}",
+                         f"{settings.n_particles}, max_iter = {settings.max_iter}"
+                         + ("" if note is None else f"; {note}"),
                 "robustness": rob,
                 "scenario_costs": {k: v["cost"] for k, v in after["scenarios"].items()}}
         if best.trajectory:
@@ -341,7 +360,33 @@ def tune(strategy: str = "pid", weight: str = "default", settings: TuneSettings 
                                   else "intelligent")
         append_history(path, res)
     return {"result": res, "strategy": best, "cost_before": before, "cost_after": after,
-            "robustness": rob, "n_failed": len(failed), "path": path, "weight": w}
+            "robustness": rob, "n_failed": len(failed), "path": path, "weight": w,
+            "kept_start": keep, "note": note}
+
+
+def _against_start(res, start_cost: float, prob: Problem) -> tuple[bool, str | None]:
+    """The result against the starting point: ``(keep the start, note)``.
+
+    The start is kept when it is a point of the search space (``prob.x_start``), meets
+    the constraint, has a finite cost [mrad s^2] and the swarm found no feasible point
+    or none cheaper: a tuning never returns a result worse than a feasible start. A
+    result worse than a start that cannot be kept is returned with a note saying so.
+    """
+    if res.feasible and not res.cost_best > start_cost:
+        return False, None
+    swarm = (f"the swarm's best cost {res.cost_best:.6g} mrad s^2 is above the starting "
+             f"point's {start_cost:.6g}" if res.feasible else
+             "the swarm found no feasible point")
+    if (prob.x_start is not None and math.isfinite(start_cost)
+            and prob.feasible(np.asarray(prob.x_start, dtype=float))):
+        return True, f"kept the starting point ({swarm})"
+    if not res.feasible:
+        return False, None
+    why = ("is no point of the search space" if prob.x_start is None else
+           "has no finite cost" if not math.isfinite(start_cost) else
+           f"does not meet the constraint '{prob.constraint}'")
+    return False, (f"worse than the starting point: {swarm}, and the starting point "
+                   f"{why} (a larger budget finds better points)")
 
 
 def problem_fingerprint(strategy: str, weight_tag: str, weight: float, params: HASParameters,
@@ -397,21 +442,63 @@ def problem_fingerprint(strategy: str, weight_tag: str, weight: float, params: H
     }
 
 
-def _command(strategy, weight, settings, protocol="fair"):
+def command_line(strategy: str = "pid", weight: str = "default",
+                 settings: TuneSettings = DEFAULT_SETTINGS, protocol: str = "fair", *,
+                 quick: bool = False, params_file: str | None = None,
+                 all_dir: str | None = None) -> str:
+    """The ``hasctl tune`` command that regenerates a tuned file: every setting that
+    changes the result (not ``--out``, ``--workers``, ``--checkpoint``).
+
+    Parameters
+    ----------
+    strategy, weight, protocol : str
+        As for :func:`tune`.
+    settings : TuneSettings
+        Budget, seed, robustness requirement (GM [dB], PM [deg]).
+    quick : bool
+        The run used ``--quick`` (its budget and 1-s scenarios): recorded as ``--quick``
+        (which sets the budget) instead of ``--particles``/``--iterations``.
+    params_file : str, optional
+        The ``--params`` file of the run.
+    all_dir : str, optional
+        The run was ``--all --out-dir all_dir`` and this file depends on it (the
+        intelligent ranges centred on that run's classical gains).
+
+    Returns
+    -------
+    str
+    """
+    import shlex
     parts = ["hasctl tune"]
-    if strategy != "pid":
+    if all_dir is not None:
+        parts.append("--all")
+    elif strategy != "pid":
         parts.append(f"--strategy {strategy}")
     if protocol != "fair":
         parts.append(f"--protocol {protocol}")
     if weight != "default":
         parts.append(f"--weight {weight}")
     d = DEFAULT_SETTINGS
-    if (settings.n_particles, settings.max_iter, settings.seed) != \
+    if quick:
+        parts.append("--quick")
+        if settings.seed != d.seed:
+            parts.append(f"--seed {settings.seed}")
+    elif (settings.n_particles, settings.max_iter, settings.seed) != \
             (d.n_particles, d.max_iter, d.seed):
         parts.append(f"--particles {settings.n_particles} --iterations {settings.max_iter} "
                      f"--seed {settings.seed}")
     if (settings.gain_margin_db, settings.phase_margin_deg) != \
             (d.gain_margin_db, d.phase_margin_deg):
-        parts.append(f"--gain-margin {settings.gain_margin_db:g} --phase-margin "
-                     f"{settings.phase_margin_deg:g}")
+        parts.append(f"--gain-margin {_exact(settings.gain_margin_db)} --phase-margin "
+                     f"{_exact(settings.phase_margin_deg)}")
+    if params_file is not None:
+        parts.append(f"--params {shlex.quote(str(params_file))}")
+    if all_dir is not None:
+        parts.append(f"--out-dir {shlex.quote(str(all_dir))}")
     return " ".join(parts)
+
+
+def _exact(v: float) -> str:
+    """``v`` in the shortest text that reads back to the same float (``6`` for 6.0)."""
+    g = f"{v:g}"
+    return g if float(g) == v else repr(float(v))

@@ -14,7 +14,8 @@ if TYPE_CHECKING:
 
 __all__ = ["TUNE_SCENARIO", "TUNE_DYNAMIC", "TUNE_SCENARIOS", "QUICK_SCENARIOS",
            "SCENARIO_WEIGHTS",
-           "STRATEGY_NAMES", "TuneSettings", "DEFAULT_SETTINGS"]
+           "STRATEGY_NAMES", "TuneSettings", "DEFAULT_SETTINGS", "QUICK_PARTICLES",
+           "QUICK_ITERATIONS", "quick_settings"]
 
 TUNE_SCENARIO = get_scenario("step").replace(name="tune-step", duration=4.0)
 """Step scenario of the tuning cost: 30 mrad step, jerk load at 2.5-3.52 s, 4 s long."""
@@ -107,3 +108,28 @@ class TuneSettings:
 
 DEFAULT_SETTINGS = TuneSettings()
 """The settings ``hasctl tune`` uses without options (they made the stored files)."""
+
+QUICK_PARTICLES = DEFAULT_SETTINGS.n_particles
+"""Swarm size of the quick mode (``hasctl tune --quick``, ``hasctl report --quick
+--retune``): the full swarm, 16 (a 4-particle swarm finds no point meeting the robustness
+standard for the intelligent strategy)."""
+
+QUICK_ITERATIONS = 1
+"""Swarm updates of the quick mode (one, after the initial swarm)."""
+
+
+def quick_settings(settings: TuneSettings = DEFAULT_SETTINGS) -> TuneSettings:
+    """``settings`` with the quick budget (:data:`QUICK_PARTICLES` x
+    :data:`QUICK_ITERATIONS`); seed and robustness requirement kept.
+
+    Parameters
+    ----------
+    settings : TuneSettings
+        The run's settings.
+
+    Returns
+    -------
+    TuneSettings
+    """
+    return dataclasses.replace(settings, n_particles=QUICK_PARTICLES,
+                               max_iter=QUICK_ITERATIONS)
