@@ -1,6 +1,7 @@
 """What a reader needs from the figures (issue 16): legends off the curves, a unit per
 panel, labelled axes and reference lines, a readable phase."""
 
+import control
 import matplotlib
 import numpy as np
 import pytest
@@ -47,8 +48,11 @@ def test_loop_plot_nyquist_lines_labels_and_legends():
 
     from hasctl.analysis import loop_margins
     m = loop_margins(loop="ema", quick=True)
-    fig = m.plot()
+    cplt = m.plot()
+    assert isinstance(cplt, control.ControlPlot) and cplt.axes.shape == (3, 1)
+    fig = cplt.figure
     nyq = fig.axes[2]
+    assert cplt.axes[2, 0] is nyq and cplt.lines[2, 0] == list(nyq.get_lines())
     assert nyq.get_xlabel().startswith("Re L") and nyq.get_ylabel().startswith("Im L")
     curve = nyq.get_lines()[0]
     assert curve.get_linestyle() == "-" and curve.get_marker() in ("None", None, "")

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 def test_loop_plot_shows_the_loop_response():
     import matplotlib.pyplot as plt
     m = loop_margins(loop="ema", quick=True)
-    fig = m.plot()
+    fig = m.plot().figure
     mag_line = fig.axes[0].get_lines()[0]
     np.testing.assert_allclose(mag_line.get_ydata(), 20 * np.log10(np.abs(m.L)))
     # the PM marker sits at the reported gain crossover

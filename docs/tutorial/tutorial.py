@@ -63,7 +63,7 @@ from hasctl.analysis import loop_margins
 for loop in ("sha", "ema"):
     m = loop_margins(plant, loop=loop, other="closed", quick=True)
     print(f"{loop}: GM {m.gain_margin_db:.2f} dB, PM {m.phase_margin_deg:.1f} deg")
-fig = m.plot()                                   # Bode and Nyquist of the EMA loop
+cplt = m.plot()       # Bode and Nyquist of the EMA loop (a python-control ControlPlot)
 
 # %%
 # One simulation

@@ -19,7 +19,15 @@ import threading
 import warnings
 
 from . import __version__
-from .errors import HasctlWarning, ParameterError, SimulationError, one_line, shorten, suggest
+from .errors import (
+    HasctlWarning,
+    ParameterError,
+    SimulationError,
+    command_line_interface,
+    one_line,
+    shorten,
+    suggest,
+)
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -99,7 +107,8 @@ def main(argv: list[str] | None = None) -> int:
     Every command checks all of its input (files, values, output paths) in its
     ``prepare(args)`` step before any long work; the hidden option
     ``--validate-only`` stops after it (used by the reliability campaign).
-    Warnings are printed as one line each, ``hasctl <command>: warning: ...``.
+    Warnings are printed as one line each, ``hasctl <command>: warning: ...``, each
+    message once per run.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -107,7 +116,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     name = f"hasctl {args.command}"
-    with _one_line_warnings(name), _sigterm_raises(), _compilation_notice(name):
+    with _one_line_warnings(name), _sigterm_raises(), _compilation_notice(name), \
+            command_line_interface():
         try:
             if args.validate_only:
                 args.prepare(args)
@@ -198,9 +208,16 @@ def _compilation_notice(name: str):
 
 @contextlib.contextmanager
 def _one_line_warnings(name: str):
-    """Show each warning as ``<name>: warning: <message>`` on one stderr line."""
+    """Show each warning as ``<name>: warning: <message>`` on one stderr line, once per
+    run (a message repeated by later runs of the same command is not printed again)."""
+    shown: set[str] = set()
+
     def show(message, category, filename, lineno, file=None, line=None):
-        print(f"{name}: warning: {one_line(message, 2000)}", file=sys.stderr)
+        text = one_line(message, 2000)
+        if text in shown:
+            return
+        shown.add(text)
+        print(f"{name}: warning: {text}", file=sys.stderr)
     with warnings.catch_warnings():
         warnings.simplefilter("always", HasctlWarning)
         warnings.showwarning = show

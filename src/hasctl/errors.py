@@ -7,6 +7,8 @@ is allowed, so that the CLI can print it as one readable line.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import difflib
 import math
 from typing import TYPE_CHECKING, Any, TypeGuard, TypeVar
@@ -22,7 +24,7 @@ _T = TypeVar("_T", bound="DataclassInstance")
 
 __all__ = ["ParameterError", "SimulationError", "HasctlWarning", "suggest", "with_source",
            "check_choice", "check_text", "check_int", "check_real", "checked_replace",
-           "shorten", "one_line"]
+           "shorten", "one_line", "in_words", "command_line_interface"]
 
 MAX_ECHO = 80
 """Longest value echoed in a message [characters]; longer ones are shortened."""
@@ -57,6 +59,38 @@ class SimulationError(RuntimeError):
 class HasctlWarning(UserWarning):
     """Something the user should know that does not stop the work (a capped worker count,
     an unstable corner of a gain envelope); the ``hasctl`` command prints each as one line."""
+
+
+_CLI: contextvars.ContextVar[bool] = contextvars.ContextVar("hasctl_cli", default=False)
+
+
+def in_words(library: str, cli: str) -> str:
+    """A setting named in the words of the interface in use.
+
+    Parameters
+    ----------
+    library : str
+        Its name in the Python API (e.g. ``"resume=False"``).
+    cli : str
+        Its name on the command line (e.g. ``"without --resume"``).
+
+    Returns
+    -------
+    str
+        ``cli`` while the ``hasctl`` command runs (:func:`command_line_interface`),
+        else ``library``.
+    """
+    return cli if _CLI.get() else library
+
+
+@contextlib.contextmanager
+def command_line_interface():
+    """Context manager: messages name settings as command-line flags (:func:`in_words`)."""
+    token = _CLI.set(True)
+    try:
+        yield
+    finally:
+        _CLI.reset(token)
 
 
 def suggest(name: str, candidates: Iterable[str]) -> str:

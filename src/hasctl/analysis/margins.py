@@ -216,12 +216,20 @@ class LoopMargins:
         from ..display import margins_html
         return margins_html(self)
 
-    def plot(self, fig: FigureBase | None = None) -> FigureBase:
+    def plot(self, fig: FigureBase | None = None) -> control.ControlPlot:
         """Bode (magnitude, phase) and Nyquist plot of ``L`` with the margins marked.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure or SubFigure, optional
+            Figure to draw into (default: a new 12 x 5 in figure).
 
         Returns
         -------
-        matplotlib.figure.Figure
+        control.ControlPlot
+            As python-control's plots and :meth:`SimulationResult.plot`: ``.figure``,
+            ``.axes`` (shape (3, 1): magnitude [dB], phase [deg], Nyquist), ``.lines``
+            (the Line2D objects of each axes), ``.legend``.
         """
         import matplotlib.pyplot as plt
 
@@ -265,7 +273,12 @@ class LoopMargins:
         a_n.set_title("Nyquist (|L| < 5)")
         legend_outside(a_n, fontsize=7)
         fig.suptitle(f"loop {self.name}: L = C P")
-        return fig
+        axes = np.empty((3, 1), dtype=object)
+        lines = np.empty((3, 1), dtype=object)
+        legends = np.empty((3, 1), dtype=object)
+        for k, a in enumerate((a_m, a_p, a_n)):
+            axes[k, 0], lines[k, 0], legends[k, 0] = a, list(a.get_lines()), a.get_legend()
+        return control.ControlPlot(lines, axes, fig, legend=legends)
 
 
 def _crossings(w, vals, scalar):

@@ -24,6 +24,7 @@ from .margins import LoopMargins, loop_margins
 from .requirements import DEFAULT_REQUIREMENTS, Requirements, check_requirements
 
 if TYPE_CHECKING:
+    import control
     from matplotlib.figure import Figure
 
 __all__ = ["LoopAnalysis", "loop_analysis", "CASES"]
@@ -73,14 +74,28 @@ class LoopAnalysis:
                             "slowest_pole_rad_s": [float(slow.real), float(slow.imag)]},
         }
 
-    def plot(self, fig: Figure | None = None) -> Figure:
-        """Bode/Nyquist of the two loop-at-a-time loops (``sha``, ``ema``); returns the figure."""
+    def plot(self, fig: Figure | None = None) -> control.ControlPlot:
+        """Bode/Nyquist of the two loop-at-a-time loops (``sha``, ``ema``).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (default: a new 11 x 9 in figure).
+
+        Returns
+        -------
+        control.ControlPlot
+            ``.figure``, ``.axes`` (shape (3, 2): magnitude, phase, Nyquist of the sha
+            and the ema loop, :meth:`LoopMargins.plot`), ``.lines``, ``.legend``.
+        """
+        import control
         import matplotlib.pyplot as plt
         fig = fig or plt.figure(figsize=(11, 9), layout="constrained")
         sub = np.asarray(fig.subfigures(2, 1))
-        self.margins["sha"].plot(sub[0])
-        self.margins["ema"].plot(sub[1])
-        return fig
+        sha, ema = self.margins["sha"].plot(sub[0]), self.margins["ema"].plot(sub[1])
+        return control.ControlPlot(np.concatenate([sha.lines, ema.lines], axis=1),
+                                   np.concatenate([sha.axes, ema.axes], axis=1), fig,
+                                   legend=np.concatenate([sha.legend, ema.legend], axis=1))
 
 
 def loop_analysis(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, *,

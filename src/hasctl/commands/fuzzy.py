@@ -62,6 +62,24 @@ def _finite(flag, name, value, sched, which):
     return value
 
 
+RANGE_FACTOR = 1000.0
+"""A grid range may reach this many times an input's limits [-] (beyond the limits an
+input is limited, so a wider grid shows only flat rims; it keeps HI - LO finite)."""
+
+
+def _check_range(flag: str, rng, limits) -> None:
+    """Refuse a grid range that is not finite, not LO < HI or beyond ``RANGE_FACTOR`` x
+    the input's limits (table units), naming the option."""
+    lo, hi = (float(v) for v in limits)
+    bound = RANGE_FACTOR * max(abs(lo), abs(hi))
+    a, b = rng
+    if not (math.isfinite(a) and math.isfinite(b) and a < b and -bound <= a and b <= bound):
+        raise ParameterError(f"{flag} = {a:g} {b:g} [table units] is not allowed; allowed "
+                             f"finite LO < HI within [{-bound:g}, {bound:g}] "
+                             f"({RANGE_FACTOR:g} x the input's limits [{lo:g}, {hi:g}], "
+                             "beyond which inputs are limited)")
+
+
 def prepare(args: argparse.Namespace) -> FuzzyScheduler:
     """Check every input of ``hasctl fuzzy`` before any work.
 
@@ -89,10 +107,9 @@ def prepare(args: argparse.Namespace) -> FuzzyScheduler:
         _finite("--at", "DE", args.at[1], sched, 1)
         return sched
     check_int("--grid N", args.grid, low=2, high=_MAX_GRID)
-    for flag, rng in (("--e-range", args.e_range), ("--de-range", args.de_range)):
-        if rng is not None and not (all(map(math.isfinite, rng)) and rng[0] < rng[1]):
-            raise ParameterError(f"{flag} = {rng[0]} {rng[1]} is invalid; allowed finite "
-                                 "LO < HI in universe units")
+    for which, flag, rng in ((0, "--e-range", args.e_range), (1, "--de-range", args.de_range)):
+        if rng is not None:
+            _check_range(flag, rng, sched.limits()[which])
     if args.out:
         from ..report.figures import check_figure_path
         check_figure_path(args.out, "--out")

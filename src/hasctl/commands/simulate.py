@@ -1,6 +1,7 @@
 """``hasctl simulate``: run one scenario with one strategy, write metrics, CSV and figures.
 
-Run configuration (``--config run.toml``; command-line options override it)::
+Run configuration (``--config run.toml``; command-line options override it; every key:
+:data:`CONFIG_KEYS`, :data:`DESIGN_KEYS`, docs/configuration.md)::
 
     scenario = "step"            # a name, or a table in the scenario TOML layout
     strategy = "intelligent"     # a name, or a table in the strategy TOML layout
@@ -36,6 +37,7 @@ run's own, and listed apart under ``"fault_metrics"``; the monitors' actions und
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -45,7 +47,7 @@ from .._toml import read_toml
 from ..controllers.strategies import STRATEGIES, get_strategy, load_strategy, strategy_from_dict
 from ..errors import ParameterError, shorten, suggest
 from ..parameters import TABLE5, load_parameters
-from ..plant.options import PlantOptions
+from ..plant.options import VALVE_LAWS, PlantOptions
 from ..simulation.export import FORMATS
 from ..simulation.scenarios import SCENARIOS, get_scenario, load_scenario, scenario_from_dict
 from . import add_params_option
@@ -53,9 +55,35 @@ from . import add_params_option
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run", "run_config", "log_every_for_rate"]
+__all__ = ["register", "prepare", "run", "run_config", "log_every_for_rate", "CONFIG_KEYS",
+           "DESIGN_KEYS"]
 
-_CONFIG_KEYS = ("scenario", "strategy", "params", "log_every", "options", "design")
+CONFIG_KEYS = {
+    "scenario": "a scenario name or a table in the scenario TOML layout (default step); "
+                "--scenario overrides it",
+    "strategy": "a strategy name or a table in the strategy TOML layout (default "
+                "intelligent); --strategy overrides it",
+    "params": "parameter file (relative to the config; default Table 5); --params "
+              "overrides it",
+    "log_every": "keep every N-th sample in the time series (default 1); --log-every and "
+                 "--log-rate override it",
+    "options": "table: the simulated plant's options (PlantOptions: valve_law, efficiency, "
+               "limits); --valve-law overrides valve_law",
+    "design": "table: the controller's design model (params, options, name; default: the "
+              "simulated plant itself); --design-params overrides design.params",
+}
+"""The top-level keys of a ``hasctl simulate --config`` file and what each means: the table
+the loader validates against (docs/configuration.md is checked against it)."""
+
+DESIGN_KEYS = {
+    "params": "parameter file the controller believes (relative to the config; default "
+              "Table 5)",
+    "options": "table: the plant options it believes (default: the simulated plant's)",
+    "name": "a name of the design model shown in outputs (default: from its parameters)",
+}
+"""The keys of the config's ``[design]`` table (the loader's table)."""
+
+_CONFIG_KEYS = tuple(CONFIG_KEYS)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -80,7 +108,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "or intelligent-no-force; see --list) or TOML file "
                         "(default: intelligent)")
     add_params_option(p)
-    p.add_argument("--config", metavar="FILE", help="run configuration TOML (see docs)")
+    p.add_argument("--config", metavar="FILE",
+                   help="run configuration TOML: scenario, strategy, params, log_every, "
+                        "[options], [design] (every key: docs/configuration.md); the "
+                        "options on the command line override it")
+    p.add_argument("--valve-law", choices=list(VALVE_LAWS), default=None,
+                   help="servo-valve flow law of the simulated plant (default: the config's "
+                        "[options] valve_law, else linear, paper Eq. 9); the design model "
+                        "believes the same unless the config's [design.options] says otherwise")
     p.add_argument("--design-params", metavar="FILE",
                    help="parameter TOML of the controller's design model (default: the "
                         "simulated plant's parameters, a perfect model)")
@@ -142,7 +177,8 @@ def _resolve(value, names, getter, loader, from_dict, kind, base_dir):
 
 def run_config(scenario: str | None = None, strategy: str | None = None,
                params_file: str | None = None, config: str | None = None,
-               log_every: int | None = None, design_params: str | None = None) -> tuple:
+               log_every: int | None = None, design_params: str | None = None,
+               valve_law: str | None = None) -> tuple:
     """Resolve a run from command-line values and an optional config file.
 
     Parameters
@@ -158,6 +194,9 @@ def run_config(scenario: str | None = None, strategy: str | None = None,
     design_params : str, optional
         Parameter TOML of the controller's design model (SI units; overrides the
         config's ``[design] params``).
+    valve_law : {"linear", "orifice"}, optional
+        The simulated plant's valve law (overrides the config's ``[options]
+        valve_law``; the design model follows unless ``[design.options]`` is given).
 
     Returns
     -------
@@ -193,6 +232,8 @@ def run_config(scenario: str | None = None, strategy: str | None = None,
     else:
         params = TABLE5
     options = _options(cfg.get("options", {}), "options")
+    if valve_law is not None:
+        options = dataclasses.replace(options, valve_law=valve_law)
     le = log_every if log_every is not None else cfg.get("log_every", 1)
     design = _design(cfg.get("design"), design_params, base, options)
     return sc, st, params, options, le, design
@@ -207,10 +248,10 @@ def _design(table, design_params, base, plant_options):
     if not isinstance(table, dict):
         raise ParameterError("config: [design] must be a table (params, options)")
     for k in table:
-        if k not in ("params", "options", "name"):
+        if k not in DESIGN_KEYS:
             raise ParameterError(f"config: unknown key design.{k}"
-                                 f"{suggest(k, ('params', 'options', 'name'))}; allowed: "
-                                 "params, options, name")
+                                 f"{suggest(k, DESIGN_KEYS)}; allowed: "
+                                 f"{', '.join(DESIGN_KEYS)}")
     if design_params is not None:
         params = load_parameters(design_params)
     elif "params" in table:
@@ -278,7 +319,8 @@ def prepare(args: argparse.Namespace) -> tuple:
         return _from_montecarlo(args)
     sc, st, params, opts, le, design = run_config(args.scenario, args.strategy, args.params,
                                                   args.config, args.log_every,
-                                                  args.design_params)
+                                                  args.design_params,
+                                                  getattr(args, "valve_law", None))
     if log_rate is not None:
         le = log_every_for_rate(sc.sample_rate, log_rate, sc.n_samples)
     if le is not None and not isinstance(le, bool) and isinstance(le, int) \
@@ -308,7 +350,8 @@ def _from_montecarlo(args):
                             ("--config", args.config), ("--design-params", args.design_params),
                             ("--fault", args.fault), ("--fault-time", args.fault_time),
                             ("--fault-size", args.fault_size),
-                            ("--operation", args.operation)) if v is not None]
+                            ("--operation", args.operation),
+                            ("--valve-law", getattr(args, "valve_law", None))) if v is not None]
     if args.no_monitor:
         other.append("--no-monitor")
     if other:

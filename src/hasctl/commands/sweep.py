@@ -67,6 +67,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run, prepare=prepare)
 
 
+def _amplitude_text(loop: str, a: float) -> str:
+    """An injected amplitude in the unit of ``--amplitude``: [A] (sha), [V] (ema), [mrad]
+    (the command response, ``a`` in [rad])."""
+    if loop == "command":
+        return f"{a * 1e3:g} mrad"
+    return f"{a:g} {'A' if loop == 'sha' else 'V'}"
+
+
 def _floats(text: str, flag: str, unit: str) -> list:
     from ..errors import ParameterError, check_real
     out = []
@@ -165,7 +173,8 @@ def run(args: argparse.Namespace) -> int:
         executor, where_run = client.get_executor(pure=False), "Dask"
     try:
         for a in amps:
-            print(f"sweep {loop}, amplitude {a:g}, {len(freqs)} frequencies, {where_run}")
+            print(f"sweep {loop}, amplitude {_amplitude_text(loop, a)}, {len(freqs)} "
+                  f"frequencies ({freqs[0]:.4g}-{freqs[-1]:.4g} Hz), {where_run}")
             sw = sine_stream(loop, a, freqs, strategy, params, workers=workers,
                              executor=executor)
             records.append(_record(loop, sw, strategy, params))
@@ -188,7 +197,8 @@ def run(args: argparse.Namespace) -> int:
     write_sweep(args.out, results, records, note)
     for r in records:
         if r["difference"] is not None:
-            print(f"  amplitude {r['amplitude']:g}: max |estimate - linear| "
+            print(f"  amplitude {_amplitude_text(loop, r['amplitude'])}: max |estimate - "
+                  "linear| "
                   f"{max(abs(x) for x in r['difference']['db']):.3g} dB, "
                   f"{max(abs(x) for x in r['difference']['deg']):.3g} deg")
     print(f"wrote {args.out}/results.json, README.md, sweep.png")

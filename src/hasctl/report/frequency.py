@@ -300,7 +300,7 @@ def render_frequency_report(study: LinearStudy, folder: str | Path) -> dict:
     lines.append("")
     figs = {}
     figs["plant"] = _save(study.bode.plot(), tmp, "plant_bode.png")
-    figs["loops"] = _save(la.plot(), tmp, "loops_bode_nyquist.png")
+    figs["loops"] = _save(la.plot().figure, tmp, "loops_bode_nyquist.png")
     lines += ["## Open-loop plant", "", f"![plant Bode]({figs['plant']})", ""]
     _loops_section(la, lines)
     lines += [f"![loops]({figs['loops']})", ""]

@@ -254,10 +254,11 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     if fault is not None and fault.kind in PRESSURE_FAULTS and options.valve_law == "linear":
         import warnings
 
-        from ..errors import HasctlWarning
+        from ..errors import HasctlWarning, in_words
+        use = in_words("options.valve_law = 'orifice'", "--valve-law orifice")
         warnings.warn(f"fault {fault.kind} on the linear valve law: its load pressure is "
-                      "unbounded (no supply limit); use options.valve_law = 'orifice' for "
-                      "meaningful pressures and forces", HasctlWarning, stacklevel=3)
+                      f"unbounded (no supply limit); use {use} for meaningful pressures and "
+                      "forces", HasctlWarning, stacklevel=3)
     dt = scenario.dt
     p = pack_parameters(params, options)
     d = pack_parameters(design.params, design.options)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError, shorten
+from ..errors import ParameterError, in_words, shorten
 from ..fs import atomic_write_text
 
 __all__ = ["write_checkpoint", "load_checkpoint", "CHECKPOINT_KIND",
@@ -120,7 +120,7 @@ def load_checkpoint(path: Path, s: dict) -> dict:
         raise ParameterError(f"pso checkpoint {path}: cannot be read ({exc.strerror})") from None
     except json.JSONDecodeError as exc:
         raise ParameterError(f"pso checkpoint {path}: not valid JSON ({exc}); delete it or "
-                             "run without resume") from None
+                             f"run {in_words('without resume', 'without --resume')}") from None
     if not isinstance(doc, dict) or doc.get("kind") != CHECKPOINT_KIND or \
             doc.get("version") != CHECKPOINT_VERSION:
         raise ParameterError(f"pso checkpoint {path}: not a version-{CHECKPOINT_VERSION} "
@@ -128,24 +128,32 @@ def load_checkpoint(path: Path, s: dict) -> dict:
     cs = doc.get("settings")
     if not isinstance(cs, dict):
         raise ParameterError(f"pso checkpoint {path}: malformed (no settings table); delete "
-                             "it or run without resume")
+                             f"it or run {in_words('without resume', 'without --resume')}")
     diff = [f"{k} (checkpoint {shorten(cs.get(k))}, this call {shorten(s[k])})"
             for k in MATCHED_SETTINGS if k != "problem" and cs.get(k) != s[k]]
     diff += _problem_diff(cs.get("problem"), s.get("problem"))
     if diff:
         raise ParameterError(f"pso checkpoint {path}: settings differ from this call: "
                              f"{'; '.join(diff)}; resume with the same settings or start afresh "
-                             "(resume=False)")
+                             f"({in_words('resume=False', 'without --resume')})")
     try:
         st = _state_from_doc(doc)
     except (KeyError, TypeError, ValueError) as exc:
         raise ParameterError(f"pso checkpoint {path}: malformed or truncated ({shorten(exc)}); "
-                             "delete "
-                             "it or run without resume") from None
+                             "delete it or run "
+                             f"{in_words('without resume', 'without --resume')}") from None
     n, dim = s["n_particles"], s["dim"]
     if st["x"].shape != (n, dim) or st["pbest_cost"].shape != (n,):
         raise ParameterError(f"pso checkpoint {path}: state arrays have shape {st['x'].shape}, "
                              f"expected ({n}, {dim})")
+    for key in ("x", "v", "pbest_x", "gbest_x"):
+        bad = int(np.count_nonzero(~np.isfinite(st[key])))
+        if bad:
+            raise ParameterError(f"pso checkpoint {path}: {key} holds {bad} non-finite "
+                                 f"value{'s' if bad > 1 else ''} (positions and velocities "
+                                 "in search coordinates must be finite); the file is "
+                                 "corrupt: delete it or start afresh "
+                                 f"({in_words('resume=False', 'without --resume')})")
     return st
 
 
