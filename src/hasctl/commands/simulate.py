@@ -331,6 +331,8 @@ def prepare(args: argparse.Namespace) -> tuple:
     if getattr(args, "operation", None) is not None:
         sc = sc.replace(operation=args.operation)
     st.check_rates(sc.sample_rate)
+    from ..simulation.job import check_representable
+    check_representable(params, opts, sc.sample_rate)   # before the pre-check: its cause
     _precheck(st, params, opts, args.force)
     return sc, st, params, opts, le, design
 

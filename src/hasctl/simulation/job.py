@@ -61,6 +61,80 @@ def fastest_mode_hz(params: HASParameters, options: PlantOptions) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(a)))) / (2 * np.pi)
 
 
+def check_representable(params: HASParameters, options: PlantOptions,
+                        sample_rate: float) -> float:
+    """Refuse a plant whose fastest mode the sampled loop cannot represent.
+
+    Parameters
+    ----------
+    params : HASParameters
+        The simulated plant's parameters (SI).
+    options : PlantOptions
+        Its modelling options.
+    sample_rate : float
+        The loop's sample rate [Hz] (10 kHz by default).
+
+    Returns
+    -------
+    float
+        The fastest mode [Hz] (:func:`fastest_mode_hz`), at most ``sample_rate /``
+        :data:`MIN_SAMPLES_PER_MODE`.
+
+    Raises
+    ------
+    ParameterError
+        The fastest mode is above that bound. The message names the parameter that
+        puts it there (the field that differs from Table 5 and whose Table 5 value alone
+        brings the mode back within the bound; else the one furthest from Table 5 in
+        decades), its value, unit and Table 5 value, and the sample rate; with Table 5
+        values only it names the sample rate.
+    """
+    f_max = fastest_mode_hz(params, options)
+    limit = sample_rate / MIN_SAMPLES_PER_MODE
+    if f_max <= limit:
+        return f_max
+    culprit = _mode_culprit(params, options, limit)
+    if culprit is None:
+        raise ParameterError(
+            f"scenario.sample_rate = {sample_rate:g} Hz is too low for this plant: its "
+            f"fastest mode is {f_max:.0f} Hz; allowed >= {MIN_SAMPLES_PER_MODE:g} x "
+            f"{f_max:.0f} = {MIN_SAMPLES_PER_MODE * f_max:.0f} Hz")
+    from ..errors import in_words
+    sec, fname, value, unit, default = culprit
+    name = in_words(f"{sec}.{fname}", f"[{sec}] {fname}")
+    raise ParameterError(
+        f"{name} = {value:g} {unit} gives the plant a mode at {f_max:.4g} Hz, which the "
+        f"{sample_rate / 1e3:g} kHz loop cannot represent; allowed: a plant whose every mode "
+        f"is at most {limit:g} Hz (the sample rate / {MIN_SAMPLES_PER_MODE:g}; Table 5: "
+        f"{fname} = {default:g} {unit})")
+
+
+def _mode_culprit(params, options, limit_hz):
+    """``(section, field, value, unit, Table 5 value)`` of the parameter behind a mode above
+    ``limit_hz`` [Hz], or None when every field has its Table 5 value."""
+    from ..parameters import _decades_from_default
+    ref, got = TABLE5.to_dict(), params.to_dict()
+    changed = [f"{sec}.{k}" for sec, fields in got.items() for k, v in fields.items()
+               if ref[sec].get(k) != v]
+    if not changed:
+        return None
+    changed.sort(key=lambda q: -_decades_from_default(params, q))
+    pick = changed[0]
+    for q in changed:
+        sec, k = q.split(".")
+        try:
+            back = params.replace(**{f"{sec}__{k}": ref[sec][k]})
+        except ParameterError:      # the others alone are not a valid set
+            continue
+        if fastest_mode_hz(back, options) <= limit_hz:
+            pick = q
+            break
+    sec, k = pick.split(".")
+    section = getattr(params, sec)
+    fdef = {f.name: f for f in dataclasses.fields(section)}[k]
+    return sec, k, getattr(section, k), fdef.metadata["unit"], ref[sec][k]
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class Job:
     """One validated run, packed for the compiled loop (returned by :func:`prepare`).
@@ -235,12 +309,7 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     if not isinstance(options, PlantOptions):
         raise ParameterError(f"options must be PlantOptions, got {type(options).__name__}")
     design, source = _resolve_design(strategy, params, options, design)
-    f_max = fastest_mode_hz(params, options)
-    if scenario.sample_rate < MIN_SAMPLES_PER_MODE * f_max:
-        raise ParameterError(
-            f"scenario.sample_rate = {scenario.sample_rate:g} Hz is too low for this plant: "
-            f"its fastest mode is {f_max:.0f} Hz; allowed >= {MIN_SAMPLES_PER_MODE:g} x "
-            f"{f_max:.0f} = {MIN_SAMPLES_PER_MODE * f_max:.0f} Hz")
+    f_max = check_representable(params, options, scenario.sample_rate)
     mode = 0 if scenario.integrator == "rk4" or options.valve_law == "orifice" else 1
     fault = scenario.fault
     plant_fault = fault is not None and fault.kind in _PLANT_FAULT_KINDS
