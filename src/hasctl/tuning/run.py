@@ -65,9 +65,22 @@ __all__ = ["TUNE_SCENARIO", "TUNE_SCENARIOS", "SCENARIO_WEIGHTS", "TuneSettings"
            "default_centre"]
 
 def default_centre(weight: str, protocol: str = "fair") -> GainSet:
-    """Centre of the intelligent ranges: the tuned classical gains (fair protocol, tuning
-    order pid -> classical -> intelligent), the tuned PID gains (step-only protocol, or
-    before the classical file exists)."""
+    """Centre of the intelligent ranges when none is given.
+
+    Parameters
+    ----------
+    weight : str
+        Tag of :data:`WEIGHTS`.
+    protocol : {"fair", "step-only"}
+        The tuning protocol.
+
+    Returns
+    -------
+    GainSet
+        The stored tuned classical gains (fair protocol, tuning order pid -> classical ->
+        intelligent), else the stored tuned PID gains (step-only protocol, or before the
+        classical file exists) [A/m, V/m, ...].
+    """
     from ..controllers.tuned import tuned_classical
     if protocol == "fair":
         classical = tuned_classical(weight)
