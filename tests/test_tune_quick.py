@@ -120,3 +120,11 @@ def test_quick_runs_on_every_strategy(strategy, tmp_path, capsys):
     if meta["cost"] > start:
         assert "worse than the starting point" in meta["notes"]
         assert "worse than the starting point" in text
+
+
+def test_quick_with_its_own_budget_is_refused(tmp_path, capsys):
+    # --quick sets the budget: a --particles beside it would be silently ignored
+    assert main(["--validate-only", "tune", "--quick", "--particles", "5", "--out",
+                 str(tmp_path / "g.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "--quick" in err and "--particles" in err and len(err.strip().splitlines()) == 1

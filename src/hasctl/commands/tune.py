@@ -194,6 +194,11 @@ def prepare(args: argparse.Namespace) -> tuple:
                             phase_margin_deg=args.phase_margin)
     scenario: tuple[Scenario, ...] = TUNE_SCENARIOS
     if args.quick:
+        if (args.particles, args.iterations) != (DEFAULT_SETTINGS.n_particles,
+                                                 DEFAULT_SETTINGS.max_iter):
+            raise ParameterError(f"--quick sets the budget ({QUICK_PARTICLES} particles x "
+                                 f"{QUICK_ITERATIONS} iteration); allowed --quick or "
+                                 "--particles/--iterations, not both")
         settings = quick_settings(settings)
         scenario = QUICK_SCENARIOS
     if args.protocol == "step-only" and (args.all or args.strategy == "classical"):
