@@ -24,12 +24,13 @@ from typing import TYPE_CHECKING, Any
 from ..analysis.linear_study import linear_study
 from ..controllers.tuned import WEIGHTS
 from ..errors import ParameterError, shorten
-from ..fs import output_folder
+from ..fs import DEFAULT_REPORT_FOLDER, output_folder
 from ..parameters import TABLE5
 from ..study.comparison import ABLATION, LOAD_FACTORS, comparison_strategies, run_comparison
 from ..study.paper import SIX_METRICS
 from ..study.tuning_summary import tuning_summary
-from ..tuning.run import DEFAULT_SETTINGS, TuneSettings, tune
+from ..tuning.run import DEFAULT_SETTINGS, tune
+from ..tuning.settings import quick_settings
 from .frequency import render_frequency_report
 from .text import readme_lines
 from .time_domain import render_time_domain_report
@@ -175,8 +176,9 @@ mode): the step scenario, pid, classical and intelligent, study seed 0, the pack
 uncertainty file, ideal sensors."""
 
 
-def write_report(out: str | Path = "reports", params: HASParameters = TABLE5, quick: bool = False,
-                 retune: bool = False, progress: Callable[..., Any] | None = None, workers: int = 2,
+def write_report(out: str | Path = DEFAULT_REPORT_FOLDER, params: HASParameters = TABLE5,
+                 quick: bool = False, retune: bool = False,
+                 progress: Callable[..., Any] | None = None, workers: int = 2,
                  argv: list[str] | None = None, _hook: Callable[..., Any] | None = None,
                  montecarlo: bool = False) -> dict:
     """Write the whole report (README.md, frequency_response.md, time_domain.md, PNGs,
@@ -185,7 +187,8 @@ def write_report(out: str | Path = "reports", params: HASParameters = TABLE5, qu
     Parameters
     ----------
     out : str or pathlib.Path
-        Report folder (replaced only when the run completes).
+        Report folder (replaced only when the run completes; default ``hasctl-report``
+        in the working folder, :data:`hasctl.fs.DEFAULT_REPORT_FOLDER`).
     params : HASParameters
         Plant parameters (default Table 5).
     quick : bool
@@ -228,10 +231,8 @@ def write_report(out: str | Path = "reports", params: HASParameters = TABLE5, qu
         strategies = comparison_strategies()
         fresh = None
         if retune:
-            # quick: the full swarm for one iteration (a 4-particle swarm finds no point
-            # meeting the robustness standard for the intelligent strategy)
-            st = TuneSettings(n_particles=DEFAULT_SETTINGS.n_particles, max_iter=1,
-                              seed=DEFAULT_SETTINGS.seed) if quick else DEFAULT_SETTINGS
+            # quick: the quick budget of hasctl tune --quick (the full swarm, 1 iteration)
+            st = quick_settings(DEFAULT_SETTINGS) if quick else DEFAULT_SETTINGS
             fresh, strategies = {}, {}
             centre = None
             for side in ("pid", "classical", "intelligent"):   # the protocol's order

@@ -12,8 +12,10 @@ from ..simulation.scenarios import get_scenario
 if TYPE_CHECKING:
     from ..analysis.requirements import Requirements
 
-__all__ = ["TUNE_SCENARIO", "TUNE_DYNAMIC", "TUNE_SCENARIOS", "SCENARIO_WEIGHTS",
-           "STRATEGY_NAMES", "TuneSettings", "DEFAULT_SETTINGS"]
+__all__ = ["TUNE_SCENARIO", "TUNE_DYNAMIC", "TUNE_SCENARIOS", "QUICK_SCENARIOS",
+           "SCENARIO_WEIGHTS",
+           "STRATEGY_NAMES", "TuneSettings", "DEFAULT_SETTINGS", "QUICK_PARTICLES",
+           "QUICK_ITERATIONS", "quick_settings"]
 
 TUNE_SCENARIO = get_scenario("step").replace(name="tune-step", duration=4.0)
 """Step scenario of the tuning cost: 30 mrad step, jerk load at 2.5-3.52 s, 4 s long."""
@@ -24,6 +26,11 @@ TUNE_DYNAMIC = get_scenario("dynamic").replace(name="tune-dynamic", duration=4.0
 
 TUNE_SCENARIOS = (TUNE_SCENARIO, TUNE_DYNAMIC)
 """The scenarios of the fair-comparison cost ``J = sum_s c_s (ITAE_s + w IAF_s)``."""
+
+QUICK_SCENARIOS = tuple(sc.replace(duration=1.0, load=dataclasses.replace(
+    sc.load, start_time=0.5, hold_time=0.2)) for sc in TUNE_SCENARIOS)
+"""The scenarios of ``hasctl tune --quick`` (and ``analyses/pso_vs_de.py --quick``):
+:data:`TUNE_SCENARIOS` cut at 1 s, their jerk load at 0.5 s held 0.2 s (same names)."""
 
 SCENARIO_WEIGHTS = (1.0, 1.0)
 """The weights ``c_s`` [-] of :data:`TUNE_SCENARIOS` in the cost (step 1, dynamic 1)."""
@@ -101,3 +108,28 @@ class TuneSettings:
 
 DEFAULT_SETTINGS = TuneSettings()
 """The settings ``hasctl tune`` uses without options (they made the stored files)."""
+
+QUICK_PARTICLES = DEFAULT_SETTINGS.n_particles
+"""Swarm size of the quick mode (``hasctl tune --quick``, ``hasctl report --quick
+--retune``): the full swarm, 16 (a 4-particle swarm finds no point meeting the robustness
+standard for the intelligent strategy)."""
+
+QUICK_ITERATIONS = 1
+"""Swarm updates of the quick mode (one, after the initial swarm)."""
+
+
+def quick_settings(settings: TuneSettings = DEFAULT_SETTINGS) -> TuneSettings:
+    """``settings`` with the quick budget (:data:`QUICK_PARTICLES` x
+    :data:`QUICK_ITERATIONS`); seed and robustness requirement kept.
+
+    Parameters
+    ----------
+    settings : TuneSettings
+        The run's settings.
+
+    Returns
+    -------
+    TuneSettings
+    """
+    return dataclasses.replace(settings, n_particles=QUICK_PARTICLES,
+                               max_iter=QUICK_ITERATIONS)
