@@ -251,12 +251,12 @@ def broadband_scenario(loop: str, amplitude: float, excitation: Excitation,
     for name, v, low in (("settle periods", settle_periods, 0), ("periods", periods, 1)):
         if isinstance(v, bool) or not isinstance(v, int) or v < low:
             raise ParameterError(f"{name} = {v!r} is not allowed; allowed an integer >= {low}")
-    extra = {} if sensors is None else {"sensors": sensors}
+    from ..plant.sensor_model import SensorModel
     dur = (settle_periods + periods) * excitation.samples / excitation.sample_rate
     return Scenario("broadband", Command("step", amplitude=0.0), JerkLoad(enabled=False),
                     duration=dur, sample_rate=excitation.sample_rate,
                     injection=Injection.broadband(str(LOOPS[loop][0]), amplitude, excitation),
-                    **extra)
+                    sensors=SensorModel() if sensors is None else sensors)
 
 
 def analyse_broadband(loop: str, r, settle_periods: int, periods: int,

@@ -37,14 +37,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
-
-if TYPE_CHECKING:
-    import control
 
 __all__ = ["FrdFit", "fit_frd", "order_report", "vector_fit", "fitted_margins",
            "MAX_ORDER", "WEIGHTS"]
@@ -141,8 +138,9 @@ def vector_fit(s: np.ndarray, f: np.ndarray, order: int, weight: np.ndarray | No
     nu = np.abs(sn.imag)
     poles = _initial_poles(order, float(nu.min()), float(nu.max()))
     m = len(sn)
-    reflected, it = 0, 0
+    reflected, done = 0, 0
     for it in range(1, iterations + 1):
+        done = it
         phi = _basis(sn, poles)
         n = phi.shape[1]
         # sum r phi + d - f (sum c phi + c0) = 0, weighted; relaxation:
@@ -183,7 +181,7 @@ def vector_fit(s: np.ndarray, f: np.ndarray, order: int, weight: np.ndarray | No
     # back to unscaled s: A -> scale A, b -> scale b (c (sn - An)^-1 b = c (s - A)^-1 scale b)
     full = np.concatenate([[p, np.conj(p)] if p.imag else [p] for p in poles]) * scale
     return {"poles": full, "A": A * scale, "b": b * scale, "c": cv, "d": float(x[-1]),
-            "iterations": it, "reflected": reflected}
+            "iterations": done, "reflected": reflected}
 
 
 @dataclass
@@ -238,6 +236,8 @@ class FrdFit:
         """The model at ``omega`` [rad/s] (``z = e^{j omega dt}`` when discrete) [-]."""
         w = np.asarray(omega, dtype=float)
         m = self._w_model
+        if m is None:
+            raise ParameterError("this fit holds no model; allowed a fit from fit_frd")
         nu = w if self.dt is None else 2.0 / self.dt * np.tan(w * self.dt / 2.0)
         eye = np.eye(m["A"].shape[0])
         return np.array([m["c"] @ np.linalg.solve(1j * x * eye - m["A"], m["b"]) + m["d"]
@@ -252,7 +252,9 @@ class FrdFit:
         """JSON-ready: ``order``, ``dt``, ``num``, ``den`` (highest power first, in ``z``
         when discrete), ``poles_rad_s`` (``[re, im]``), ``fit_error_db``,
         ``fit_error_deg`` (per frequency), ``rms_error_db``, ``max_error_db``,
-        ``max_error_deg``, ``stable``, ``reflected``."""
+        ``max_error_deg``, ``stable``, ``reflected``, ``response`` (the model at the
+        data's frequencies: ``magnitude_db``, ``phase_deg``)."""
+        r = self.response(self.omega)
         num = np.asarray(self.tf.num[0][0], dtype=float)
         den = np.asarray(self.tf.den[0][0], dtype=float)
         return {"order": self.order, "dt": self.dt, "num": num.tolist(), "den": den.tolist(),
@@ -262,7 +264,9 @@ class FrdFit:
                 "rms_error_db": self.rms_error_db,
                 "max_error_db": float(np.max(np.abs(self.error_db))),
                 "max_error_deg": float(np.max(np.abs(self.error_deg))),
-                "stable": self.stable, "reflected": self.reflected}
+                "stable": self.stable, "reflected": self.reflected,
+                "response": {"magnitude_db": (20 * np.log10(np.abs(r))).tolist(),
+                             "phase_deg": np.degrees(np.unwrap(np.angle(r))).tolist()}}
 
 
 def _frd_data(data) -> tuple[np.ndarray, np.ndarray]:
@@ -437,3 +441,62 @@ def fitted_margins(fit: FrdFit, name: str = "fitted loop"):
     z = np.linalg.eigvals(Acl)
     poles = z if fit.dt is None else np.log(z.astype(complex)) / fit.dt
     return margins_from_response(fit.response, w, name=name, poles=poles)
+
+
+def loop_fit_record(loop: str, omega, response, order: int, strategy, params,
+                    dt: float = 1e-4, orders=range(1, 13)) -> dict:
+    """The ``fit`` entry of ``hasctl sweep --fit``: a fitted loop against the discrete-time
+    analysis of the same loop.
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Break point.
+    omega : array_like
+        Frequencies of the estimate [rad/s].
+    response : array_like of complex
+        The estimate ``L`` [-].
+    order : int
+        Fit order [-].
+    strategy : Strategy
+        The simulated strategy (a fixed-gain one has a discrete-time prediction).
+    params : HASParameters
+        Plant (SI).
+    dt : float
+        Loop sample period [s]: the fit is discrete-time with it.
+    orders : iterable of int
+        Orders of the model-order report [-].
+
+    Returns
+    -------
+    dict
+        :meth:`FrdFit.to_dict` plus ``weight``, ``margins`` (``fit``, ``discrete``: the
+        :class:`~hasctl.analysis.margins.LoopMargins` dicts; ``discrete`` None for a
+        scheduled strategy), ``margin_difference`` (fit - discrete: ``gain_margin_db``,
+        ``phase_margin_deg``, ``sensitivity_peak``), ``order_report``.
+    """
+    data = (np.asarray(omega, dtype=float), np.asarray(response, dtype=complex))
+    f = fit_frd(data, order, dt, weight="loop")
+    rec = f.to_dict()
+    mf = fitted_margins(f, name=f"{loop} (fitted, order {order})").to_dict()
+    md = None
+    if not strategy.fuzzy:
+        from .margins import N_FULL, margins_from_response
+        from .sweep import discrete_closed_loop_poles, nyquist_grid, strategy_loop_response
+        pure = not (strategy.force_loop or strategy.trajectory or strategy.feedforward)
+        poles = None
+        if pure:
+            z = discrete_closed_loop_poles(strategy.gains, params, None, dt)
+            poles = np.log(z.astype(complex)) / dt
+        md = margins_from_response(
+            lambda x: strategy_loop_response(loop, x, strategy, params, dt=dt),
+            nyquist_grid(dt, N_FULL), name=f"{loop} (discrete, dt = {dt:g} s)",
+            poles=poles).to_dict()
+    diff = None
+    if md is not None:
+        diff = {k: (None if mf[k] is None or md[k] is None else mf[k] - md[k])
+                for k in ("gain_margin_db", "phase_margin_deg", "sensitivity_peak",
+                          "gain_crossover_rad_s", "phase_crossover_rad_s")}
+    rec.update(weight="loop", margins={"fit": mf, "discrete": md}, margin_difference=diff,
+               order_report=order_report(data, orders, dt, weight="loop"))
+    return rec

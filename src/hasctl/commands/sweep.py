@@ -62,6 +62,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=2, metavar="N",
                    help="local worker processes (default 2; 1 = serial)")
     add_dask_options(p, "the frequencies (one run each)")
+    from ._broadband import add_options
+    add_options(p)
     p.add_argument("--out", default="sweep", metavar="DIR", help="output folder")
     add_params_option(p)
     p.set_defaults(func=run, prepare=prepare)
@@ -106,6 +108,10 @@ def prepare(args: argparse.Namespace) -> tuple:
         amps = [check_real("--amplitude", args.amplitude, unit, low=0.0)]
     else:
         amps = [_DEFAULT_AMPLITUDE[loop]]
+    from ._broadband import DEFAULT_PEAK, check_options
+    check_options(args, loop)
+    if args.signal != "sine" and args.amplitude is None and args.amplitudes is None:
+        amps = [DEFAULT_PEAK[loop]]
     if loop == "command":
         amps = [a * 1e-3 for a in amps]             # mrad -> rad
     strategy = get_strategy(args.strategy)
@@ -154,6 +160,9 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.sweep import AVERAGE_PERIODS, SETTLE_TIME_S, frequency_grid, sine_stream
     from ..report.sweep import write_sweep
     loop, amps, strategy, freqs, params, workers = prepare(args)
+    if args.signal != "sine":
+        from ._broadband import run_broadband
+        return run_broadband(args, loop, amps, strategy, params)
     if freqs is None:
         freqs = frequency_grid(10_000.0, args.points)
     records = []
@@ -169,6 +178,9 @@ def run(args: argparse.Namespace) -> int:
             sw = sine_stream(loop, a, freqs, strategy, params, workers=workers,
                              executor=executor)
             records.append(_record(loop, sw, strategy, params))
+            if args.fit is not None:
+                from ._broadband import add_fit
+                add_fit(records[-1], loop, args.fit, strategy, params)
     finally:
         close()
     where = {"sha": "the SHA's valve current u_sv (other loop closed)",

@@ -1,0 +1,186 @@
+"""Rendering of broadband estimates (``hasctl sweep --signal``): the estimate, the
+discrete-time loop, the fitted model and (when run) the sine stream in one Bode figure,
+the coherence, and the margins table. Nothing here computes.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+__all__ = ["broadband_figure", "broadband_lines", "write_broadband"]
+
+
+def _fmt(v, spec=".3g"):
+    return "n/a" if v is None else format(v, spec)
+
+
+def broadband_figure(records: list, sine: dict | None = None, title: str = "") -> Figure:
+    """Bode magnitude and phase (estimate: markers; discrete loop: line; fit: dashed; sine
+    stream: squares) and the coherence of each record.
+
+    Parameters
+    ----------
+    records : list of dict
+        :func:`hasctl.analysis.broadband.broadband_record` results (with ``fit`` when
+        fitted: ``fit.response`` ``magnitude_db``/``phase_deg`` at the lines).
+    sine : dict, optional
+        A sine-stream record (:func:`hasctl.analysis.sweep.sweep_record`).
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    from .._plotting import legend_outside
+    fig, ax = plt.subplots(3, 1, figsize=(10, 8), sharex=True,
+                           gridspec_kw={"height_ratios": [3, 3, 1.5]})
+    for i, rec in enumerate(records):
+        c = f"C{i}"
+        w = np.asarray(rec["frequency_rad_s"])
+        lab = f"{rec['loop']} {rec['signal']['kind']}, {rec['amplitude']:g}"
+        ax[0].semilogx(w, rec["estimate"]["magnitude_db"], "o", color=c, ms=3,
+                       label=f"{lab}: estimate")
+        ax[1].semilogx(w, rec["estimate"]["phase_deg"], "o", color=c, ms=3)
+        if rec["linear"] is not None:
+            ax[0].semilogx(w, rec["linear"]["magnitude_db"], "-", color="k", lw=1,
+                           label="discrete-time loop")
+            ax[1].semilogx(w, rec["linear"]["phase_deg"], "-", color="k", lw=1)
+        fit = rec.get("fit")
+        if fit is not None:
+            ax[0].semilogx(w, fit["response"]["magnitude_db"], "--", color="C3", lw=1.2,
+                           label=f"fit, order {fit['order']}")
+            ax[1].semilogx(w, fit["response"]["phase_deg"], "--", color="C3", lw=1.2)
+        coh = np.array([np.nan if x is None else x for x in rec["coherence"]], dtype=float)
+        ax[2].semilogx(w, coh, ".-", color=c, ms=3, lw=0.8, label=lab)
+    if sine is not None:
+        w = np.asarray(sine["frequency_rad_s"])
+        ax[0].semilogx(w, sine["estimate"]["magnitude_db"], "s", mfc="none", color="C2",
+                       ms=6, label="sine stream")
+        ax[1].semilogx(w, sine["estimate"]["phase_deg"], "s", mfc="none", color="C2", ms=6)
+    ax[0].set_ylabel("|L| [dB]")
+    ax[1].set_ylabel("angle L [deg]")
+    ax[2].set_ylabel("coherence [-]")
+    ax[2].set_ylim(0.0, 1.05)
+    ax[2].set_xlabel("frequency omega [rad/s]")
+    for a in ax:
+        a.grid(True, which="both", alpha=0.3)
+    legend_outside(ax[0], fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _margin_row(name, m):
+    if m is None:
+        return f"| {name} | n/a | n/a | n/a | n/a | n/a |"
+    return (f"| {name} | {_fmt(m.get('gain_margin_db'), '.3f')} | "
+            f"{_fmt(m.get('phase_margin_deg'), '.2f')} | "
+            f"{_fmt(m.get('gain_crossover_rad_s'), '.4g')} | "
+            f"{_fmt(m.get('phase_crossover_rad_s'), '.4g')} | "
+            f"{_fmt(m.get('sensitivity_peak'), '.4f')} |")
+
+
+def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None) -> list:
+    """Markdown of ``hasctl sweep --signal``'s README.md.
+
+    Parameters
+    ----------
+    records : list of dict
+        Broadband records.
+    fig : str
+        Figure file name.
+    note : str
+        What was run.
+    sine : dict, optional
+        A sine-stream record for comparison.
+
+    Returns
+    -------
+    list of str
+    """
+    L = ["# Broadband estimate", "", note, ""]
+    for r in records:
+        s = r["signal"]
+        L += [f"## {r['loop']}, {s['kind']}, peak {r['amplitude']:g}", "",
+              f"- signal: {s['description']}",
+              f"- one run of {r['simulated_time_s']:.4g} simulated seconds "
+              f"({r['settle_periods']} settling + {r['averaged_periods']} analysed periods)"
+              + ("" if r.get("sine_stream_simulated_time_s") is None else
+                 f"; the default sine stream takes {r['sine_stream_simulated_time_s']:.4g} s"),
+              f"- sensors: {r['noise']}; limited fraction {r['limited_fraction']:.3g}; "
+              f"distortion {_fmt(r['distortion'], '.2g')}; coherence min "
+              f"{_fmt(min((c for c in r['coherence'] if c is not None), default=None), '.6f')}"]
+        if r["difference"] is not None:
+            L.append(f"- against the discrete-time loop: max "
+                     f"{max(abs(x) for x in r['difference']['db']):.3g} dB, "
+                     f"{max(abs(x) for x in r['difference']['deg']):.3g} deg over the lines")
+        fit = r.get("fit")
+        L.append("")
+        if fit is not None:
+            L += [f"Fitted model (order {fit['order']}, discrete, dt = {fit['dt']:g} s, "
+                  f"weight `{fit['weight']}`): fit error RMS {fit['rms_error_db']:.3g} dB, "
+                  f"max {fit['max_error_db']:.3g} dB / {fit['max_error_deg']:.3g} deg; "
+                  f"{'stable' if fit['stable'] else 'UNSTABLE'}"
+                  + (f" ({fit['reflected']} pole(s) reflected)" if fit["reflected"] else "")
+                  + ".", "",
+                  "| loop | GM [dB] | PM [deg] | gain crossover [rad/s] | "
+                  "phase crossover [rad/s] | Ms [-] |", "|---|---|---|---|---|---|",
+                  _margin_row("discrete-time analysis", fit["margins"]["discrete"]),
+                  _margin_row(f"fitted model (order {fit['order']})", fit["margins"]["fit"]),
+                  _margin_row("broadband estimate (lines)", r["margins"]["estimate"])]
+            if sine is not None:
+                L.append(_margin_row("sine stream (its grid)", sine["margins"]["estimate"]))
+            L += ["", "Model order report (fit error against order):", "",
+                  "| order | RMS [dB] | max [dB] | max [deg] | stable |",
+                  "|---|---|---|---|---|"]
+            for o in fit["order_report"]:
+                L.append(f"| {o['order']} | {o['rms_error_db']:.3g} | {o['max_error_db']:.3g} "
+                         f"| {o['max_error_deg']:.3g} | {o['stable']} |")
+            L.append("")
+    L += [f"![broadband]({fig})", ""]
+    return L
+
+
+def write_broadband(out: str | Path, results: dict, records: list, note: str,
+                    sine: dict | None = None) -> None:
+    """Publish ``results.json``, ``README.md`` and ``sweep.png`` into ``out`` atomically.
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Output folder.
+    results : dict
+        The ``results.json`` content.
+    records : list of dict
+        Broadband records.
+    note : str
+        What was run.
+    sine : dict, optional
+        A sine-stream record drawn and tabled beside them.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..fs import output_folder
+    from .figures import save_figure
+    with output_folder(out, "sweep") as tmp:
+        fig = broadband_figure(records, sine, "broadband estimate, discrete-time loop, fit")
+        save_figure(fig, tmp / "sweep.png", dpi=100)
+        plt.close(fig)
+        (tmp / "README.md").write_text(
+            "\n".join(broadband_lines(records, "sweep.png", note, sine)) + "\n",
+            encoding="utf-8")
+        (tmp / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False),
+                                          encoding="utf-8")
