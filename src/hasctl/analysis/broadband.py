@@ -474,7 +474,8 @@ def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.nd
     Returns
     -------
     dict
-        ``periods`` (the smallest P that agrees, None if none does), and per P tried:
+        ``periods`` (the smallest P from which every longer prefix tried agrees, None if
+        the longest does not), and per P tried:
         ``max_error_db``, ``max_error_deg``, ``min_coherence``, ``max_error_bound_db``.
     """
     n = noisy_run.scenario.injection.signal.samples
@@ -492,6 +493,8 @@ def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.nd
                "max_error_bound_db": None if p == 1 else float(
                    np.max(20 * np.log10(1 + e["error_bound"][sel])))}
         rows.append(row)
-        if found is None and edb <= tol_db:
-            found = p
+    for row in reversed(rows):
+        if row["max_error_db"] > tol_db:
+            break
+        found = row["periods"]
     return {"periods": found, "tolerance_db": tol_db, "band_rad_s": list(band), "rows": rows}

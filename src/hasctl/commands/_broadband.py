@@ -12,8 +12,10 @@ if TYPE_CHECKING:
 
 __all__ = ["add_options", "check_options", "run_broadband", "add_fit"]
 
-DEFAULT_PEAK = {"sha": 0.01, "ema": 1.0}
-"""Default peak of a broadband injection [A], [V]: no limit acts (checked per run)."""
+DEFAULT_PEAK = {"sha": 0.05, "ema": 5.0}
+"""Default peak of a broadband injection [A], [V]: no limit acts with the stored pid gains
+(the limited fraction is 0 up to 0.1 A and 10 V), and the typical sensor noise leaves
+the estimate within 0.5 dB after 9 (SHA) and 1 (EMA) analysed periods."""
 
 
 def add_options(p: argparse.ArgumentParser) -> None:
@@ -28,7 +30,7 @@ def add_options(p: argparse.ArgumentParser) -> None:
                    default="sine",
                    help="excitation: sine stream (default, one run per frequency) or one "
                         "periodic broadband run; broadband --amplitude is the peak "
-                        "(default 0.01 A, 1 V)")
+                        "(default 0.05 A, 5 V)")
     p.add_argument("--periods", type=int, default=None, metavar="P",
                    help="broadband: analysed periods after 2 settling ones (default 3)")
     p.add_argument("--noise", choices=("ideal", "typical"), default="ideal",
