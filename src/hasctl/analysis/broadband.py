@@ -482,7 +482,9 @@ def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.nd
     total = noisy_run.raw("u_m").size // n - settle_periods
     top = total if max_periods is None else min(total, max_periods)
     sel = (omega >= band[0]) & (omega <= band[1])
-    rows, found = [], None
+    rows: list[dict[str, Any]] = []
+    errors: list[float] = []
+    found = None
     for p in range(1, top + 1):
         e = analyse_broadband(loop, noisy_run, settle_periods, p)
         ratio = e["response"][sel] / reference[sel]
@@ -493,8 +495,9 @@ def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.nd
                "max_error_bound_db": None if p == 1 else float(
                    np.max(20 * np.log10(1 + e["error_bound"][sel])))}
         rows.append(row)
-    for row in reversed(rows):
-        if row["max_error_db"] > tol_db:
+        errors.append(edb)
+    for p in range(len(errors), 0, -1):
+        if errors[p - 1] > tol_db:
             break
-        found = row["periods"]
+        found = p
     return {"periods": found, "tolerance_db": tol_db, "band_rad_s": list(band), "rows": rows}
