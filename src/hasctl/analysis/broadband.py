@@ -55,7 +55,7 @@ if TYPE_CHECKING:
 __all__ = ["DEFAULT_PERIOD_S", "DEFAULT_SETTLE_PERIODS", "DEFAULT_PERIODS", "F_MAX_HZ",
            "design_signal", "BroadbandEstimate", "estimate_lines", "broadband",
            "broadband_scenario", "analyse_broadband", "broadband_record",
-           "sine_stream_seconds", "periods_to_agree"]
+           "sine_stream_seconds", "periods_to_agree", "DEFAULT_PEAK", "broadband_comparison"]
 
 DEFAULT_PERIOD_S = math.pi
 """Default period ``T`` [s]: fundamental ``2 rad/s`` (31416 samples at 10 kHz)."""
@@ -67,6 +67,15 @@ DEFAULT_PERIODS = 3
 16-point sine stream's 177 s)."""
 F_MAX_HZ = 1000.0
 """Highest default line [Hz]: 0.2 x Nyquist, the sine stream's top."""
+DEFAULT_PEAK = {"sha": 0.05, "ema": 5.0}
+"""Default peak of a broadband injection [A], [V]: no limit acts with the stored pid gains
+(the limited fraction is 0 up to 0.1 A and 10 V), and the typical sensor noise leaves
+the estimate within 0.5 dB after 9 (SHA) and 1 (EMA) analysed periods."""
+REPORT_FIT_RMS_DB = 0.05
+"""The frequency report fits each loop with the smallest order whose fit error is at most
+this RMS [dB] (at most :data:`REPORT_MAX_ORDER`)."""
+REPORT_MAX_ORDER = 14
+"""Highest order the frequency report's model-order search tries [-]."""
 
 
 def design_signal(kind: str, sample_rate: float = 10_000.0, period_s: float = DEFAULT_PERIOD_S,
@@ -501,3 +510,44 @@ def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.nd
             break
         found = p
     return {"periods": found, "tolerance_db": tol_db, "band_rad_s": list(band), "rows": rows}
+
+
+def broadband_comparison(gains, params: HASParameters = TABLE5, dt: float = 1e-4) -> dict:
+    """The frequency report's broadband section: each pid loop estimated by one multisine
+    run, fitted, and the fitted loop's margins against the discrete-time analysis.
+
+    Parameters
+    ----------
+    gains : GainSet
+        PID gains [A/m, V/m, ...] (a fixed-gain ``pid`` strategy with them is simulated).
+    params : HASParameters
+        Plant (SI).
+    dt : float
+        Loop sample period [s] (the fit is discrete-time with it).
+
+    Returns
+    -------
+    dict
+        Per loop (``sha``, ``ema``): the :func:`broadband_record` (against the
+        discrete-time loop) with ``fit`` (:func:`hasctl.analysis.fit.loop_fit_record` at
+        the smallest order in 1..:data:`REPORT_MAX_ORDER` whose RMS fit error is at most
+        :data:`REPORT_FIT_RMS_DB`, else the best one) and ``order_report``; plus
+        ``sine_stream_simulated_time_s`` (the default 16-point sine stream) [s].
+    """
+    from ..controllers.strategies import get_strategy
+    from .fit import loop_fit_record, order_report
+    from .sweep import frequency_grid, loop_response
+    st = get_strategy("pid").replace(gains=gains, name="pid")
+    out: dict[str, Any] = {"sine_stream_simulated_time_s": sine_stream_seconds(
+        frequency_grid(1.0 / dt, 16), 1.0 / dt)}
+    for loop in ("sha", "ema"):
+        est = broadband(loop, DEFAULT_PEAK[loop], "multisine", st, params)
+        rec = broadband_record(est, loop_response(loop, est.omega, gains, params, dt=dt))
+        rep = order_report(est.frd(), range(1, REPORT_MAX_ORDER + 1), dt, weight="loop")
+        good = [r for r in rep if r["rms_error_db"] <= REPORT_FIT_RMS_DB]
+        order = good[0]["order"] if good else min(rep, key=lambda r: r["rms_error_db"])["order"]
+        rec["fit"] = loop_fit_record(loop, est.omega, est.response, order, st, params, dt,
+                                     orders=())
+        rec["fit"]["order_report"] = rep
+        out[loop] = rec
+    return out

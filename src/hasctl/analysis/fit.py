@@ -497,6 +497,7 @@ def loop_fit_record(loop: str, omega, response, order: int, strategy, params,
         diff = {k: (None if mf[k] is None or md[k] is None else mf[k] - md[k])
                 for k in ("gain_margin_db", "phase_margin_deg", "sensitivity_peak",
                           "gain_crossover_rad_s", "phase_crossover_rad_s")}
+    orders = tuple(orders)
     rec.update(weight="loop", margins={"fit": mf, "discrete": md}, margin_difference=diff,
-               order_report=order_report(data, orders, dt, weight="loop"))
+               order_report=order_report(data, orders, dt, weight="loop") if orders else [])
     return rec

@@ -12,10 +12,6 @@ if TYPE_CHECKING:
 
 __all__ = ["add_options", "check_options", "run_broadband", "add_fit"]
 
-DEFAULT_PEAK = {"sha": 0.05, "ema": 5.0}
-"""Default peak of a broadband injection [A], [V]: no limit acts with the stored pid gains
-(the limited fraction is 0 up to 0.1 A and 10 V), and the typical sensor noise leaves
-the estimate within 0.5 dB after 9 (SHA) and 1 (EMA) analysed periods."""
 
 
 def add_options(p: argparse.ArgumentParser) -> None:
@@ -125,6 +121,7 @@ def run_broadband(args: argparse.Namespace, loop: str, amps: list, strategy, par
         Exit status (0).
     """
     from ..analysis.broadband import (
+        DEFAULT_PEAK,
         DEFAULT_PERIODS,
         broadband,
         broadband_record,

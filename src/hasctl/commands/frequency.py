@@ -38,6 +38,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "pso-tuned-high, hand-tuned) or a TOML gain file ([sha], [ema] with "
                         "kp, ki, kd, omega_d)")
     p.add_argument("--quick", action="store_true", help="coarse grids (a few seconds)")
+    p.add_argument("--broadband", action="store_true",
+                   help="add one multisine run per loop, its fitted model and the margins "
+                        "of the fit against the discrete analysis and the sine stream")
     p.set_defaults(func=run, prepare=prepare)
 
 
@@ -82,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
     from ..report.frequency import write_frequency_report
     params, gains = prepare(args)
     print(f"gains: {gains.name} ({gains.source})")
-    res = write_frequency_report(args.out, params, gains, quick=args.quick)
+    res = write_frequency_report(args.out, params, gains, quick=args.quick,
+                                 broadband=args.broadband)
     for key in ("sha", "ema"):
         m = res["loops"][key]
         gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.2f} dB"

@@ -108,7 +108,8 @@ def prepare(args: argparse.Namespace) -> tuple:
         amps = [check_real("--amplitude", args.amplitude, unit, low=0.0)]
     else:
         amps = [_DEFAULT_AMPLITUDE[loop]]
-    from ._broadband import DEFAULT_PEAK, check_options
+    from ..analysis.broadband import DEFAULT_PEAK
+    from ._broadband import check_options
     check_options(args, loop)
     if args.signal != "sine" and args.amplitude is None and args.amplitudes is None:
         amps = [DEFAULT_PEAK[loop]]

@@ -15,7 +15,8 @@ if TYPE_CHECKING:
 
     from matplotlib.figure import Figure
 
-__all__ = ["broadband_figure", "broadband_lines", "write_broadband"]
+__all__ = ["broadband_figure", "broadband_lines", "write_broadband", "comparison_figure",
+           "comparison_lines"]
 
 
 def _fmt(v, spec=".3g"):
@@ -184,3 +185,109 @@ def write_broadband(out: str | Path, results: dict, records: list, note: str,
             encoding="utf-8")
         (tmp / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False),
                                           encoding="utf-8")
+
+
+def comparison_figure(bb: dict, validation: dict | None) -> Figure:
+    """One Bode figure of both pid loops: the discrete-time loop (line), the multisine
+    estimate (dots), the fitted model (dashed) and the sine stream (squares).
+
+    Parameters
+    ----------
+    bb : dict
+        :func:`hasctl.analysis.broadband.broadband_comparison`.
+    validation : dict, optional
+        The sine-stream validation records per loop.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    from .._plotting import legend_outside
+    fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    for j, loop in enumerate(("sha", "ema")):
+        r = bb[loop]
+        w = np.asarray(r["frequency_rad_s"])
+        ax[0, j].semilogx(w, r["linear"]["magnitude_db"], "-", color="k", lw=1,
+                          label="discrete-time loop")
+        ax[1, j].semilogx(w, r["linear"]["phase_deg"], "-", color="k", lw=1)
+        ax[0, j].semilogx(w, r["estimate"]["magnitude_db"], "o", color="C0", ms=3,
+                          label=f"multisine, one run of {r['simulated_time_s']:.3g} s")
+        ax[1, j].semilogx(w, r["estimate"]["phase_deg"], "o", color="C0", ms=3)
+        f = r["fit"]
+        ax[0, j].semilogx(w, f["response"]["magnitude_db"], "--", color="C3", lw=1.2,
+                          label=f"fit, order {f['order']}")
+        ax[1, j].semilogx(w, f["response"]["phase_deg"], "--", color="C3", lw=1.2)
+        if validation is not None and loop in validation:
+            v = validation[loop]
+            wv = np.asarray(v["frequency_rad_s"])
+            ax[0, j].semilogx(wv, v["estimate"]["magnitude_db"], "s", mfc="none",
+                              color="C2", ms=6, label="sine stream")
+            ax[1, j].semilogx(wv, v["estimate"]["phase_deg"], "s", mfc="none", color="C2",
+                              ms=6)
+        ax[0, j].set_title(f"{loop} loop broken at {'u_sv' if loop == 'sha' else 'u_m'}")
+        ax[1, j].set_xlabel("frequency omega [rad/s]")
+    ax[0, 0].set_ylabel("|L| [dB]")
+    ax[1, 0].set_ylabel("angle L [deg]")
+    for a in ax.flat:
+        a.grid(True, which="both", alpha=0.3)
+    legend_outside(ax[0, 1], fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
+    """Markdown of the frequency report's section 'Broadband estimate and fitted model'.
+
+    Parameters
+    ----------
+    bb : dict
+        :func:`hasctl.analysis.broadband.broadband_comparison`.
+    validation : dict, optional
+        The sine-stream validation records per loop (their grid margins).
+    fig : str
+        Figure file name.
+
+    Returns
+    -------
+    list of str
+    """
+    L = ["## Broadband estimate and fitted model", "",
+         "Each pid loop estimated by ONE multisine run at its break point (Schroeder phases, "
+         "crest factor lowered by clipping, lines on the FFT grid of one period; 2 settling "
+         "+ 3 analysed periods; `L = sum Y_p / sum U_p` per line), then fitted by vector "
+         "fitting in discrete time (dt = 1e-4 s, through the bilinear map; stable by "
+         "construction) at the smallest order whose fit error is below 0.05 dB RMS "
+         "(docs/frequency_response.md, 'Broadband estimation' and 'Fitted model').", ""]
+    for loop in ("sha", "ema"):
+        r, f = bb[loop], bb[loop]["fit"]
+        L += [f"- {loop}: {r['signal']['description']}; one run of "
+              f"{r['simulated_time_s']:.4g} simulated s (the default sine stream: "
+              f"{bb['sine_stream_simulated_time_s']:.4g} s); against the discrete-time loop "
+              f"max {max(abs(x) for x in r['difference']['db']):.2g} dB, "
+              f"{max(abs(x) for x in r['difference']['deg']):.2g} deg; fit order "
+              f"{f['order']}: error {f['rms_error_db']:.2g} dB RMS, max "
+              f"{f['max_error_db']:.2g} dB / {f['max_error_deg']:.2g} deg, "
+              f"{'stable' if f['stable'] else 'UNSTABLE'}."]
+    L += ["", "| loop | source | GM [dB] | PM [deg] | gain crossover [rad/s] | "
+          "phase crossover [rad/s] | Ms [-] |", "|---|---|---|---|---|---|---|"]
+    for loop in ("sha", "ema"):
+        r, f = bb[loop], bb[loop]["fit"]
+        rows = [("discrete-time analysis", f["margins"]["discrete"]),
+                (f"fitted model (order {f['order']})", f["margins"]["fit"]),
+                ("multisine estimate (its lines)", r["margins"]["estimate"])]
+        if validation is not None and loop in validation:
+            rows.append(("sine stream (its grid)", validation[loop]["margins"]["estimate"]))
+        for name, m in rows:
+            L.append(f"| {loop} " + _margin_row(name, m))
+    L += ["", "Margins read off a grid (the estimates) are interpolated between points; the "
+          "fitted model is evaluated on the dense grid of the discrete-time analysis.", "",
+          "Model order (fit error RMS [dB] against the order, loop weighting):", "",
+          "| order | " + " | ".join(str(o["order"]) for o in bb["ema"]["fit"]["order_report"])
+          + " |", "|---|" + "---|" * len(bb["ema"]["fit"]["order_report"])]
+    for loop in ("sha", "ema"):
+        L.append(f"| {loop} | " + " | ".join(f"{o['rms_error_db']:.2g}"
+                                             for o in bb[loop]["fit"]["order_report"]) + " |")
+    L += ["", f"![broadband and fit]({fig})", ""]
+    return L

@@ -323,7 +323,8 @@ def render_frequency_report(study: LinearStudy, folder: str | Path) -> dict:
 
 def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
                            gains: GainSet = DEFAULT_GAINS, quick: bool = False,
-                           requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
+                           requirements: Requirements = DEFAULT_REQUIREMENTS,
+                           broadband: bool = False) -> dict:
     """Run the linear analyses and publish the frequency-response report in ``out_dir``.
 
     Parameters
@@ -340,6 +341,11 @@ def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
         Coarser grids and fewer envelope/sensitivity points (for tests).
     requirements : Requirements
         Margin limits (default gain margin >= 6 [dB], phase margin >= 45 [deg]).
+    broadband : bool
+        Add the section 'Broadband estimate and fitted model' (one multisine run per loop,
+        the fitted model's margins against the discrete analysis and the sine stream;
+        ``results.json`` -> ``broadband``, figure ``broadband_fit.png``). Off by default:
+        the report's other content is unchanged either way.
 
     Returns
     -------
@@ -349,6 +355,17 @@ def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
     with output_folder(out_dir, "frequency") as tmp:
         study = linear_study(params, gains, quick=quick, requirements=requirements)
         results = render_frequency_report(study, tmp)
+        if broadband:
+            from ..analysis.broadband import broadband_comparison
+            from .broadband import comparison_figure, comparison_lines
+            bb = broadband_comparison(gains, params)
+            fig = _save(comparison_figure(bb, study.validation), tmp, "broadband_fit.png")
+            md = tmp / "frequency_response.md"
+            md.write_text(md.read_text(encoding="utf-8")
+                          + "\n".join(comparison_lines(bb, study.validation, fig)) + "\n",
+                          encoding="utf-8")
+            results["broadband"] = bb
+            results["meta"]["figures"]["broadband"] = fig
         (tmp / "results.json").write_text(json.dumps(results, indent=2, allow_nan=False),
                                           encoding="utf-8")
     return results
