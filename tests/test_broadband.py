@@ -343,3 +343,27 @@ def test_cli_broadband_bad_input_one_line(argv, message, capsys):
     assert main(["--validate-only", "sweep", *argv]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1, err
+
+
+def test_frequency_report_broadband_section():
+    # the report's comparison: one multisine run per pid loop (period 2 pi s), the fit at
+    # the smallest order under 0.01 dB RMS; the fitted loops' GM/PM within 0.3 dB / 1 deg
+    # of the discrete analysis (measured SHA order 10: -0.004 dB, -0.02 deg; EMA order 8:
+    # 2e-4 dB, 3e-3 deg) and the table rendered with all sources
+    from hasctl.analysis.broadband import broadband_comparison
+    from hasctl.report.broadband import comparison_lines
+    bb = broadband_comparison(GAINS)
+    for loop in ("sha", "ema"):
+        f = bb[loop]["fit"]
+        assert f["rms_error_db"] <= 0.01 and f["stable"]
+        d = f["margin_difference"]
+        assert abs(d["gain_margin_db"]) < 0.3 and abs(d["phase_margin_deg"]) < 1.0
+        assert bb[loop]["simulated_time_s"] <= bb["sine_stream_simulated_time_s"] / 5
+    fake_val = {k: {"frequency_rad_s": [1.0, 2.0], "margins": {"estimate": {
+        "gain_margin_db": None, "phase_margin_deg": None, "gain_crossover_rad_s": None,
+        "phase_crossover_rad_s": None}}} for k in ("sha", "ema")}
+    text = "\n".join(comparison_lines(bb, fake_val, "f.png"))
+    for row in ("discrete-time analysis", "fitted model (order", "multisine estimate",
+                "sine stream (its 2-point grid)"):
+        for loop in ("sha", "ema"):
+            assert f"| {loop} | {row}" in text, (loop, row)

@@ -55,7 +55,8 @@ if TYPE_CHECKING:
 __all__ = ["DEFAULT_PERIOD_S", "DEFAULT_SETTLE_PERIODS", "DEFAULT_PERIODS", "F_MAX_HZ",
            "design_signal", "BroadbandEstimate", "estimate_lines", "broadband",
            "broadband_scenario", "analyse_broadband", "broadband_record",
-           "sine_stream_seconds", "periods_to_agree", "DEFAULT_PEAK", "broadband_comparison"]
+           "sine_stream_seconds", "periods_to_agree", "DEFAULT_PEAK", "broadband_comparison",
+           "REPORT_PERIOD_S", "REPORT_FIT_RMS_DB", "REPORT_MAX_ORDER"]
 
 DEFAULT_PERIOD_S = math.pi
 """Default period ``T`` [s]: fundamental ``2 rad/s`` (31416 samples at 10 kHz)."""
@@ -71,7 +72,11 @@ DEFAULT_PEAK = {"sha": 0.05, "ema": 5.0}
 """Default peak of a broadband injection [A], [V]: no limit acts with the stored pid gains
 (the limited fraction is 0 up to 0.1 A and 10 V), and the typical sensor noise leaves
 the estimate within 0.5 dB after 9 (SHA) and 1 (EMA) analysed periods."""
-REPORT_FIT_RMS_DB = 0.05
+REPORT_PERIOD_S = 2 * math.pi
+"""The frequency report's multisine period [s]: fundamental 1 rad/s, below the SHA loop's
+gain crossover (1.86 rad/s), which the default period's 2 rad/s would leave to the fit's
+extrapolation; the run is 5 periods, 31.4 s (1/5.6 of the default sine stream)."""
+REPORT_FIT_RMS_DB = 0.01
 """The frequency report fits each loop with the smallest order whose fit error is at most
 this RMS [dB] (at most :data:`REPORT_MAX_ORDER`)."""
 REPORT_MAX_ORDER = 14
@@ -528,7 +533,8 @@ def broadband_comparison(gains, params: HASParameters = TABLE5, dt: float = 1e-4
     Returns
     -------
     dict
-        Per loop (``sha``, ``ema``): the :func:`broadband_record` (against the
+        Per loop (``sha``, ``ema``), from a multisine of period :data:`REPORT_PERIOD_S`:
+        the :func:`broadband_record` (against the
         discrete-time loop) with ``fit`` (:func:`hasctl.analysis.fit.loop_fit_record` at
         the smallest order in 1..:data:`REPORT_MAX_ORDER` whose RMS fit error is at most
         :data:`REPORT_FIT_RMS_DB`, else the best one) and ``order_report``; plus
@@ -540,8 +546,9 @@ def broadband_comparison(gains, params: HASParameters = TABLE5, dt: float = 1e-4
     st = get_strategy("pid").replace(gains=gains, name="pid")
     out: dict[str, Any] = {"sine_stream_simulated_time_s": sine_stream_seconds(
         frequency_grid(1.0 / dt, 16), 1.0 / dt)}
+    exc = design_signal("multisine", 1.0 / dt, REPORT_PERIOD_S)
     for loop in ("sha", "ema"):
-        est = broadband(loop, DEFAULT_PEAK[loop], "multisine", st, params)
+        est = broadband(loop, DEFAULT_PEAK[loop], exc, st, params)
         rec = broadband_record(est, loop_response(loop, est.omega, gains, params, dt=dt))
         rep = order_report(est.frd(), range(1, REPORT_MAX_ORDER + 1), dt, weight="loop")
         good = [r for r in rep if r["rms_error_db"] <= REPORT_FIT_RMS_DB]

@@ -217,7 +217,7 @@ def comparison_figure(bb: dict, validation: dict | None) -> Figure:
         ax[1, j].semilogx(w, r["estimate"]["phase_deg"], "o", color="C0", ms=3)
         f = r["fit"]
         ax[0, j].semilogx(w, f["response"]["magnitude_db"], "--", color="C3", lw=1.2,
-                          label=f"fit, order {f['order']}")
+                          label="fitted model (order in the title)")
         ax[1, j].semilogx(w, f["response"]["phase_deg"], "--", color="C3", lw=1.2)
         if validation is not None and loop in validation:
             v = validation[loop]
@@ -226,7 +226,8 @@ def comparison_figure(bb: dict, validation: dict | None) -> Figure:
                               color="C2", ms=6, label="sine stream")
             ax[1, j].semilogx(wv, v["estimate"]["phase_deg"], "s", mfc="none", color="C2",
                               ms=6)
-        ax[0, j].set_title(f"{loop} loop broken at {'u_sv' if loop == 'sha' else 'u_m'}")
+        ax[0, j].set_title(f"{loop} loop broken at {'u_sv' if loop == 'sha' else 'u_m'}; "
+                           f"fit order {f['order']}")
         ax[1, j].set_xlabel("frequency omega [rad/s]")
     ax[0, 0].set_ylabel("|L| [dB]")
     ax[1, 0].set_ylabel("angle L [deg]")
@@ -255,10 +256,10 @@ def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
     """
     L = ["## Broadband estimate and fitted model", "",
          "Each pid loop estimated by ONE multisine run at its break point (Schroeder phases, "
-         "crest factor lowered by clipping, lines on the FFT grid of one period; 2 settling "
-         "+ 3 analysed periods; `L = sum Y_p / sum U_p` per line), then fitted by vector "
-         "fitting in discrete time (dt = 1e-4 s, through the bilinear map; stable by "
-         "construction) at the smallest order whose fit error is below 0.05 dB RMS "
+         "crest factor lowered by clipping, lines on the FFT grid of one period of 2 pi s; "
+         "2 settling + 3 analysed periods; `L = sum Y_p / sum U_p` per line), then fitted by "
+         "vector fitting in discrete time (dt = 1e-4 s, through the bilinear map; stable by "
+         "construction) at the smallest order whose fit error is below 0.01 dB RMS "
          "(docs/frequency_response.md, 'Broadband estimation' and 'Fitted model').", ""]
     for loop in ("sha", "ema"):
         r, f = bb[loop], bb[loop]["fit"]
@@ -278,11 +279,15 @@ def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
                 (f"fitted model (order {f['order']})", f["margins"]["fit"]),
                 ("multisine estimate (its lines)", r["margins"]["estimate"])]
         if validation is not None and loop in validation:
-            rows.append(("sine stream (its grid)", validation[loop]["margins"]["estimate"]))
+            v = validation[loop]
+            rows.append((f"sine stream (its {len(v['frequency_rad_s'])}-point grid)",
+                         v["margins"]["estimate"]))
         for name, m in rows:
             L.append(f"| {loop} " + _margin_row(name, m))
-    L += ["", "Margins read off a grid (the estimates) are interpolated between points; the "
-          "fitted model is evaluated on the dense grid of the discrete-time analysis.", "",
+    L += ["", "Margins read off a grid (the estimates) are interpolated between points (a "
+          "coarse grid misreads them: the sine stream's validation grid is 12 points, 4 in "
+          "quick mode); the fitted model is evaluated on the dense grid of the discrete-time "
+          "analysis.", "",
           "Model order (fit error RMS [dB] against the order, loop weighting):", "",
           "| order | " + " | ".join(str(o["order"]) for o in bb["ema"]["fit"]["order_report"])
           + " |", "|---|" + "---|" * len(bb["ema"]["fit"]["order_report"])]
