@@ -44,13 +44,17 @@ from ..parameters import TABLE5
 
 if TYPE_CHECKING:
     import control
+    from numpy.typing import ArrayLike
 
     from ..controllers.design import DesignModel
+    from ..controllers.gains import GainSet
     from ..controllers.strategies import Strategy
     from ..parameters import HASParameters
     from ..plant.options import PlantOptions
     from ..plant.sensor_model import SensorModel
     from ..simulation.excitation import Excitation
+    from ..simulation.results import SimulationResult
+    from ..simulation.scenarios import Scenario
 
 __all__ = ["DEFAULT_PERIOD_S", "DEFAULT_SETTLE_PERIODS", "DEFAULT_PERIODS", "F_MAX_HZ",
            "design_signal", "BroadbandEstimate", "estimate_lines", "broadband",
@@ -235,7 +239,8 @@ def estimate_lines(u: np.ndarray, y: np.ndarray, excitation: Excitation, periods
 
 
 def broadband_scenario(loop: str, amplitude: float, excitation: Excitation,
-                       settle_periods: int, periods: int, sensors: SensorModel | None = None):
+                       settle_periods: int, periods: int, sensors: SensorModel | None = None
+                       ) -> Scenario:
     """The one run of a broadband estimate (module docstring).
 
     Parameters
@@ -273,7 +278,7 @@ def broadband_scenario(loop: str, amplitude: float, excitation: Excitation,
                     sensors=SensorModel() if sensors is None else sensors)
 
 
-def analyse_broadband(loop: str, r, settle_periods: int, periods: int,
+def analyse_broadband(loop: str, r: SimulationResult, settle_periods: int, periods: int,
                       first_period: int | None = None) -> dict:
     """Estimate of one broadband run (:func:`estimate_lines` on its analysed periods).
 
@@ -294,14 +299,14 @@ def analyse_broadband(loop: str, r, settle_periods: int, periods: int,
         :func:`estimate_lines` plus ``limited_fraction``.
     """
     from .sweep import _LIMITS, LOOPS
-    exc = r.scenario.injection.signal
+    exc = _run_signal(r)
     if r.log_every != 1:
         raise ParameterError(f"broadband run logged every {r.log_every} samples; allowed 1 "
                              "(every line up to the Nyquist frequency)")
     n = exc.samples
     p0 = settle_periods if first_period is None else first_period
     sl = slice(p0 * n, (p0 + periods) * n)
-    c = r.raw(LOOPS[loop][0])
+    c = r.raw(str(LOOPS[loop][0]))
     d = r.job.injection
     if c.size < sl.stop:
         raise ParameterError(f"the run holds {c.size // n} periods; allowed analysed periods "
@@ -312,6 +317,15 @@ def analyse_broadband(loop: str, r, settle_periods: int, periods: int,
         flags |= r.raw(col)[sl] != 0.0
     out["limited_fraction"] = float(np.mean(flags))
     return out
+
+
+def _run_signal(r: SimulationResult) -> Excitation:
+    """The broadband signal of a run (refused when it has none)."""
+    inj = r.scenario.injection
+    if inj is None or inj.signal is None:
+        raise ParameterError("this run has no broadband injection; allowed a run of "
+                             "broadband_scenario")
+    return inj.signal
 
 
 def broadband(loop: str, amplitude: float, signal: Excitation | str = "multisine",
@@ -378,7 +392,7 @@ def _describe_sensors(s) -> str:
             f"{s.force_noise_rms:.3g} N RMS, seed {s.seed}")
 
 
-def sine_stream_seconds(frequencies_hz, sample_rate: float = 10_000.0) -> float:
+def sine_stream_seconds(frequencies_hz: ArrayLike, sample_rate: float = 10_000.0) -> float:
     """Simulated seconds of a sine stream on ``frequencies_hz`` (its runs' durations) [s].
 
     Parameters
@@ -393,8 +407,9 @@ def sine_stream_seconds(frequencies_hz, sample_rate: float = 10_000.0) -> float:
     float
     """
     from .sweep import point_scenario
+    fs = np.asarray(frequencies_hz, dtype=float).ravel()
     return float(sum(point_scenario("sha", 1.0, float(f), sample_rate)[0].duration
-                     for f in frequencies_hz))
+                     for f in fs))
 
 
 def _bode(L) -> dict:
@@ -407,7 +422,7 @@ def _nan_none(x) -> list:
     return [None if not np.isfinite(v) else float(v) for v in np.asarray(x, dtype=float)]
 
 
-def broadband_record(est: BroadbandEstimate, linear=None) -> dict:
+def broadband_record(est: BroadbandEstimate, linear: ArrayLike | None = None) -> dict:
     """``results.json`` record of a broadband estimate (the sine stream's keys, plus the
     signal, coherence and simulated time).
 
@@ -460,8 +475,9 @@ def broadband_record(est: BroadbandEstimate, linear=None) -> dict:
     return rec
 
 
-def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.ndarray,
-                     omega: np.ndarray, tol_db: float = 0.5, band=(1.0, 300.0),
+def periods_to_agree(noisy_run: SimulationResult, loop: str, settle_periods: int,
+                     reference: np.ndarray, omega: np.ndarray, tol_db: float = 0.5,
+                     band: tuple[float, float] = (1.0, 300.0),
                      max_periods: int | None = None) -> dict:
     """How many analysed periods of a noisy run bring its estimate within ``tol_db`` of a
     reference (the noiseless estimate) on every line in ``band``.
@@ -492,7 +508,7 @@ def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.nd
         the longest does not), and per P tried:
         ``max_error_db``, ``max_error_deg``, ``min_coherence``, ``max_error_bound_db``.
     """
-    n = noisy_run.scenario.injection.signal.samples
+    n = _run_signal(noisy_run).samples
     total = noisy_run.raw("u_m").size // n - settle_periods
     top = total if max_periods is None else min(total, max_periods)
     sel = (omega >= band[0]) & (omega <= band[1])
@@ -517,7 +533,8 @@ def periods_to_agree(noisy_run, loop: str, settle_periods: int, reference: np.nd
     return {"periods": found, "tolerance_db": tol_db, "band_rad_s": list(band), "rows": rows}
 
 
-def broadband_comparison(gains, params: HASParameters = TABLE5, dt: float = 1e-4) -> dict:
+def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: float = 1e-4
+                         ) -> dict:
     """The frequency report's broadband section: each pid loop estimated by one multisine
     run, fitted, and the fitted loop's margins against the discrete-time analysis.
 

@@ -37,11 +37,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from numpy.typing import ArrayLike
+
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from .margins import LoopMargins
 
 __all__ = ["FrdFit", "fit_frd", "order_report", "vector_fit", "fitted_margins",
            "MAX_ORDER", "WEIGHTS"]
@@ -232,7 +241,7 @@ class FrdFit:
     iterations: int
     _w_model: dict | None = None
 
-    def response(self, omega) -> np.ndarray:
+    def response(self, omega: ArrayLike) -> np.ndarray:
         """The model at ``omega`` [rad/s] (``z = e^{j omega dt}`` when discrete) [-]."""
         w = np.asarray(omega, dtype=float)
         m = self._w_model
@@ -295,7 +304,7 @@ WEIGHTS = ("relative", "loop")
 """Named least-squares weightings of :func:`fit_frd` (module docstring)."""
 
 
-def fit_frd(data, order: int, dt: float | None = None, weight: str | np.ndarray = "relative",
+def fit_frd(data: Any, order: int, dt: float | None = None, weight: str | np.ndarray = "relative",
             iterations: int = 30) -> FrdFit:
     """Fit a stable rational model of ``order`` poles to frequency-response data.
 
@@ -377,7 +386,7 @@ def fit_frd(data, order: int, dt: float | None = None, weight: str | np.ndarray 
     return fit
 
 
-def order_report(data, orders=range(1, 13), dt: float | None = None,
+def order_report(data: Any, orders: Iterable[int] = range(1, 13), dt: float | None = None,
                  weight: str | np.ndarray = "relative") -> list:
     """The fit error against the model order.
 
@@ -411,10 +420,11 @@ def order_report(data, orders=range(1, 13), dt: float | None = None,
     return rows
 
 
-def fitted_margins(fit: FrdFit, name: str = "fitted loop"):
-    """Margins, crossovers and sensitivity peak of a fitted loop ``L`` (negative
-    feedback), by :func:`hasctl.analysis.margins.margins_from_response` on a grid to just
-    below the Nyquist frequency (discrete) or over the data's band x/÷ 10 (continuous).
+def fitted_margins(fit: FrdFit, name: str = "fitted loop") -> LoopMargins:
+    """Margins [dB, deg], crossovers [rad/s] and sensitivity peak [-] of a fitted loop
+    ``L`` (negative feedback), by :func:`hasctl.analysis.margins.margins_from_response` on
+    a grid to just below the Nyquist frequency (discrete) or over the data's band widened
+    10 times at each end (continuous).
 
     Parameters
     ----------
@@ -443,8 +453,9 @@ def fitted_margins(fit: FrdFit, name: str = "fitted loop"):
     return margins_from_response(fit.response, w, name=name, poles=poles)
 
 
-def loop_fit_record(loop: str, omega, response, order: int, strategy, params,
-                    dt: float = 1e-4, orders=range(1, 13)) -> dict:
+def loop_fit_record(loop: str, omega: ArrayLike, response: ArrayLike, order: int,
+                    strategy: Strategy, params: HASParameters, dt: float = 1e-4,
+                    orders: Iterable[int] = range(1, 13)) -> dict:
     """The ``fit`` entry of ``hasctl sweep --fit``: a fitted loop against the discrete-time
     analysis of the same loop.
 

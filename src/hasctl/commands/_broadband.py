@@ -10,6 +10,9 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import argparse
 
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+
 __all__ = ["add_options", "check_options", "run_broadband", "add_fit"]
 
 
@@ -74,7 +77,8 @@ def check_options(args: argparse.Namespace, loop: str) -> None:
                                  "--loop sha|ema")
 
 
-def add_fit(record: dict, loop: str, order: int, strategy, params) -> None:
+def add_fit(record: dict, loop: str, order: int, strategy: Strategy,
+            params: HASParameters) -> None:
     """Add the ``fit`` entry (:func:`hasctl.analysis.fit.loop_fit_record`) to a record.
 
     Parameters
@@ -99,7 +103,8 @@ def add_fit(record: dict, loop: str, order: int, strategy, params) -> None:
     record["fit"] = loop_fit_record(loop, w, L, order, strategy, params)
 
 
-def run_broadband(args: argparse.Namespace, loop: str, amps: list, strategy, params) -> int:
+def run_broadband(args: argparse.Namespace, loop: str, amps: list, strategy: Strategy,
+                  params: HASParameters) -> int:
     """Run ``hasctl sweep --signal multisine|chirp|prbs``.
 
     Parameters
