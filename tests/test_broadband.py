@@ -352,7 +352,7 @@ def test_frequency_report_broadband_section():
     # 2e-4 dB, 3e-3 deg) and the table rendered with all sources
     from hasctl.analysis.broadband import broadband_comparison
     from hasctl.report.broadband import comparison_lines
-    bb = broadband_comparison(GAINS)
+    bb = broadband_comparison(GAINS, noise_periods=0)     # the noise study: its own test
     for loop in ("sha", "ema"):
         f = bb[loop]["fit"]
         assert f["rms_error_db"] <= 0.01 and f["stable"]

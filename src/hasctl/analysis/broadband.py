@@ -533,8 +533,8 @@ def periods_to_agree(noisy_run: SimulationResult, loop: str, settle_periods: int
     return {"periods": found, "tolerance_db": tol_db, "band_rad_s": list(band), "rows": rows}
 
 
-def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: float = 1e-4
-                         ) -> dict:
+def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: float = 1e-4,
+                         noise_periods: int = 20) -> dict:
     """The frequency report's broadband section: each pid loop estimated by one multisine
     run, fitted, and the fitted loop's margins against the discrete-time analysis.
 
@@ -546,6 +546,8 @@ def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: flo
         Plant (SI).
     dt : float
         Loop sample period [s] (the fit is discrete-time with it).
+    noise_periods : int
+        Analysed periods of the run with the typical sensor noise (0: none) [-].
 
     Returns
     -------
@@ -554,7 +556,10 @@ def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: flo
         the :func:`broadband_record` (against the
         discrete-time loop) with ``fit`` (:func:`hasctl.analysis.fit.loop_fit_record` at
         the smallest order in 1..:data:`REPORT_MAX_ORDER` whose RMS fit error is at most
-        :data:`REPORT_FIT_RMS_DB`, else the best one) and ``order_report``; plus
+        :data:`REPORT_FIT_RMS_DB`, else the best one) and ``order_report``,
+        ``noise_study`` (:func:`periods_to_agree` of a run with
+        ``SensorModel.typical()`` against the noiseless estimate, 0.5 dB on 1-300 rad/s);
+        plus
         ``sine_stream_simulated_time_s`` (the default 16-point sine stream) [s].
     """
     from ..controllers.strategies import get_strategy
@@ -573,5 +578,13 @@ def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: flo
         rec["fit"] = loop_fit_record(loop, est.omega, est.response, order, st, params, dt,
                                      orders=())
         rec["fit"]["order_report"] = rep
+        if noise_periods:
+            from ..plant.sensor_model import SensorModel
+            noisy = broadband(loop, DEFAULT_PEAK[loop], exc, st, params,
+                              sensors=SensorModel.typical(), periods=noise_periods)
+            agree = periods_to_agree(noisy.extra["result"], loop, DEFAULT_SETTLE_PERIODS,
+                                     est.response, est.omega)
+            agree["noise"] = noisy.noise
+            rec["noise_study"] = agree
         out[loop] = rec
     return out

@@ -271,6 +271,19 @@ def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
               f"{f['order']}: error {f['rms_error_db']:.2g} dB RMS, max "
               f"{f['max_error_db']:.2g} dB / {f['max_error_deg']:.2g} deg, "
               f"{'stable' if f['stable'] else 'UNSTABLE'}."]
+        ns = r.get("noise_study")
+        if ns is not None:
+            rows = ns["rows"]
+            three = rows[2] if len(rows) > 2 else rows[-1]
+            L.append(f"- {loop} with the typical sensors ({ns['noise']}): after "
+                     f"{three['periods']} periods min coherence "
+                     f"{_fmt(three['min_coherence'], '.3f')}, max error "
+                     f"{three['max_error_db']:.2g} dB against the noiseless estimate; within "
+                     f"{ns['tolerance_db']:g} dB on every line in {ns['band_rad_s'][0]:g}-"
+                     f"{ns['band_rad_s'][1]:g} rad/s from "
+                     + ("no prefix tried" if ns["periods"] is None
+                        else f"{ns['periods']} analysed period(s) on")
+                     + f" (of {len(rows)} tried).")
     L += ["", "| loop | source | GM [dB] | PM [deg] | gain crossover [rad/s] | "
           "phase crossover [rad/s] | Ms [-] |", "|---|---|---|---|---|---|---|"]
     for loop in ("sha", "ema"):
