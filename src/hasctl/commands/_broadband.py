@@ -157,9 +157,13 @@ def run_broadband(args: argparse.Namespace, loop: str, amps: list, strategy: Str
               f"{min(c for c in rec['coherence'] if c is not None):.6f}; limited fraction "
               f"{rec['limited_fraction']:.3g}")
         if rec["difference"] is not None:
-            print(f"    max |estimate - discrete loop| "
-                  f"{max(abs(x) for x in rec['difference']['db']):.3g} dB, "
-                  f"{max(abs(x) for x in rec['difference']['deg']):.3g} deg")
+            import numpy as np
+            band = (est.omega >= 1.0) & (est.omega <= 300.0)
+            ddb = np.abs(rec["difference"]["db"])
+            ddeg = np.abs(rec["difference"]["deg"])
+            print(f"    max |estimate - discrete loop|: {ddb.max():.3g} dB, {ddeg.max():.3g} "
+                  f"deg on every line; {ddb[band].max():.3g} dB, {ddeg[band].max():.3g} deg "
+                  "in 1-300 rad/s")
         if args.fit is not None:
             f = rec["fit"]
             d = f["margin_difference"]
