@@ -89,7 +89,18 @@ def test_python_blocks_run(path, tmp_path, monkeypatch):
             plt.close("all")
 
 
-@pytest.mark.parametrize("doc, start, cmd", SH, ids=[f"{p.name}:{s}" for p, s, _c in SH])
+SLOW_COMMANDS = ("report",)
+"""Commands whose documented lines take a minute even with --quick (the whole report):
+run with the slow checks (-m slow)."""
+
+
+def _sh_param(doc, start, cmd):
+    slow = shlex.split(cmd)[1] in SLOW_COMMANDS
+    return pytest.param(doc, start, cmd, id=f"{doc.name}:{start}",
+                        marks=[pytest.mark.slow] if slow else [])
+
+
+@pytest.mark.parametrize("doc, start, cmd", [_sh_param(*x) for x in SH])
 def test_hasctl_lines_run(doc, start, cmd, tmp_path, monkeypatch, capsys):
     from hasctl.cli import build_parser, main
     _skip_without_extras(cmd)

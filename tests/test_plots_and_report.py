@@ -34,6 +34,7 @@ def test_gang_of_four_plot_data():
     json.dumps(g.to_dict(), allow_nan=False)
 
 
+@pytest.mark.slow  # a report run up to the failure: ~55 s loaded
 def test_failed_report_leaves_previous_directory(tmp_path, monkeypatch):
     out = tmp_path / "rep"
     out.mkdir()

@@ -29,6 +29,7 @@ def quick_report(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # the quick report (module fixture): ~115 s loaded
 def test_quick_report_files_and_keys(quick_report):
     out = quick_report
     for f in FILES:
@@ -57,6 +58,7 @@ def test_quick_report_files_and_keys(quick_report):
     assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no temp left
 
 
+@pytest.mark.slow  # the quick report (module fixture): ~115 s loaded
 def test_numbers_trace_to_plain_runs(quick_report):
     res = json.loads((quick_report / "results.json").read_text())
     sc = comparison_scenarios(quick=True)["step"]
@@ -79,6 +81,7 @@ def test_numbers_trace_to_plain_runs(quick_report):
     assert (first["paper_pid"], first["paper_intelligent"]) == (16.3, 3.7)
 
 
+@pytest.mark.slow  # the quick report (module fixture): ~115 s loaded
 def test_fair_comparison_keys(quick_report):
     """The keys issue 12 fixes (results.json), each a number where it is one."""
     from hasctl.analysis.mismatch import CASE_NAMES
@@ -115,6 +118,7 @@ def test_fair_comparison_keys(quick_report):
         assert heading in md, heading
 
 
+@pytest.mark.slow  # the quick report (module fixture): ~115 s loaded
 def test_fair_numbers_trace_to_plain_runs(quick_report):
     """An induced metric and a noise figure of the report recomputed from plain runs."""
     from hasctl.analysis.load_rejection import induced_metrics, unloaded_scenario
@@ -133,6 +137,7 @@ def test_fair_numbers_trace_to_plain_runs(quick_report):
         r.metrics()["force_fight_rms_kN"], rel=1e-12)
 
 
+@pytest.mark.slow  # the quick report (module fixture): ~115 s loaded
 def test_fault_section(quick_report):
     """The fault section (issue 13): every kind x strategy x monitored/unmonitored with
     every metric; one figure per fault in faults.md; a row traced to a plain paired run."""
@@ -174,6 +179,7 @@ def test_fault_section(quick_report):
     assert row["events"] == a.events
 
 
+@pytest.mark.slow  # the quick report (module fixture): ~115 s loaded
 def test_montecarlo_section(quick_report):
     """``hasctl report --montecarlo`` (issue 14): the study's folder inside the report, its
     summary in results.json identical to montecarlo/summary.json, every strategy there."""
@@ -190,6 +196,7 @@ def test_montecarlo_section(quick_report):
     assert len(rows) == 1 + 20 * 3
 
 
+@pytest.mark.slow  # runs the quick report up to the failure: 65-78 s loaded
 def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):
     out = tmp_path / "reports"
     out.mkdir()
@@ -204,6 +211,7 @@ def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):
     assert sorted(os.listdir(tmp_path)) == ["reports"]  # temporary folder removed
 
 
+@pytest.mark.slow  # runs the quick report up to the failure: 65-78 s loaded
 def test_interrupt_leaves_previous_report_intact(tmp_path, monkeypatch):
     out = tmp_path / "reports"
     out.mkdir()

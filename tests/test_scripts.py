@@ -26,6 +26,7 @@ def script_report(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # the analyses/report.py quick run (module fixture): ~76 s loaded
 def test_script_quick_writes_report(script_report):
     out = script_report
     assert (out / "frequency_response.md").is_file()
@@ -49,6 +50,7 @@ def test_script_quick_writes_report(script_report):
     assert "PASS" in md and "necessary, not sufficient" in md
 
 
+@pytest.mark.slow  # the analyses/report.py quick run (module fixture): ~76 s loaded
 def test_cli_passes_arguments(script_report, tmp_path, monkeypatch, capsys):
     """`hasctl frequency` calls the same library function (its real run is the script's)."""
     import hasctl.report.frequency as rep

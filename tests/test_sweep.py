@@ -219,6 +219,7 @@ def test_cli_sweep_bad_input_one_line(argv, message, capsys):
     assert message in err and len(err.splitlines()) == 1, err
 
 
+@pytest.mark.slow  # the frequency report with its validation sweep: ~32 s loaded
 def test_frequency_report_has_discrete_margins_and_validation(tmp_path):
     import json
 
