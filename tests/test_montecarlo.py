@@ -11,14 +11,12 @@ import json
 import math
 import os
 import signal
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from _interrupt import pause_env, wait_for_pause
+from _interrupt import paused_command
 from hasctl.cli import main
 from hasctl.errors import ParameterError
 from hasctl.montecarlo import monte_carlo
@@ -213,28 +211,19 @@ def test_cli_and_reproduce_a_run_bit_for_bit(tmp_path, capsys):
     assert "allowed an integer in [0, 5]" in capsys.readouterr().err
 
 
-def _spawn(out, scenario, marker):
-    # the study pauses once at least 10 runs are written and says so (a marker file):
-    # the signal then arrives mid-study, however loaded the machine (tests/_interrupt)
-    code = ("import sys; from hasctl.cli import main; sys.exit(main(sys.argv[1:]))")
-    return subprocess.Popen(
-        [sys.executable, "-c", code, "montecarlo", "--n", "300", "--scenario", scenario,
-         "--strategy", "pid", "--no-linear", "--workers", "1", "--chunk", "2",
-         "--seed", "5", "--out", str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env=pause_env("montecarlo.rows:10", marker))
-
-
 @pytest.mark.slow  # two studies each: 35-60 s loaded
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, code):
     (tmp_path / "short.toml").write_text(SHORT.to_toml())
     out = tmp_path / "mc"
-    marker = tmp_path / "paused"
-    proc = _spawn(out, str(tmp_path / "short.toml"), marker)
-    wait_for_pause(proc, marker)
-    proc.send_signal(sig)
-    _o, err = proc.communicate(timeout=60)
+    # the study pauses once at least 10 runs are written and says so (a marker file):
+    # the signal then arrives mid-study, however loaded the machine (tests/_interrupt)
+    argv = ["montecarlo", "--n", "300", "--scenario", str(tmp_path / "short.toml"),
+            "--strategy", "pid", "--no-linear", "--workers", "1", "--chunk", "2",
+            "--seed", "5", "--out", str(out)]
+    with paused_command(argv, "montecarlo.rows:10", tmp_path / "paused") as proc:
+        proc.send_signal(sig)
+        _o, err = proc.communicate(timeout=60)
     assert proc.returncode == code, err
     st = json.loads((out / "state.json").read_text())
     assert 10 <= st["done"] < 300                          # really stopped mid-way

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pytest
 
-from _interrupt import pause_env, wait_for_pause
+from _interrupt import paused_command
 from hasctl import ParameterError
 from hasctl.cli import main
 
@@ -439,14 +439,11 @@ def test_signal_removes_the_staging_folder(tmp_path, sig, code):
     (out / "keep.md").write_text("mine\n")
     # the command pauses once its staging folder exists and says so (a marker file), so
     # the signal arrives while the folder is there - no sleep to guess (tests/_interrupt)
-    marker = tmp_path / "paused"
-    p = subprocess.Popen([sys.executable, "-m", "hasctl", "frequency", "--out", str(out)],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                         env=pause_env("output.staged", marker))
-    wait_for_pause(p, marker)
-    assert [q for q in out.iterdir() if "stage" in q.name], "no staging folder at the pause"
-    p.send_signal(sig)
-    _out, err = p.communicate(timeout=120)
+    with paused_command(["frequency", "--out", str(out)], "output.staged",
+                        tmp_path / "paused") as p:
+        assert [q for q in out.iterdir() if "stage" in q.name], "no staging folder at pause"
+        p.send_signal(sig)
+        _out, err = p.communicate(timeout=120)
     rc = p.returncode
     assert rc == code, (rc, err)
     assert "Traceback" not in err
