@@ -30,7 +30,8 @@ from hasctl.simulation.scenarios import JerkLoad
 from .conftest import TRIED
 
 NO_LIMITS = PlantOptions(limits=False)
-# SHA integral gain 1e7 A/(m s): the frozen loop has a pole at 163 +- 1712j rad/s
+# SHA integral gain 1e7 A/(m s): the discrete-time frozen loop at 10 kHz has a pole at
+# 175.8 +- 1592j rad/s
 # (tests/reliability/test_reliability_ii.py checks it against python-control)
 UNSTABLE = STRATEGIES["pid"].replace(gains=dataclasses.replace(
     STRATEGIES["pid"].gains, sha=dataclasses.replace(STRATEGIES["pid"].gains.sha, ki=1e7)))

@@ -32,7 +32,7 @@ from .conftest import TRIED
 
 SHORT = ('name = "short"\nduration = 0.02\n[command]\nkind = "step"\n'
          '[load]\nenabled = false\n')
-UNSTABLE_PID = 'base = "pid"\n[gains.sha]\nki = 1e7\n'   # closed-loop pole 163 +- 1712j rad/s
+UNSTABLE_PID = 'base = "pid"\n[gains.sha]\nki = 1e7\n'   # pole 175.8 +- 1592j rad/s (10 kHz)
 
 
 def run_cli(argv, capsys):
@@ -93,24 +93,21 @@ def test_scheduled_strategy_with_an_unstable_corner_warns(tmp_path, capsys):
 
 
 def test_precheck_agrees_with_the_closed_loop_poles_of_python_control():
-    """The pre-check's pole is that of the loop assembled by control.interconnect."""
+    """The pre-check's pole is that of the discrete-time loop assembled by python-control
+    (``tests/_discrete_loop.py``: zero-order-hold plant, the kernel's PID as C(z))."""
     import dataclasses
 
-    import numpy as np
-
-    from hasctl.analysis.interconnect import closed_loop
+    from _discrete_loop import pid_z, reference_rightmost
     from hasctl.analysis.precheck import linear_precheck
     from hasctl.controllers.strategies import STRATEGIES
     from hasctl.parameters import TABLE5
-    from hasctl.plant import Plant
     st = STRATEGIES["pid"]
     g = dataclasses.replace(st.gains, sha=dataclasses.replace(st.gains.sha, ki=1e7))
     check = linear_precheck(st.replace(gains=g), TABLE5)
-    poles = np.linalg.eigvals(np.asarray(closed_loop(Plant(TABLE5), g).A))
-    ref = poles[np.argmax(poles.real)]
-    # closed_loop goes through control.interconnect, the pre-check through the direct
-    # matrix assembly: 1e-6 relative covers the eigen-solver on two different
-    # 12-state realisations of the same loop.
+    ref = reference_rightmost(pid_z(g.sha.kp, g.sha.ki, g.sha.kd, g.sha.omega_d),
+                              pid_z(g.ema.kp, g.ema.ki, g.ema.kd, g.ema.omega_d))
+    # control.feedback of transfer functions against the direct matrix assembly: 1e-6
+    # relative covers the eigen-solvers on two realisations of the same loop.
     assert abs(check.cases[0][2] - ref) <= 1e-6 * abs(ref)
     assert not check.stable and ref.real > 0
     TRIED["reliability II classes (unstable run)"] += 1

@@ -225,9 +225,12 @@ def _with_corners(g: GainSet, base: GainSet) -> GainSet:
 
 
 def _controller(fg: FrozenGains, dt: float | None = None):
-    """State-space matrices of the frozen controller: y = [x_s, x_m, F_s, F_m] -> [u_sv, u_m].
+    """State-space matrices of the frozen controller: y = [x_s, x_m, F_s, F_m, v_s, v_m] ->
+    [u_sv, u_m].
 
-    Position loops act on ``e = 0 - x`` (zero reference: loop analysis), force loops on
+    Position loops act on ``e = 0 - x`` (zero reference: loop analysis; a user's LTI block
+    may also read its own actuator's measured force ``F`` and rod velocity ``v``, its
+    ``inputs``), force loops on
     ``e_fs = (F_m - F_s)/2`` and ``e_fm = (F_s - F_m)/2 = -e_fs`` (Figure 5). Both force
     PIDs are driven by one signal, so they share one integrator and one derivative-filter
     state (the minimal realisation of the same transfer functions): two integrators of
@@ -248,25 +251,27 @@ def _controller(fg: FrozenGains, dt: float | None = None):
             return pid_matrices(kp, ki, kd, wd)
         return discrete_pid_matrices(kp, ki, kd, wd, dt)
     blocks = []   # (A, B row-combination of y, [(output index, C, D)])
-    for k, (act, row) in enumerate(((fg.gains.sha, [-1.0, 0.0, 0.0, 0.0]),
-                                    (fg.gains.ema, [0.0, -1.0, 0.0, 0.0]))):
+    for k, act in enumerate((fg.gains.sha, fg.gains.ema)):
         if hasattr(act, "kp"):
             A, B, C, D = block(act.kp, act.ki, act.kd, act.omega_d)
+            rows = np.array([_measurement_row(k, "e")])
         else:                       # a user's LTI block (hasctl.controllers.lti)
-            A, B, C, D = _lti_block(act, dt)
-        blocks.append((A, B @ np.array([row]), [(k, C[0], D[0] @ np.array([row]))]))
+            lti: Any = act
+            A, B, C, D = _lti_block(lti, dt)
+            rows = np.array([_measurement_row(k, i) for i in lti.inputs])
+        blocks.append((A, B @ rows, [(k, C[0], D[0] @ rows)]))
     fc = fg.force_controllers
     if fg.force is not None and fc is None:
         (s_kp, s_ki, s_kd), (m_kp, m_ki, m_kd), wf = fg.force
-        f_row = np.array([[0.0, 0.0, -0.5, 0.5]])                # e_fs; e_fm = -e_fs
+        f_row = np.array([[0.0, 0.0, -0.5, 0.5, 0.0, 0.0]])      # e_fs; e_fm = -e_fs
         A, B, Cs, Ds = block(s_kp, s_ki, s_kd, wf)
         _A, _B, Cm, Dm = block(m_kp, m_ki, m_kd, wf)    # same A, B (gain-free)
         blocks.append((A, B @ f_row, [(0, Cs[0], Ds[0] @ f_row),
                                       (1, -Cm[0], -(Dm[0] @ f_row))]))
     elif fg.force is not None and fc is not None:
         wf = fg.force[2]
-        e_rows = (np.array([[0.0, 0.0, -0.5, 0.5]]),      # e_fs = (F_m - F_s)/2
-                  np.array([[0.0, 0.0, 0.5, -0.5]]))      # e_fm = -e_fs
+        e_rows = (np.array([[0.0, 0.0, -0.5, 0.5, 0.0, 0.0]]),     # e_fs = (F_m - F_s)/2
+                  np.array([[0.0, 0.0, 0.5, -0.5, 0.0, 0.0]]))     # e_fm = -e_fs
         for k, (own, (kp, ki, kd), e_row) in enumerate(zip(fc, fg.force[:2], e_rows,
                                                             strict=True)):
             if own is None:
@@ -275,7 +280,8 @@ def _controller(fg: FrozenGains, dt: float | None = None):
                 A, B, C, D = _lti_block(own, dt)
             blocks.append((A, B @ e_row, [(k, C[0], D[0] @ e_row)]))
     n = sum(b[0].shape[0] for b in blocks)
-    Ak, Bk, Ck, Dk = np.zeros((n, n)), np.zeros((n, 4)), np.zeros((2, n)), np.zeros((2, 4))
+    ny = len(_MEASURED)
+    Ak, Bk, Ck, Dk = np.zeros((n, n)), np.zeros((n, ny)), np.zeros((2, n)), np.zeros((2, ny))
     o = 0
     for A, B, outs in blocks:
         m = A.shape[0]
@@ -288,14 +294,30 @@ def _controller(fg: FrozenGains, dt: float | None = None):
     return Ak, Bk, Ck, Dk
 
 
+_MEASURED = ("x_s", "x_m", "F_s", "F_m", "v_s", "v_m")
+"""The plant outputs the frozen controller reads, in the order of :func:`_plant`'s rows:
+positions [m], actuator forces ``k (x_a - x_c)`` [N], rod velocities [m/s]."""
+
+
+def _measurement_row(k: int, signal: str) -> list[float]:
+    """Row combination of the measurements ``_MEASURED`` giving input ``signal`` of position
+    loop ``k`` (0 SHA, 1 EMA): ``"e"`` the error ``0 - x`` (zero reference), ``"F"`` the
+    loop's own actuator force [N], ``"v"`` its own rod velocity [m/s]
+    (:data:`hasctl.controllers.lti.INPUTS`)."""
+    row = [0.0] * len(_MEASURED)
+    act = ("s", "m")[k]
+    if signal == "e":
+        row[_MEASURED.index(f"x_{act}")] = -1.0
+    else:
+        row[_MEASURED.index(f"{signal}_{act}")] = 1.0
+    return row
+
+
 def _lti_block(c, dt):
-    """``(A, B, C, D)`` of a user's SISO LTI controller: continuous, or as the compiled loop
-    runs it at ``dt`` (:meth:`hasctl.controllers.lti.LTIController.discrete`)."""
+    """``(A, B, C, D)`` of a user's LTI controller (inputs ``c.inputs``, one output):
+    continuous, or as the compiled loop runs it at ``dt``
+    (:meth:`hasctl.controllers.lti.LTIController.discrete`)."""
     from ..errors import ParameterError
-    if tuple(c.inputs) != ("e",):
-        raise ParameterError(f"controllers.{c.loop}.inputs = {list(c.inputs)}: the frozen "
-                             "loop takes error-only controllers; allowed: ['e'] (use "
-                             "hasctl.analysis.margins.loop_margins for measured inputs)")
     if dt is not None:
         return c.discrete(dt)
     if c.dt is not None:
@@ -306,7 +328,8 @@ def _lti_block(c, dt):
 
 
 def _plant(lin, params, dt: float | None = None):
-    """Plant matrices with outputs y = [x_s, x_m, F_s, F_m] and inputs [u_sv, u_m];
+    """Plant matrices with outputs y = [x_s, x_m, F_s, F_m, v_s, v_m] (:data:`_MEASURED`)
+    and inputs [u_sv, u_m];
     with ``dt`` [s] discretised with a zero-order hold (``control.c2d``, ``"zoh"``: the
     engine holds each command over the sample)."""
     A = np.asarray(lin.A, dtype=float)
@@ -315,7 +338,9 @@ def _plant(lin, params, dt: float | None = None):
     ins = list(lin.input_labels)
     n = A.shape[0]
     ixs, ixm, ixc = labels.index("x_s"), labels.index("x_m"), labels.index("x_c")
-    Cy = np.zeros((4, n))
+    Cy = np.zeros((len(_MEASURED), n))
+    Cy[4, labels.index("v_s")] = 1.0
+    Cy[5, labels.index("v_m")] = 1.0
     Cy[0, ixs] = 1.0
     Cy[1, ixm] = 1.0
     Cy[2, ixs], Cy[2, ixc] = params.sha.connection_stiffness, -params.sha.connection_stiffness
@@ -323,7 +348,8 @@ def _plant(lin, params, dt: float | None = None):
     Bu = B[:, [ins.index("u_sv"), ins.index("u_m")]]
     if dt is not None:
         import control
-        Pd = control.c2d(control.ss(A, Bu, Cy, np.zeros((4, 2))), dt, method="zoh")
+        Pd = control.c2d(control.ss(A, Bu, Cy, np.zeros((len(_MEASURED), 2))), dt,
+                         method="zoh")
         A, Bu = np.asarray(Pd.A, dtype=float), np.asarray(Pd.B, dtype=float)
     return A, Bu, Cy
 

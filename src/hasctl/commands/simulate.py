@@ -289,7 +289,7 @@ def prepare(args: argparse.Namespace) -> tuple:
     if getattr(args, "operation", None) is not None:
         sc = sc.replace(operation=args.operation)
     st.check_rates(sc.sample_rate)
-    _precheck(st, params, opts, args.force)
+    _precheck(st, params, opts, args.force, sc.sample_rate)
     return sc, st, params, opts, le, design
 
 
@@ -403,21 +403,11 @@ def _with_fault(sc, args):
         raise ParameterError(f"--fault: {exc}") from None
 
 
-def _precheck(strategy, params, options, force: bool) -> None:
-    """Refuse (fixed gains) or warn about (scheduled gains) an unstable linear closed loop."""
-    import warnings
-
+def _precheck(strategy, params, options, force: bool, sample_rate: float) -> None:
+    """Refuse (fixed gains) or warn about (scheduled gains, Python controllers) an unstable
+    or unchecked linear closed loop: :meth:`hasctl.analysis.precheck.PreCheck.enforce`."""
     from ..analysis.precheck import linear_precheck
-    from ..errors import HasctlWarning, SimulationError
-    check = linear_precheck(strategy, params, options)
-    if check.stable:
-        return
-    if check.scheduled or force:
-        warnings.warn(f"linear pre-check: {check.message()}; running anyway"
-                      + ("" if check.scheduled else " (--force)"), HasctlWarning, stacklevel=2)
-        return
-    raise SimulationError(f"linear pre-check: {check.message()}; refusing to run (a diverging "
-                          "run gives meaningless numbers); --force runs it anyway")
+    linear_precheck(strategy, params, options, sample_rate).enforce(force, "--force")
 
 
 def run(args: argparse.Namespace) -> int:

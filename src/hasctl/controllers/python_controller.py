@@ -35,7 +35,9 @@ exactly once per sample, in order from ``t = 0``; ``reset`` (optional, no argume
 called before every run's first sample, so that one strategy gives the same run each time.
 
 Not covered (refused with a one-line error): monitoring and active/standby operation (as
-for an LTI controller), the linear analyses (no transfer function), strategy TOML files,
+for an LTI controller), the linear analyses (no transfer function; the linear pre-check,
+:func:`hasctl.analysis.precheck.linear_precheck`, warns that it cannot check the loop),
+strategy TOML files,
 and process pools or Dask workers when ``fn`` (or ``reset``) cannot be pickled (a lambda,
 a closure: run such a strategy with ``workers=1`` or a thread executor).
 """
