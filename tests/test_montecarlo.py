@@ -91,6 +91,25 @@ def test_resume_gives_identical_rows(tmp_path):
     assert r.summary() == json.loads((tmp_path / "y" / "summary.json").read_text())
 
 
+def test_resume_of_a_complete_study_returns_at_once(tmp_path, monkeypatch):
+    """Nothing is simulated, summarised or drawn again: the stored summary is returned."""
+    import hasctl.montecarlo.study as study
+    unc = uncertainty_from_dict(SMALL_UNC)
+    monte_carlo(n=4, scenario=SHORT, strategies=("pid",), seed=9, uncertainty=unc,
+                workers=1, out=tmp_path / "x", progress=False)
+    files = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "x").iterdir()}
+
+    def fail(*_a, **_k):
+        raise AssertionError("a complete study was worked on again")
+    monkeypatch.setattr(study, "engine_metrics", fail)
+    monkeypatch.setattr(study, "_run_rows", fail)
+    monkeypatch.setattr("hasctl.montecarlo.stats.summarise", fail)
+    r = monte_carlo(out=tmp_path / "x", resume=True, progress=False)
+    assert r is not None and r.n == 4 and r.reused
+    assert r.summary() == json.loads((tmp_path / "x" / "summary.json").read_text())
+    assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "x").iterdir()} == files
+
+
 def test_failed_runs_are_recorded_not_dropped(tmp_path):
     # return_pressure uniform up to above the supply pressure: some samples are not a valid
     # plant (p_r must be below p_s = 20.7 MPa); they are rows with their status and message

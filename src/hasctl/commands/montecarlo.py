@@ -149,8 +149,12 @@ def run(args: argparse.Namespace) -> int:
     res = monte_carlo(**kw)
     assert res is not None  # None only with stop_after, which the command never sets
     doc = res.summary()
-    print(f"done in {time.perf_counter() - t0:.1f} s; wrote {res.out / 'runs.csv'}, "
-          f"summary.json, README.md")
+    if res.reused:
+        print(f"the study is complete: nothing to run; {res.out / 'runs.csv'}, summary.json, "
+              "README.md unchanged")
+    else:
+        print(f"done in {time.perf_counter() - t0:.1f} s; wrote {res.out / 'runs.csv'}, "
+              f"summary.json, README.md")
     for s in res.spec.strategies:
         f = doc["failed"][s]["count"]
         lin = doc["linear"].get(s)

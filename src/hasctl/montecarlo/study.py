@@ -225,12 +225,16 @@ class MonteCarloResult:
         The output folder (``runs.csv``, ``summary.json``, ``README.md``).
     summary_doc : dict
         The content of ``summary.json`` (:mod:`hasctl.montecarlo.stats`).
+    reused : bool
+        A resume found the study complete and returned its stored summary (nothing was
+        run or written).
     """
 
     spec: StudySpec
     n: int
     out: Path
     summary_doc: dict
+    reused: bool = False
 
     def summary(self) -> dict:
         """The summary (``summary.json``): statistics per strategy and metric [metric units].
@@ -415,6 +419,9 @@ def monte_carlo(n: int = 0, scenario: str | Scenario = "step",
             state.update(done=0, csv_bytes=len(header.encode()), complete=False)
             _write_state(out, state)
         else:
+            finished = _finished_study(out, spec, n, state)
+            if finished is not None:
+                return finished
             engine_metrics(spec.scenario, spec.strategies[:1])   # warm the cache
             with open(out / "runs.csv", "r+b") as f:
                 f.truncate(int(state["csv_bytes"]))
@@ -432,6 +439,28 @@ def monte_carlo(n: int = 0, scenario: str | Scenario = "step",
         return MonteCarloResult(spec, n, out, doc)
     finally:
         lock.release()
+
+
+def _finished_study(out: Path, spec: StudySpec, n: int, state: dict
+                    ) -> MonteCarloResult | None:
+    """The stored result of a complete study (every run in ``runs.csv``, ``summary.json``
+    and ``README.md`` written after them), or None when something remains to do.
+
+    A resume of a complete study then returns at once: nothing is simulated, summarised
+    or drawn again (the summary is written atomically after the last row, so its presence
+    with ``done == n`` and the study's own N, seed and strategies means it summarises
+    exactly these rows)."""
+    summary, readme = out / "summary.json", out / "README.md"
+    if int(state["done"]) < n or not summary.is_file() or not readme.is_file():
+        return None
+    try:
+        doc = json.loads(summary.read_text(encoding="utf-8"))
+        study = doc["study"]
+        same = (study["n"] == n and study["seed"] == spec.seed
+                and list(study["strategies"]) == list(spec.strategies))
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return MonteCarloResult(spec, n, out, doc, reused=True) if same else None
 
 
 def _new_spec(scenario, strategies, seed, uncertainty, noise, linear) -> StudySpec:
