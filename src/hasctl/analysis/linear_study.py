@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..controllers.gains import GainSet
 from ..controllers.ranges import GainRanges
@@ -27,6 +27,8 @@ from .sensitivity import SensitivityResult, parameter_sensitivity
 from .stability import LoopAnalysis, loop_analysis
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from ..controllers.strategies import Strategy
     from .frozen import Robustness
 
@@ -136,8 +138,8 @@ class LinearStudy:
 def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
                  quick: bool = False, requirements: Requirements = DEFAULT_REQUIREMENTS,
                  ranges: GainRanges | None = None, ranges_source: str = "",
-                 compared: Strategy | None = None, validate: bool = True, workers: int = 1
-                ) -> LinearStudy:
+                 compared: Strategy | None = None, validate: bool = True, workers: int = 1,
+                 progress: Callable[..., Any] | bool | None = None) -> LinearStudy:
     """Run every linear analysis of the frequency-response report.
 
     Parameters
@@ -164,39 +166,68 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
         Run the sine-stream validation on the nonlinear loop (default true).
     workers : int
         Worker processes of the validation's runs.
+    progress : callable, bool or None
+        None: a tqdm bar of the analyses on a terminal, quiet otherwise; False: quiet; a
+        callable: ``progress(done)`` after each of the :func:`study_steps` analyses
+        (:func:`hasctl._progress.progress_bar`).
 
     Returns
     -------
     LinearStudy
     """
+    from .._progress import progress_bar
     from .frozen import robustness
-    t0 = time.perf_counter()
-    if compared is None:
-        from ..controllers.tuned import tuned_intelligent
-        compared = tuned_intelligent()
-    plant = Plant(params)
-    la = loop_analysis(plant, gains, requirements=requirements, quick=quick)
-    bode = plant_bode(plant)
-    gof = {k: gang_of_four(plant, gains, k) for k in ("sha", "ema")}
-    cr = command_response(plant, gains, t_final=1.0 if quick else 2.0)
-    factors = (0.8, 1.2) if quick else (0.8, 0.9, 1.1, 1.2)
-    tp = compared.trajectory_params
-    ffa = feedforward_analysis(params, gains, factors=factors, omega_tr=tp.omega,
-                               zeta_tr=tp.zeta)
-    if ranges is None:
-        ranges = compared.ranges
-        ranges_source = ranges_source or (f"the compared intelligent strategy "
-                                           f"({compared.gains.source})")
-    ranges_source = ranges_source or "given"
-    env = gain_envelope(plant, ranges,
-                        n_interior=8 if quick else 64, quick=quick, requirements=requirements)
-    rob = robustness(compared.replace(ranges=ranges), params, requirements=requirements)
-    sr = parameter_sensitivity(params, gains, factors=factors, quick=quick)
     from .sweep import discrete_margins, validation_study
-    disc = {k: discrete_margins(k, gains, params, quick=quick) for k in ("sha", "ema")}
-    val = validation_study(gains, params, quick, workers) if validate else None
+    t0 = time.perf_counter()
+    update, close = progress_bar(progress, study_steps(validate), 0, "frequency", "analysis")
+    steps = iter(range(1, study_steps(validate) + 1))
+
+    def tick():
+        update(next(steps))
+    try:
+        if compared is None:
+            from ..controllers.tuned import tuned_intelligent
+            compared = tuned_intelligent()
+        plant = Plant(params)
+        la = loop_analysis(plant, gains, requirements=requirements, quick=quick)
+        tick()
+        bode = plant_bode(plant)
+        gof = {k: gang_of_four(plant, gains, k) for k in ("sha", "ema")}
+        cr = command_response(plant, gains, t_final=1.0 if quick else 2.0)
+        tick()
+        factors = (0.8, 1.2) if quick else (0.8, 0.9, 1.1, 1.2)
+        tp = compared.trajectory_params
+        ffa = feedforward_analysis(params, gains, factors=factors, omega_tr=tp.omega,
+                                   zeta_tr=tp.zeta)
+        tick()
+        if ranges is None:
+            ranges = compared.ranges
+            ranges_source = ranges_source or (f"the compared intelligent strategy "
+                                               f"({compared.gains.source})")
+        ranges_source = ranges_source or "given"
+        env = gain_envelope(plant, ranges, n_interior=8 if quick else 64, quick=quick,
+                            requirements=requirements)
+        tick()
+        rob = robustness(compared.replace(ranges=ranges), params, requirements=requirements)
+        tick()
+        sr = parameter_sensitivity(params, gains, factors=factors, quick=quick)
+        tick()
+        disc = {k: discrete_margins(k, gains, params, quick=quick) for k in ("sha", "ema")}
+        tick()
+        val = validation_study(gains, params, quick, workers) if validate else None
+        if validate:
+            tick()
+    finally:
+        close()
     return LinearStudy(params=params, gains=gains, requirements=requirements, quick=bool(quick),
                        plant=plant, loops=la, bode=bode, gang_of_four=gof, command=cr,
                        feedforward=ffa, envelope=env, ranges_source=ranges_source,
                        robustness=rob, sensitivity=sr,
                        runtime_s=time.perf_counter() - t0, discrete=disc, validation=val)
+
+
+def study_steps(validate: bool = True) -> int:
+    """Steps :func:`linear_study` reports to its ``progress``: the loops; the plant, gang of
+    four and command response; the feed-forward; the envelope; the robustness; the
+    sensitivity; the discrete margins; the validation (8, or 7 without it)."""
+    return 8 if validate else 7

@@ -47,6 +47,8 @@ from ..errors import ParameterError, check_real
 from ..parameters import TABLE5
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     import control
     from numpy.typing import ArrayLike
 
@@ -541,7 +543,8 @@ def analyse_point(loop: str, r) -> SweepPoint:
 def sine_stream(loop: str, amplitude: float, frequencies: ArrayLike | None = None,
                 strategy: Strategy | None = None, params: HASParameters = TABLE5,
                 options: PlantOptions | None = None, sample_rate: float = 10_000.0,
-                workers: int = 1, design: DesignModel | None = None, executor: Any = None) -> Sweep:
+                workers: int = 1, design: DesignModel | None = None, executor: Any = None,
+                progress: Callable[..., Any] | bool | None = None) -> Sweep:
     """Sine-stream estimate at one break point (module docstring).
 
     Parameters
@@ -570,6 +573,10 @@ def sine_stream(loop: str, amplitude: float, frequencies: ArrayLike | None = Non
         Where the frequencies run (one independent job each, through
         :func:`~hasctl.simulation.simulate_many`): e.g. a Dask client's
         ``get_executor()``; default the local pool of ``workers``.
+    progress : callable, bool or None
+        None: a tqdm bar of the frequencies on a terminal, quiet otherwise; False: quiet;
+        a callable: ``progress(done)`` after each finished frequency
+        (:func:`hasctl._progress.progress_bar`).
 
     Returns
     -------
@@ -590,11 +597,17 @@ def sine_stream(loop: str, amplitude: float, frequencies: ArrayLike | None = Non
     if design is not None:
         strategy = strategy.replace(design=design)
     runs = [point_scenario(loop, amplitude, float(f), sample_rate) for f in freqs]
+    from .._progress import progress_bar
     from ..simulation.batch import simulate_many
-    points = simulate_many([(sc, strategy, params, options) for sc, _ in runs],
-                           executor=executor, workers=workers,
-                           log_every=[d for _, d in runs],
-                           reduce=functools.partial(analyse_point, loop))
+    update, close = progress_bar(progress, len(runs), 0, f"sweep {loop}", "frequency")
+    try:
+        points = simulate_many([(sc, strategy, params, options) for sc, _ in runs],
+                               executor=executor, workers=workers,
+                               log_every=[d for _, d in runs],
+                               reduce=functools.partial(analyse_point, loop),
+                               progress=lambda done, _total: update(done))
+    finally:
+        close()
     return Sweep(loop=loop, amplitude=float(amplitude), strategy=strategy.name,
                  points=points)
 
@@ -871,7 +884,7 @@ def validation_study(gains: GainSet, params: HASParameters = TABLE5, quick: bool
     out = {}
     for loop in ("sha", "ema"):
         sw = sine_stream(loop, VALIDATION_AMPLITUDE[loop], freqs, st, params,
-                         workers=workers)
+                         workers=workers, progress=False)
         lin = loop_response(loop, sw.omega, gains, params, dt=1.0 / sr)
         rec = sweep_record(sw, lin)
         edb = float(np.max(np.abs(rec["difference"]["db"])))

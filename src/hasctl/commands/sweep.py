@@ -160,7 +160,8 @@ def run(args: argparse.Namespace) -> int:
     executor, close, where_run = None, (lambda: None), f"{workers} workers"
     if args.dask is not None or args.dask_local is not None:
         from ..simulation.cluster import dask_client
-        sine_stream(loop, amps[0], [freqs[-1]], strategy, params)   # warm the cache
+        sine_stream(loop, amps[0], [freqs[-1]], strategy, params,   # warm the cache
+                    progress=False)
         client, close = dask_client(args.dask, args.dask_local)
         executor, where_run = client.get_executor(pure=False), "Dask"
     try:

@@ -305,20 +305,10 @@ def _executor(workers: int, dask_address, dask_local):
 
 
 def _progress_bar(progress, total, initial):
-    """A callable ``update(runs_done)`` and its ``close``: tqdm on a terminal, else quiet."""
-    import sys
-    if callable(progress):
-        return progress, lambda: None
-    if progress is False or (progress is None and not sys.stderr.isatty()):
-        return (lambda _d: None), (lambda: None)
-    from tqdm import tqdm
-    bar = tqdm(total=total, initial=initial, unit="run", desc="montecarlo", file=sys.stderr)
-    state = {"n": initial}
-
-    def update(done):
-        bar.update(done - state["n"])
-        state["n"] = done
-    return update, bar.close
+    """A callable ``update(runs_done)`` and its ``close``: tqdm on a terminal, else quiet
+    (:func:`hasctl._progress.progress_bar`)."""
+    from .._progress import progress_bar
+    return progress_bar(progress, total, initial, "montecarlo", "run")
 
 
 def monte_carlo(n: int = 0, scenario: str | Scenario = "step",
