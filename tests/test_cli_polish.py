@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from hasctl.cli import build_parser, main
 
 
@@ -96,20 +98,29 @@ def test_source_checkout_detection(tmp_path):
     assert not _source_checkout(site)
 
 
-def test_compilation_notice_only_on_a_cache_miss(tmp_path):
-    # a fresh NUMBA_CACHE_DIR forces numba to compile (the fuzzy inference: the cheapest
-    # compiled code a command runs); the second run loads it from that cache
+@pytest.mark.slow
+def test_compilation_notice_only_on_a_cache_miss_and_once_for_every_entry_point(tmp_path):
+    # a fresh NUMBA_CACHE_DIR forces numba to compile; the first command (the fuzzy
+    # surfaces) compiles every entry point (hasctl._warmup), so neither a second fuzzy run
+    # nor a simulation (the engine, another entry point) compiles again
     env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     args = ["fuzzy", "position", "--grid", "3", "--json"]
     first = _run(args, env=env)
     out, err = first.communicate()
     assert first.returncode == 0 and out
     assert err.decode().splitlines() == [
-        "hasctl fuzzy: compiling the simulation engine, once per installation (about 20 s; "
-        "the compiled code is cached)"]
+        "hasctl fuzzy: compiling the simulation engine and every other compiled entry "
+        "point, once per installation (the compiled code is cached)"]
     second = _run(args, env=env)
     out, err = second.communicate()
     assert second.returncode == 0 and err == b""
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 0.01\n[command]\n'
+                                         'kind = "step"\n[load]\nenabled = false\n')
+    third = _run(["simulate", "--scenario", str(tmp_path / "short.toml"), "--strategy",
+                  "intelligent", "--json"], env=env)
+    out, err = third.communicate()
+    assert third.returncode == 0 and out
+    assert b"compiling" not in err, err
 
 
 def test_library_compiles_quietly(tmp_path):

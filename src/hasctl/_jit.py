@@ -36,12 +36,15 @@ class _CompileNotice(_event.Listener):
         self.shown = False
 
     def on_start(self, event: _event.Event) -> None:
-        if self.shown:
-            return
         dispatcher = (event.data or {}).get("dispatcher")
         module = getattr(getattr(dispatcher, "py_func", None), "__module__", "") or ""
+        if module.split(".")[0] != "hasctl":
+            return
+        _numba_cache.mark_compiled()
+        if self.shown:
+            return
         line = _numba_cache.compilation_notice()
-        if line is not None and module.split(".")[0] == "hasctl":
+        if line is not None:
             self.shown = True
             print(line, file=sys.stderr, flush=True)
 

@@ -17,12 +17,33 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-__all__ = ["refresh", "STAMP_NAME", "announce_compilation", "compilation_notice"]
+__all__ = ["refresh", "STAMP_NAME", "announce_compilation", "compilation_notice",
+           "mark_compiled", "compiled_here"]
 
 STAMP_NAME = "numba_sources.sha256"
 
 _notice_prefix: str | None = None
 """Prefix of the compilation notice (the running command), or None: no notice."""
+
+
+_compiled_here = False
+"""numba compiled a function of the package in this process (a cache miss)."""
+
+
+def mark_compiled() -> None:
+    """Record that numba compiled a function of the package in this process."""
+    global _compiled_here
+    _compiled_here = True
+
+
+def compiled_here() -> bool:
+    """True once numba compiled a function of the package in this process.
+
+    Returns
+    -------
+    bool
+    """
+    return _compiled_here
 
 
 def announce_compilation(prefix: str | None) -> None:
@@ -51,8 +72,8 @@ def compilation_notice() -> str | None:
     """
     if _notice_prefix is None:
         return None
-    return (f"{_notice_prefix}: compiling the simulation engine, once per installation "
-            "(about 20 s; the compiled code is cached)")
+    return (f"{_notice_prefix}: compiling the simulation engine and every other compiled "
+            "entry point, once per installation (the compiled code is cached)")
 
 
 def refresh(root: Path | str | None = None) -> bool:

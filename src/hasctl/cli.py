@@ -187,11 +187,17 @@ def _sigterm_raises():
 
 @contextlib.contextmanager
 def _compilation_notice(name: str):
-    """Announce on stderr, while the command runs, that numba compiles (a cache miss)."""
+    """Announce on stderr, while the command runs, that numba compiles (a cache miss); after
+    a command that compiled, compile every other entry point too
+    (:func:`hasctl._warmup.compile_entry_points`), so that the notice's "once per
+    installation" holds for every command."""
     from . import _numba_cache
     _numba_cache.announce_compilation(name)
     try:
         yield
+        if _numba_cache.compiled_here():
+            from ._warmup import compile_entry_points
+            compile_entry_points()
     finally:
         _numba_cache.announce_compilation(None)
 
