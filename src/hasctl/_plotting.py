@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["legend_outside", "legend_below", "wrapped_phase_deg"]
+__all__ = ["legend_outside", "legend_below", "wrapped_phase_deg", "visible_points"]
 
 
 def legend_outside(ax: Any, **kwargs: Any) -> Any:
@@ -84,3 +84,41 @@ def wrapped_phase_deg(w: ArrayLike, response: ArrayLike
     jumps = np.nonzero(np.abs(np.diff(wrapped)) > 180.0)[0]
     return (np.insert(w, jumps + 1, np.sqrt(w[jumps] * w[jumps + 1])),
             np.insert(wrapped, jumps + 1, np.nan))
+
+
+def visible_points(t: ArrayLike, y: ArrayLike, buckets: int = 2000
+                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The samples of a long series a figure can show: each bucket's minimum and maximum.
+
+    A 5 s run at 10 kHz has 50 000 samples, some 70 per pixel of a 7.5-inch figure: drawing
+    them all costs time and shows nothing more. The series is cut into ``buckets`` runs of
+    consecutive samples and each keeps its smallest and its largest sample, in time order,
+    so every peak and the envelope of every oscillation stay where they were (a line
+    through them covers the same pixels at the figure's resolution).
+
+    Parameters
+    ----------
+    t, y : array_like
+        Times [s] and values (any unit), same length.
+    buckets : int
+        Runs kept (at least the figure's width in pixels); series up to ``4 buckets``
+        samples are returned unchanged.
+
+    Returns
+    -------
+    t, y : ndarray
+        At most ``2 buckets + 2`` samples (the first and the last sample always kept).
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = y.size
+    if n <= 4 * buckets or not np.all(np.isfinite(y)):
+        return t, y
+    k = -(-n // buckets)                       # samples per bucket (the last one shorter)
+    rows = -(-n // k)
+    padded = np.concatenate([y, np.full(rows * k - n, y[-1])]).reshape(rows, k)
+    base = np.arange(rows) * k
+    keep = np.unique(np.concatenate([[0, n - 1], base + padded.argmin(axis=1),
+                                     base + padded.argmax(axis=1)]))
+    keep = keep[keep < n]
+    return t[keep], y[keep]

@@ -244,7 +244,9 @@ def _figure(kind: str, ser: dict, rows: dict):
     h, lab = axes[0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=3, fontsize=7)
     fig.suptitle(f"{kind}: surface, force fight, actuator forces")
-    fig.tight_layout(rect=(0.0, 0.07, 1.0, 1.0))
+    # fixed margins (what tight_layout found for these labels): its extra layout draw
+    # was a third of the fault figures' time
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.12, top=0.95, hspace=0.12)
     return fig
 
 

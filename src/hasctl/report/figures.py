@@ -142,11 +142,12 @@ def comparison_figure(runs: dict, quantity: str, title: str = "") -> Figure:
     """
     import matplotlib.pyplot as plt
 
-    from .._plotting import legend_below
+    from .._plotting import legend_below, visible_points
     fig, ax = plt.subplots(figsize=(7.5, 4.4))
     first = runs["pid"]
     if quantity == "tracking":
-        ax.plot(first.t, first.signal("theta_ref"), color="0.5", lw=1.0, label="command")
+        ax.plot(*visible_points(first.t, first.signal("theta_ref")), color="0.5", lw=1.0,
+                label="command")
     for key in _keys(runs):
         r = runs[key]
         if quantity == "tracking":
@@ -157,7 +158,8 @@ def comparison_figure(runs: dict, quantity: str, title: str = "") -> Figure:
             y = r.signal("F_fight")
         else:
             raise ValueError(f"quantity = {quantity!r}; allowed tracking, error, fight")
-        ax.plot(r.t, y, lw=1.0, **_STYLE[key])
+        ax.plot(*visible_points(r.t, y), lw=1.0, **_STYLE[key])   # 50 000 samples: the
+        # bucket minima and maxima draw the same pixels
     unit = {"tracking": "surface angle [mrad]", "error": "tracking error [mrad]",
             "fight": "force fight F_s - F_m [kN]"}[quantity]
     ax.set_ylabel(unit)
