@@ -136,3 +136,21 @@ def test_cli_refuses_the_unstable_lti_strategy_and_force_runs_it(tmp_path, capsy
 def test_toml_strategy_is_the_one_checked(tmp_path):
     (tmp_path / "s.toml").write_text(UNSTABLE_LTI, encoding="utf-8")
     assert not linear_precheck(load_strategy(tmp_path / "s.toml"), TABLE5).stable
+
+
+def test_the_robustness_standard_reads_the_same_loop():
+    """robustness() (the tuning constraint, the report's worst-case margins) closes the same
+    loop as the pre-check: unstable with the EMA block, refused with a reason for a
+    Python controller."""
+    from hasctl.analysis.frozen import robustness
+    from hasctl.errors import ParameterError
+    st = STRATEGIES["pid"].replace(ema_controller=lti_controller(control.tf([2e6], [1]),
+                                                                 "ema"))
+    rob = robustness(st, TABLE5)
+    assert rob.n_sets == 1 and not rob.all_stable and not rob.meets
+
+    def law(t, e, y):
+        return 0.0
+    py = STRATEGIES["pid"].replace(ema_controller=PythonController(law, "ema"))
+    with pytest.raises(ParameterError, match="Python controller .* no transfer function"):
+        robustness(py, TABLE5)
