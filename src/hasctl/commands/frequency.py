@@ -37,7 +37,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="gain set: a name (pso-tuned, the default; pso-tuned-low, "
                         "pso-tuned-high, hand-tuned) or a TOML gain file ([sha], [ema] with "
                         "kp, ki, kd, omega_d)")
-    p.add_argument("--quick", action="store_true", help="coarse grids (a few seconds)")
+    p.add_argument("--quick", action="store_true",
+                   help="coarse grids and fewer envelope and sensitivity points (wall "
+                        "time: the README's Speed table)")
     p.set_defaults(func=run, prepare=prepare)
 
 
