@@ -10,6 +10,17 @@ import pytest
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 
+def pytest_configure(config):
+    # matplotlib < 3.9 (the supported minimum is 3.8) calls pyparsing's camelCase API,
+    # which pyparsing >= 3.3 deprecates with a warning on every font lookup; under the
+    # suite's filterwarnings = error that failed 38 test modules at collection in the
+    # oldest environment (matplotlib 3.8.4 + pyparsing 3.3.4, 2026-12-23). The warning
+    # is about matplotlib's code, not ours: ignored for that category and message only.
+    config.addinivalue_line(
+        "filterwarnings",
+        r"ignore:'[A-Za-z_]+' deprecated - use '[a-z_]+':DeprecationWarning")
+
+
 @pytest.fixture(params=["with_slycot", "without_slycot"])
 def slycot_mode(request, monkeypatch):
     """Run a test twice: with slycot importable (if installed) and with it hidden.
