@@ -46,6 +46,15 @@ def test_textbook_margins_hand_computed():
     assert m.delay_margin_s == pytest.approx(math.radians(pm) / wgc, rel=1e-9)
 
 
+# python-control's disk_margins (the independent reference of the disk-margin checks) is
+# new in python-control 0.10.2; the package itself does not use it, so the supported
+# minimum stays 0.10.1 and these comparisons run where the reference exists
+needs_disk_margins = pytest.mark.skipif(
+    not hasattr(control, "disk_margins"),
+    reason=f"python-control {control.__version__} has no disk_margins (new in 0.10.2)")
+
+
+@needs_disk_margins
 def test_textbook_against_python_control_and_disk_margins():
     # A well-scaled TF: python-control's polynomial method is reliable here
     K = 2.0
@@ -121,20 +130,39 @@ def test_has_loops_against_python_control(loop, other):
     assert m.gain_margin_db == pytest.approx(20 * math.log10(gm), rel=1e-3)
     assert m.stable
     # (3) disk margin: python-control's disk_margins on the scaled TF (w/w0) vs ours from
-    # S on the same grid. The TF conversion of the 12-state SI-scaled loop carries up to
-    # ~2e-3 relative error near 600 rad/s with the discrete-standard pid (asserted below;
-    # ~1e-6 with earlier sets), which moves the disk margin by ~1e-4 (measured 1.25e-4
-    # for closed-sha): 5e-4. The TF's own response gives python-control's value to 1e-9
+    # S on the same grid (needs python-control >= 0.10.2, see needs_disk_margins)
+    if not hasattr(control, "disk_margins"):
+        return
     wd = w[::4]
     Ld = freqresp(sys, wd, 0, "L")
     alpha, _, _, ph = disk_margin_from_sensitivity(1 / (1 + Ld))
     tf, w0 = scaled_loop_tf(sys)
     Lt = np.squeeze(tf(1j * wd / w0))
-    assert np.max(np.abs(Lt / Ld - 1)) < 2.5e-3
     dm, _, dpm = control.disk_margins(tf, wd / w0, skew=0.0)
+    # python-control on the TF = our formula on the TF's own response (same grid)
     assert disk_margin_from_sensitivity(1 / (1 + Lt))[0] == pytest.approx(dm, rel=1e-9)
-    assert alpha == pytest.approx(dm, rel=5e-4)
-    assert ph == pytest.approx(dpm, rel=5e-4)
+    # Our alpha (from the state-space response Ld) and python-control's (from the TF) differ
+    # only by the TF conversion's error, and that error is rounding noise: tf_coefficients
+    # forms the numerator as poly(A - BC) - poly(A), a cancellation whose noise leaves
+    # spurious highest-order numerator coefficients (1.4e-9 of the largest for closed-sha,
+    # above the 1e-10 zero threshold). As |L| -> 0 they dominate, so the *relative* error of
+    # L is unbounded at high frequency and set by the BLAS kernels' rounding, i.e. by the
+    # CPU code path, not by a library version: max |Lt/Ld - 1| = 3.7e-3 at 9.9e4 rad/s with
+    # numpy 1.26.4/scipy 1.11.4 and with numpy 2.4.6/scipy 1.17.1 alike (bit-identical, AMD
+    # EPYC, OpenBLAS Zen/Haswell kernels), 6.1e-3 with OPENBLAS_CORETYPE=Sandybridge or
+    # Prescott (no FMA), under the former fixed bound 2.5e-3 on the machine that wrote it
+    # (2026-12-23). What alpha reads is S = 1/(1 + L), and the bound follows from that:
+    # alpha = 1/max|S - 1/2|, and a sup norm moves by at most the largest pointwise change,
+    # so |1/alpha - 1/dm| <= dS = max|St - Sd|, i.e. |alpha - dm| <= alpha dm dS; the disk
+    # phase margin 2 atan(alpha/2) moves relatively by at most as much as alpha (its
+    # log-log slope is <= 1). Measured for closed-sha: dS = 4.8e-5 (Zen kernels) / 4.1e-5
+    # (no FMA), |alpha/dm - 1| = 3.4e-5 / 1.5e-5. The 1e-9 covers the second order.
+    dS = float(np.max(np.abs(1 / (1 + Lt) - 1 / (1 + Ld))))
+    assert abs(alpha - dm) <= alpha * dm * dS + 1e-9 * dm
+    assert abs(ph - dpm) <= (alpha * dS + 1e-9) * dpm
+    # and the TF is accurate enough for the cross-check to mean something: the bound on
+    # alpha is below 5e-4 relative (the tolerance these checks had; dS is ~10x under it)
+    assert alpha * dS < 5e-4
 
 
 def test_hand_tuned_coupled_loop_physics():
