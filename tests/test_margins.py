@@ -212,3 +212,20 @@ def test_unstable_ema_gains_reported_with_reasons():
     _loops_section(la, lines)
     text = "\n".join(lines)
     assert "**ema FAILS**" in text and "**sha FAILS**" in text and "UNSTABLE" in text
+
+
+def test_a_zero_on_the_imaginary_axis_is_not_a_phase_crossover():
+    # L(jw) = (wz^2 - w^2) g(jw) passes through 0 at wz, where its phase jumps by 180 deg
+    # and sin(phase) changes sign without angle L = -180 deg: the EMA loop alone has such a
+    # zero at 1000/sqrt(6) rad/s (its derivative filter), which was listed as a phase
+    # crossover or not depending on the rounding of L ~ 1e-13 there (on or off with the
+    # CPU's BLAS kernels; golden master, 2026-12-23). g = 0.5 at angle 100 deg, so Re L < 0
+    # just below wz, as in that loop; the root search lands on either side of the jump.
+    found = []
+    for wz in np.linspace(400.0, 420.0, 21):
+        def L(w, wz=wz):
+            w = np.asarray(w, dtype=float)
+            return (wz ** 2 - w ** 2) / wz ** 2 * 0.5 * np.exp(1j * np.deg2rad(100.0))
+        m = margins_from_response(L)
+        found += [x for x in m.phase_crossovers if abs(x / wz - 1) < 1e-6]
+    assert found == []

@@ -323,7 +323,13 @@ def margins_from_response(Lfun: Callable, w: np.ndarray | None = None, *, name: 
     wg = _crossings(w, np.log(np.abs(L)), lambda x: math.log(abs(one(x))))
     # phase crossovers: Im L = 0 with Re L < 0 (sin of the phase avoids unwrapping)
     wp_all = _crossings(w, L.imag / np.abs(L), lambda x: one(x).imag / abs(one(x)))
-    wp = [x for x in wp_all if one(x).real < 0]
+    # ... but not where L passes through 0 (a zero on the imaginary axis, e.g. the EMA
+    # loop's at 1000/sqrt(6) rad/s): sin(phase) changes sign there with a 180 deg jump,
+    # and the sign of Re L at the root (|L| ~ 1e-13) is rounding noise
+    def through_zero(x):
+        k = int(np.clip(np.searchsorted(w, x) - 1, 0, w.size - 2))
+        return abs(one(x)) < 1e-6 * min(abs(L[k]), abs(L[k + 1]))
+    wp = [x for x in wp_all if one(x).real < 0 and not through_zero(x)]
 
     if wg:
         pms = [((math.degrees(np.angle(one(x))) + 180.0 + 180.0) % 360.0) - 180.0 for x in wg]
