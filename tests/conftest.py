@@ -14,7 +14,7 @@ def pytest_configure(config):
     # matplotlib < 3.9 (the supported minimum is 3.8) calls pyparsing's camelCase API,
     # which pyparsing >= 3.3 deprecates with a warning on every font lookup; under the
     # suite's filterwarnings = error that failed 38 test modules at collection in the
-    # oldest environment (matplotlib 3.8.4 + pyparsing 3.3.4, 2026-12-23). The warning
+    # oldest environment (matplotlib 3.8.4 + pyparsing 3.3.4, 2026-12-24). The warning
     # is about matplotlib's code, not ours: ignored for that category and message only.
     config.addinivalue_line(
         "filterwarnings",

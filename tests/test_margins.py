@@ -151,7 +151,7 @@ def test_has_loops_against_python_control(loop, other):
     # numpy 1.26.4/scipy 1.11.4 and with numpy 2.4.6/scipy 1.17.1 alike (bit-identical, AMD
     # EPYC, OpenBLAS Zen/Haswell kernels), 6.1e-3 with OPENBLAS_CORETYPE=Sandybridge or
     # Prescott (no FMA), under the former fixed bound 2.5e-3 on the machine that wrote it
-    # (2026-12-23). What alpha reads is S = 1/(1 + L), and the bound follows from that:
+    # (2026-12-24). What alpha reads is S = 1/(1 + L), and the bound follows from that:
     # alpha = 1/max|S - 1/2|, and a sup norm moves by at most the largest pointwise change,
     # so |1/alpha - 1/dm| <= dS = max|St - Sd|, i.e. |alpha - dm| <= alpha dm dS; the disk
     # phase margin 2 atan(alpha/2) moves relatively by at most as much as alpha (its
@@ -219,7 +219,7 @@ def test_a_zero_on_the_imaginary_axis_is_not_a_phase_crossover():
     # and sin(phase) changes sign without angle L = -180 deg: the EMA loop alone has such a
     # zero at 1000/sqrt(6) rad/s (its derivative filter), which was listed as a phase
     # crossover or not depending on the rounding of L ~ 1e-13 there (on or off with the
-    # CPU's BLAS kernels; golden master, 2026-12-23). g = 0.5 at angle 100 deg, so Re L < 0
+    # CPU's BLAS kernels; golden master, 2026-12-24). g = 0.5 at angle 100 deg, so Re L < 0
     # just below wz, as in that loop; the root search lands on either side of the jump.
     found = []
     for wz in np.linspace(400.0, 420.0, 21):
