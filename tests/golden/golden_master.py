@@ -13,11 +13,20 @@ every metric and a digest of every logged time series, plus the
     (same environment) or, if not, the largest relative change per case.
 ``python tests/golden/golden_master.py --diff``
     print every metric that differs from the stored file, old -> new.
+``python tests/golden/golden_master.py --dump FILE``
+    recompute and write the numbers to FILE (the stored file's layout plus an
+    ``environment`` fingerprint), changing nothing in the repository;
+``python tests/golden/golden_master.py --spread A.json [B.json]``
+    compare two dumps (or one dump against the stored file), without recomputing:
+    the largest relative difference per quantity class (:data:`CLASSES`). This is
+    how the cross-environment tolerances of ``tests/test_golden_master.py`` were
+    measured (docs/installation.md, "Checking two environments").
 
-The committed test (``tests/test_golden_master.py``) compares to 1e-12 relative:
-bit-identity holds only within one environment, because numpy/scipy/LLVM
-versions and CPU code paths (FMA, SIMD widths) move the last bits of a float
-between machines, and a 50 000-step closed loop carries such differences along.
+Bit-identity is a developer tool for refactors within one environment (``--check``).
+The committed test (``tests/test_golden_master.py``) compares with per-class
+tolerances measured across the supported environments: numpy/scipy/LLVM versions
+and CPU code paths (FMA, SIMD widths) move the last bits of a float between
+machines, and a 50 000-step closed loop carries such differences along.
 
 Series digest (per logged column, display units): the L2 norm, the maximum
 absolute value, and the values at 9 evenly spaced samples; the raw log's
@@ -91,6 +100,86 @@ def compute() -> dict:
     return {"runs": runs, "frequency": _frequency()}
 
 
+CLASSES = ("metrics", "series.l2", "series.max_abs", "series.points", "frequency",
+           "frequency.peak_location", "frequency.residual")
+"""Quantity classes of the golden master, each with its own tolerance: the runs' metrics,
+the three parts of a series digest, and the ``hasctl frequency`` results, split where
+the conditioning differs: the location of a refined smooth maximum (``*peak_rad_s``,
+``*.at_rad_s``: a maximum is flat, so it is fixed only to ~sqrt(eps) relative) and the
+residuals (``validation.*`` differences and errors, the feed-forward's residual fight
+and error), which are compared relative to the scale of what they are the residual of
+(:func:`_scale`)."""
+
+
+def quantity_class(key: str) -> str:
+    """The class (one of :data:`CLASSES`) of a flattened key of :func:`compare`."""
+    if key.startswith("frequency"):
+        if _residual(key):
+            return "frequency.residual"
+        last = key.rsplit(".", 1)[-1]
+        if last.endswith("peak_rad_s") or last == "at_rad_s":
+            return "frequency.peak_location"
+        return "frequency"
+    if ".series." in key:
+        last = key.rsplit(".", 1)[-1]
+        if last.startswith("points["):
+            return "series.points"
+        if last in ("l2", "max_abs"):
+            return f"series.{last}"
+        raise ValueError(f"unknown series quantity: {key}")
+    return "metrics"
+
+
+_RESIDUAL_VALIDATION = (".difference.", ".settling_residue[", ".distortion[", ".max_error_")
+_FF_CASE = "frequency.feedforward.cases."
+
+
+def _residual(key: str) -> bool:
+    if key.startswith("frequency.validation."):
+        return any(r in key for r in _RESIDUAL_VALIDATION)
+    return key.startswith(_FF_CASE) and not key.startswith(_FF_CASE + "none.")
+
+
+def _scale(key: str, x: float, y: float, values: dict) -> tuple[float, float, float]:
+    """``(x', y', scale)``: the two values as compared and the scale of their difference.
+
+    Series points: their column's ``max_abs``. Validation residuals (frequency-response
+    differences in dB and deg, settling residue and distortion as fractions of the
+    amplitude): one unit, i.e. compared in absolute terms below 1. Feed-forward cases: the
+    residual fight and error relative to those without feed-forward (``cases.none``) at the
+    same frequency, and the attenuations [dB] as the ratios ``10^(dB/20)`` to that case
+    (scale 1): a -160 dB residual is 1e-8 of the case it is measured against.
+    """
+    scale = max(abs(x), abs(y))
+    if ".series." in key and ".points[" in key:
+        return x, y, max(scale, abs(values.get(key.split(".points[")[0] + ".max_abs", 0.0)))
+    if key.startswith("frequency") and _residual(key):
+        if key.startswith(_FF_CASE):
+            if "_attenuation_db." in key:
+                x, y = 10 ** (x / 20), 10 ** (y / 20)
+                return x, y, max(abs(x), abs(y), 1.0)
+            # case names have dots ("bulk_modulus x0.8"), so split at the quantity
+            q = next((q for q in (".error_abs.", ".fight_n_per_m.") if q in key), None)
+            ref = values.get(_FF_CASE + "none" + q + key.split(q)[-1]) if q else None
+            return x, y, max(scale, abs(ref) if isinstance(ref, (int, float)) else 0.0)
+        return x, y, max(scale, 1.0)
+    return x, y, scale
+
+
+def _canonical(obj):
+    """Closed-loop pole lists in a canonical order (by real, then imaginary part): the order
+    of a conjugate pair from an eigenvalue solver is not a result (it differs between
+    numpy 1.26 and 2.4)."""
+    if isinstance(obj, dict):
+        return {k: (sorted(v, key=lambda p: (p[0], p[1]))
+                    if k.endswith("poles_rad_s") and isinstance(v, list)
+                    and all(isinstance(p, list) and len(p) == 2 for p in v)
+                    else _canonical(v)) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_canonical(v) for v in obj]
+    return obj
+
+
 def _flatten(obj, prefix="", out=None):
     out = {} if out is None else out
     if isinstance(obj, dict):
@@ -104,38 +193,98 @@ def _flatten(obj, prefix="", out=None):
     return out
 
 
-def compare(stored: dict, new: dict, rtol: float = 1e-12) -> list[str]:
-    """Differences beyond ``rtol`` (relative to the larger magnitude, or the series scale).
+def flat(doc: dict) -> dict:
+    """The numbers of a golden-master document as compared: flattened keys (``runs.<scenario>/
+    <strategy>.metrics.<name>``, ``...series.<column>.l2``, ``frequency.<path>``), without the
+    raw logs' SHA-256, pole lists in canonical order (:func:`_canonical`)."""
+    return _flatten({"runs": {k: {kk: vv for kk, vv in v.items() if kk != "sha256"}
+                              for k, v in doc["runs"].items()},
+                     "frequency": _canonical(doc["frequency"])})
 
-    Series points are compared relative to their column's ``max_abs`` (a value that
-    crosses zero has no relative error of its own). Returns one line per difference;
-    keys missing on either side count as differences.
+
+def _pairs(stored: dict, new: dict):
+    return _pairs_flat(flat(stored), flat(new))
+
+
+def _pairs_flat(a: dict, b: dict):
+    """(key, stored value, new value, relative difference or None) for every number.
+
+    The relative difference is taken to the larger magnitude, or to the scale of
+    :func:`_scale` (series points: their column's ``max_abs``, as a value that crosses
+    zero has no relative error of its own; residuals: what they are the residual of);
+    None marks a missing entry or a changed non-numeric one (its own line in
+    :func:`compare`). Pole lists are compared in a canonical order (:func:`_canonical`).
     """
-    a = _flatten({"runs": {k: {kk: vv for kk, vv in v.items() if kk != "sha256"}
-                           for k, v in stored["runs"].items()},
-                  "frequency": stored["frequency"]})
-    b = _flatten({"runs": {k: {kk: vv for kk, vv in v.items() if kk != "sha256"}
-                           for k, v in new["runs"].items()},
-                  "frequency": new["frequency"]})
-    bad = []
     for k in sorted(set(a) | set(b)):
         if k not in a or k not in b:
-            bad.append(f"{k}: only in {'stored' if k in a else 'new'}")
+            yield k, a.get(k), b.get(k), None
             continue
         x, y = a[k], b[k]
         if isinstance(x, bool) or isinstance(y, bool) or not isinstance(x, (int, float)) \
                 or not isinstance(y, (int, float)):
-            if x != y:
-                bad.append(f"{k}: {x!r} -> {y!r}")
+            yield k, x, y, (0.0 if x == y else None)
             continue
         if math.isnan(x) and math.isnan(y):
+            yield k, x, y, 0.0
             continue
-        scale = max(abs(x), abs(y))
-        if ".series." in k and ".points[" in k:
-            scale = max(scale, abs(a.get(k.split(".points[")[0] + ".max_abs", 0.0)))
-        if abs(x - y) > rtol * scale:
-            bad.append(f"{k}: {x!r} -> {y!r} (rel {abs(x - y) / scale if scale else 0:.3g})")
+        if math.isnan(x) or math.isnan(y):
+            yield k, x, y, math.inf
+            continue
+        xs, ys, scale = _scale(k, x, y, a)
+        yield k, x, y, (abs(xs - ys) / scale if scale else 0.0)
+
+
+def compare(stored: dict, new: dict, rtol: float | dict[str, float] = 1e-12) -> list[str]:
+    """:func:`compare_flat` of two golden-master documents."""
+    return compare_flat(flat(stored), flat(new), rtol)
+
+
+def compare_flat(a: dict, b: dict, rtol: float | dict[str, float] = 1e-12) -> list[str]:
+    """Differences beyond ``rtol`` (relative to the larger magnitude, or the series scale).
+
+    ``rtol`` is one number for every quantity or a dict ``{class: rtol}`` over
+    :data:`CLASSES` (every class must be given). Series points are compared relative to
+    their column's ``max_abs`` (a value that crosses zero has no relative error of its
+    own). Returns one line per difference; keys missing on either side and changed
+    non-numeric entries count as differences.
+    """
+    if isinstance(rtol, dict):
+        missing = set(CLASSES) - set(rtol)
+        if missing:
+            raise ValueError(f"compare: no tolerance for {sorted(missing)}")
+    bad = []
+    for k, x, y, rel in _pairs_flat(a, b):
+        if rel is None:
+            if x is None or y is None:
+                bad.append(f"{k}: only in {'stored' if y is None else 'new'}")
+            else:
+                bad.append(f"{k}: {x!r} -> {y!r}")
+            continue
+        tol = rtol[quantity_class(k)] if isinstance(rtol, dict) else rtol
+        if rel > tol:
+            bad.append(f"{k}: {x!r} -> {y!r} (rel {rel:.3g})")
     return bad
+
+
+def spread(a: dict, b: dict) -> dict[str, tuple[float, str, int]]:
+    """Largest relative difference per quantity class between two results.
+
+    Returns ``{class: (max relative difference, its key, number of values that differ
+    at all)}``; a missing or changed non-numeric entry counts as ``inf``.
+    """
+    out = {c: (0.0, "", 0) for c in CLASSES}
+    for k, _x, _y, rel in _pairs(a, b):
+        rel = math.inf if rel is None else rel
+        c = quantity_class(k)
+        m, key, n = out[c]
+        out[c] = (rel, k, n + (rel > 0)) if rel > m else (m, key, n + (rel > 0))
+    return out
+
+
+def environment() -> dict:
+    """The environment fingerprint of a dump (:func:`hasctl.provenance.environment`)."""
+    from hasctl.provenance import environment as env
+    return env()
 
 
 def main(argv=None) -> int:
@@ -144,8 +293,33 @@ def main(argv=None) -> int:
     g.add_argument("--write", action="store_true")
     g.add_argument("--check", action="store_true")
     g.add_argument("--diff", action="store_true")
+    g.add_argument("--dump", metavar="FILE", type=Path,
+                   help="recompute and write the numbers (and the environment) to FILE")
+    g.add_argument("--spread", metavar="DUMP", type=Path, nargs="+",
+                   help="one or two dumps: largest relative difference per quantity class "
+                        "(between the two, or the one and the stored file)")
     a = ap.parse_args(argv)
+    if a.spread:
+        if len(a.spread) > 2:
+            ap.error("--spread takes one or two files")
+        docs = [json.loads(p.read_text()) for p in a.spread]
+        if len(docs) == 1:
+            docs.insert(0, json.loads(DATA.read_text()))
+            names = [str(DATA), str(a.spread[0])]
+        else:
+            names = [str(p) for p in a.spread]
+        for n, d in zip(names, docs, strict=True):
+            print(f"{n}: {json.dumps(d.get('environment', 'no environment recorded'))}")
+        print(f"{'class':<16}{'max rel diff':>14}{'differ':>8}  key")
+        for c, (m, key, n) in spread(docs[0], docs[1]).items():
+            print(f"{c:<16}{m:>14.3g}{n:>8}  {key}")
+        return 0
     new = compute()
+    if a.dump:
+        a.dump.write_text(json.dumps({**new, "environment": environment()}, indent=1,
+                                     sort_keys=True, allow_nan=True) + "\n")
+        print(f"wrote {a.dump} ({len(new['runs'])} runs + frequency results)")
+        return 0
     if a.write:
         DATA.parent.mkdir(parents=True, exist_ok=True)
         DATA.write_text(json.dumps(new, indent=1, sort_keys=True, allow_nan=True) + "\n")
