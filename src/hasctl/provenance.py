@@ -86,10 +86,10 @@ def environment() -> dict:
     -------
     dict
         Strings (TOML-ready): ``python``, the versions of :data:`ENVIRONMENT_LIBRARIES`
-        (``"absent"`` for one that is not installed), ``machine``, ``cpu`` (the CPU model name), ``llvm_cpu`` (the
-        CPU name numba compiles for) and ``llvm_features`` (a digest of the CPU feature
-        flags LLVM sees: the same model name may expose different instruction sets in
-        a virtual machine).
+        (``"absent"`` for one that is not installed), ``machine``, ``cpu`` (the CPU
+        model name), ``llvm_cpu`` (the CPU name numba compiles for) and
+        ``llvm_features`` (a digest of the CPU feature flags LLVM sees: the same model
+        name may expose different instruction sets in a virtual machine).
     """
     return dict(_environment())
 

@@ -6,11 +6,12 @@ every metric and a digest of every logged time series, plus the
 (runtimes and dates excluded). Two uses:
 
 ``python tests/golden/golden_master.py --write``
-    regenerate ``tests/data/golden_master.json`` (only in a commit whose purpose
-    is to change numbers; the commit lists what changed: ``--diff`` prints it);
+    regenerate ``tests/data/golden_master.json`` with the environment that wrote it
+    (only in a commit whose purpose is to change numbers; the commit lists what
+    changed: ``--diff`` prints it);
 ``python tests/golden/golden_master.py --check``
     recompute and say whether every number is *bit-identical* to the stored file
-    (same environment) or, if not, the largest relative change per case.
+    (expected in the environment that wrote it) or, if not, which numbers differ.
 ``python tests/golden/golden_master.py --diff``
     print every metric that differs from the stored file, old -> new.
 ``python tests/golden/golden_master.py --dump FILE``
@@ -322,7 +323,8 @@ def main(argv=None) -> int:
         return 0
     if a.write:
         DATA.parent.mkdir(parents=True, exist_ok=True)
-        DATA.write_text(json.dumps(new, indent=1, sort_keys=True, allow_nan=True) + "\n")
+        DATA.write_text(json.dumps({**new, "environment": environment()}, indent=1,
+                                   sort_keys=True, allow_nan=True) + "\n")
         print(f"wrote {DATA} ({len(new['runs'])} runs + frequency results)")
         return 0
     stored = json.loads(DATA.read_text())
@@ -336,6 +338,10 @@ def main(argv=None) -> int:
             return 0
         print(f"NOT bit-identical: {len(exact)} numbers differ; log SHA-256 "
               f"{'equal' if same_sha else 'differ'}")
+        if stored.get("environment") != environment():
+            print(f"  (expected only in the environment that wrote the file: stored "
+                  f"{stored.get('environment', 'not recorded')}, this one {environment()}; "
+                  "across environments the test's tolerances apply)")
         for line in exact[:40]:
             print("  " + line)
         return 1
