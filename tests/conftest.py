@@ -12,13 +12,17 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 def pytest_configure(config):
     # matplotlib < 3.9 (the supported minimum is 3.8) calls pyparsing's camelCase API,
-    # which pyparsing >= 3.3 deprecates with a warning on every font lookup; under the
+    # which pyparsing >= 3.3 deprecates with a warning on every font or mathtext lookup
+    # ("'parseString' deprecated", "'endQuoteChar' argument is deprecated"); under the
     # suite's filterwarnings = error that failed 38 test modules at collection in the
-    # oldest environment (matplotlib 3.8.4 + pyparsing 3.3.4, 2026-12-24). The warning
-    # is about matplotlib's code, not ours: ignored for that category and message only.
+    # oldest environment (matplotlib 3.8.4 + pyparsing 3.3.4, 2026-12-24). The warning is
+    # about matplotlib's calls, not ours: that category is ignored where it exists.
+    try:
+        from pyparsing.warnings import PyparsingDeprecationWarning  # noqa: F401
+    except ImportError:  # pyparsing < 3.3: no such warning
+        return
     config.addinivalue_line(
-        "filterwarnings",
-        r"ignore:'[A-Za-z_]+' deprecated - use '[a-z_]+':DeprecationWarning")
+        "filterwarnings", "ignore::pyparsing.warnings.PyparsingDeprecationWarning")
 
 
 @pytest.fixture(params=["with_slycot", "without_slycot"])

@@ -46,6 +46,9 @@ B = 1e-4          # offset [m] (1 mrad of the surface at r_c = 0.1 m)
 T_F = 2.0         # onset [s]: the 30 mrad step at t = 0 has settled (checked below)
 DUR = 12.0        # run length [s]: 10 s of fault for poles near -1.2 rad/s
 
+# numpy >= 2.0 calls it trapezoid; numpy 1.26 (the supported minimum) only trapz
+_trapezoid = getattr(np, "trapezoid", None) or np.trapz  # noqa: NPY201
+
 
 GAIN_NAMES = ("Kp_sha", "Ki_sha", "Kd_sha", "Kp_ema", "Ki_ema", "Kd_ema",
               "Kp_fsha", "Ki_fsha", "Kd_fsha", "Kp_fema", "Ki_fema", "Kd_fema")
@@ -327,7 +330,7 @@ def test_ema_power_loss_step_is_the_linear_survivor_loop():
     xs_c, vs_c = y[labels.index("x_s")], y[labels.index("v_s")]
     assert abs(xs_c[-1] / xr - 1) < 1e-3           # the continuous step has settled
     tau = dt
-    bound = tau * (1 + np.trapezoid(np.abs(vs_c), tt) / xr) * np.max(np.abs(vs_c)) / xr
+    bound = tau * (1 + _trapezoid(np.abs(vs_c), tt) / xr) * np.max(np.abs(vs_c)) / xr
     assert 0.01 < bound < 0.1
     assert np.max(np.abs(r.signal("x_s")[k0:] - xs_c)) / xr < bound
     # and the sampled linear loop lies as far from it as the nonlinear one (the same

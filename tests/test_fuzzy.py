@@ -44,6 +44,9 @@ c_r -5 0 5 10 100    -4 0 4 8 100    0.3 0.5 0.7 1 1.15    0.92 0.95 0.97 1 1.15
 """
 LABELS_OUT = ["S", "MS", "M", "MB", "B"]
 
+# numpy >= 2.0 calls it trapezoid; numpy 1.26 (the supported minimum) only trapz
+_trapezoid = getattr(np, "trapezoid", None) or np.trapz  # noqa: NPY201
+
 
 def _rules(text):
     rows = [line.split() for line in text.strip().splitlines()]
@@ -150,7 +153,7 @@ def _fine_centroid(w, out_mf, n=2_000_001):
     for k in range(len(out_mf)):
         if w[k] > 0:
             mu = np.maximum(mu, np.minimum(w[k], _tri_np(y, *out_mf[k])))
-    return float(np.trapezoid(y * mu, y) / np.trapezoid(mu, y))
+    return float(_trapezoid(y * mu, y) / _trapezoid(mu, y))
 
 
 @pytest.mark.parametrize("sched,output", [(POSITION, "Kp"), (FORCE, "Kph"), (FORCE, "Kpm")])

@@ -80,7 +80,9 @@ def test_discrete_and_continuous_predictions():
     # continuous: the formula in sweep against python-control's interconnection
     ref = control.frequency_response(broken_loop(gains=GAINS, loop="sha"), w)
     Lc = loop_response("sha", w, GAINS)
-    L_pc = np.asarray(ref.frdata)[1, 0, :]                   # output "L"
+    # frdata (python-control 0.10.2; fresp, its deprecated name, in 0.10.1)
+    frdata = ref.frdata if hasattr(ref, "frdata") else ref.fresp
+    L_pc = np.asarray(frdata)[1, 0, :]                       # output "L"
     assert np.allclose(Lc, L_pc, rtol=1e-8)
     # discrete: tends to the continuous loop as dt -> 0 (ZOH half-sample delay
     # exp(-j w dt / 2) and the Tustin/Euler errors are O(w dt))
