@@ -61,6 +61,14 @@ def test_small_tune_regenerates_from_its_stored_seed(tmp_path):
     # bit-identical gains: same seed, deterministic engine (the sources name the two files)
     assert gains_b.sha == gains.sha and gains_b.ema == gains.ema
     assert meta_b["cost"] == meta["cost"]
+    # the file records the environment that wrote it, and this one is it: the check of the
+    # stored fair files takes its bit-for-bit branch here
+    from hasctl.provenance import environment
+    assert meta["environment"] == environment() == meta_b["environment"]
+    sa = get_strategy("pid").replace(gains=gains)
+    sb = get_strategy("pid").replace(gains=gains_b)
+    assert regeneration_differences(_optimum(sa, meta["cost"]), _optimum(sb, meta_b["cost"]),
+                                    meta["environment"] == environment()) == []
     # the stored cost is the documented cost of the stored gains, integrated independently;
     # rtol 1e-9: same samples, only the summation order differs
     indep = _independent_cost(get_strategy("pid").replace(gains=gains), WEIGHTS["default"])
@@ -218,19 +226,100 @@ def test_de_crosscheck_script_quick():
     assert "ratio DE/PSO" in r.stdout
 
 
+# The stored tuned files across environments. A file's [tuning.environment] is the
+# numerical environment that wrote it (hasctl.provenance.environment(): Python, numpy, scipy,
+# numba, llvmlite, python-control, the CPU model and the CPU features LLVM compiles for).
+# Where the running environment is equal to it, the same code must regenerate the file bit
+# for bit; elsewhere the PSO runs the same seed through cost and constraint evaluations whose
+# last bits differ, and the result may only be as close as the PSO reproduces across
+# environments: REGEN_RTOL, relative, per quantity. Measured 2026-12-24 (AMD EPYC, the one CPU
+# model here) by regenerating both fair files with `tune(side, out=False, workers=2)` in
+# three environments: numpy 1.26.4 / scipy 1.11.4 / numba 0.59.1 / control 0.10.1 (the
+# oldest allowed), numpy 2.4.6 / scipy 1.17.1 / numba 0.68.1 / control 0.10.2 (the newest),
+# and the newest with older-CPU code paths forced (OPENBLAS_CORETYPE=Prescott,
+# NUMBA_CPU_NAME=generic, NPY_DISABLE_CPU_FEATURES=X86_V3, GLIBC_TUNABLES=glibc.cpu.hwcaps=
+# -AVX2,-FMA). Every run took the same PSO path (the same best positions, evaluation and
+# rejection counts); the optimum's cost moved by up to 2.2e-14 (pid, forced CPU paths; 0
+# between the oldest and the newest and against the stored files), the gains by up to
+# 1.6e-16 (one ulp: the stored classical sha.kp, written on the authors' machine, against
+# all three). Tolerances x46 and x60. A run that takes another PSO path (a candidate's
+# feasibility decided differently at the margin constraint) ends far outside these: that
+# is a finding about the stored set's reproducibility, not noise.
+REGEN_RTOL = {"cost": 1e-12, "gains": 1e-14}
+
+
+def regeneration_differences(stored: dict, new: dict, same_environment: bool) -> list[str]:
+    """What differs between a stored optimum and a regenerated one, beyond what is allowed.
+
+    ``stored`` and ``new``: ``{"cost": float, "values": {name: float}}`` (the gains and
+    trajectory parameters, flattened). Bit for bit in the same environment, else within
+    ``REGEN_RTOL`` (the cost within ``"cost"``, every value within ``"gains"``).
+    """
+    bad = []
+    if set(stored["values"]) != set(new["values"]):
+        return [f"parameters {sorted(stored['values'])} -> {sorted(new['values'])}"]
+    pairs = [("cost", stored["cost"], new["cost"], REGEN_RTOL["cost"])]
+    pairs += [(k, stored["values"][k], new["values"][k], REGEN_RTOL["gains"])
+              for k in sorted(stored["values"])]
+    for name, a, b, rtol in pairs:
+        if same_environment:
+            if a != b:
+                bad.append(f"{name}: {a!r} -> {b!r} (same environment: must be bit for bit)")
+        elif not abs(a - b) <= rtol * max(abs(a), abs(b)):
+            bad.append(f"{name}: {a!r} -> {b!r} (rel {abs(a - b) / max(abs(a), abs(b)):.3g} "
+                       f"> {rtol:g})")
+    return bad
+
+
+def _optimum(strategy, cost) -> dict:
+    values = {f"{side}.{k}": v for side in ("sha", "ema")
+              for k, v in strategy.gains.to_dict()[side].items() if isinstance(v, float)}
+    if strategy.trajectory:
+        values.update({f"trajectory.{k}": v for k, v in
+                       strategy.trajectory_params.to_dict().items()})
+    return {"cost": cost, "values": values}
+
+
+def test_regeneration_check_is_bit_exact_in_the_same_environment_only():
+    # the check itself can fail: one ulp is too much where the environment is the same,
+    # not elsewhere; beyond REGEN_RTOL is too much everywhere
+    stored = {"cost": 15.668671202923438, "values": {"sha.kp": 229.7111349478667}}
+    ulp = {"cost": math.nextafter(stored["cost"], 1e9), "values": dict(stored["values"])}
+    assert regeneration_differences(stored, stored, True) == []
+    assert regeneration_differences(stored, ulp, True) != []
+    assert regeneration_differences(stored, ulp, False) == []
+    far = {"cost": stored["cost"], "values": {"sha.kp": 229.7111349478667
+                                              * (1 + 3 * REGEN_RTOL["gains"])}}
+    assert regeneration_differences(stored, far, False) != []
+    far = {"cost": stored["cost"] * (1 + 3 * REGEN_RTOL["cost"]), "values": stored["values"]}
+    assert regeneration_differences(stored, far, False) != []
+
+
+def test_the_environment_fingerprint_tells_environments_apart():
+    from hasctl.provenance import ENVIRONMENT_LIBRARIES, environment
+    env = environment()
+    assert env == environment() and env is not environment()  # stable, a fresh copy
+    assert set(ENVIRONMENT_LIBRARIES) <= set(env) and {"cpu", "llvm_cpu", "python"} <= set(env)
+    assert all(isinstance(v, str) and v for v in env.values())  # TOML-ready
+    import numpy
+    assert env["numpy"] == numpy.__version__
+    assert {**env, "numpy": "1.0"} != env
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("side", ["pid", "classical"])
-def test_fair_stored_files_regenerate_bit_for_bit(side):
-    """`hasctl tune` of the stored seed and budget gives the stored optimum exactly (the
-    intelligent file, 3 min, is checked the same way by `hasctl tune --all --out-dir DIR`:
-    docs/tuning.md)."""
+def test_fair_stored_files_regenerate(side):
+    """`hasctl tune` of the stored seed and budget gives the stored optimum: bit for bit where
+    the environment is the one that wrote the file, within the PSO's cross-environment
+    reproducibility elsewhere (REGEN_RTOL; the intelligent file, 3 min, is checked the same
+    way by `hasctl tune --all --out-dir DIR`: docs/tuning.md)."""
     from hasctl.controllers.tuned import read_strategy_tuning
+    from hasctl.provenance import environment
     meta = (read_tuned_gains(data_path("pid"))[1] if side == "pid"
             else read_strategy_tuning(data_path("classical"))[1])
     r = tune(side, out=False, workers=2)
-    assert r["result"].cost_best == meta["cost"]                   # bit for bit
-    stored = get_strategy(side)
-    assert r["strategy"].gains.to_dict()["sha"] == stored.gains.to_dict()["sha"]
-    assert r["strategy"].gains.to_dict()["ema"] == stored.gains.to_dict()["ema"]
-    if side == "classical":
-        assert r["strategy"].trajectory_params == stored.trajectory_params
+    same = meta.get("environment") == environment()
+    bad = regeneration_differences(_optimum(get_strategy(side), meta["cost"]),
+                                   _optimum(r["strategy"], r["result"].cost_best), same)
+    assert not bad, (f"stored environment {meta.get('environment')}, this one "
+                     f"{environment()}:\n" + "\n".join(bad))

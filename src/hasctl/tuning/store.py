@@ -4,7 +4,10 @@ A tuned PID file is a normal gain file (sections ``[sha]`` and ``[ema]`` with
 ``kp, ki, kd, omega_d``, readable by :func:`hasctl.controllers.gains.load_gains`)
 plus a ``[tuning]`` table (seed, cost, cost definition, the command that
 regenerates it, date, bounds, best position, counts, stop reason, the PSO
-settings in ``[tuning.pso]`` and the convergence in ``[tuning.history]``). A
+settings in ``[tuning.pso]``, the convergence in ``[tuning.history]`` and the
+numerical environment that wrote it in ``[tuning.environment]``
+(:func:`hasctl.provenance.environment`: where it is equal, the same code regenerates
+the file bit for bit). A
 tuned intelligent file is a strategy file (:mod:`hasctl.controllers.strategies`)
 plus the same ``[tuning]`` table. Every file is written by the package's one
 TOML writer (:func:`hasctl._toml.dumps`) and replaced atomically; the readers
@@ -25,6 +28,7 @@ from ..controllers.gains import GainSet
 from ..controllers.tuned import read_intelligent_tuning, read_strategy_tuning, read_tuned_gains
 from ..errors import ParameterError, shorten, suggest
 from ..fs import atomic_write_text
+from ..provenance import environment
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -130,6 +134,8 @@ def write_tuned_gains(path: str | Path, gain_set: GainSet, result: PSOResult, me
         "command": meta["command"],
         "date": meta.get("date") or _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "hasctl_version": __version__,
+        # where the same code regenerates this file bit for bit (docs/reliability.md)
+        "environment": environment(),
     }
     for k in ("scenario", "notes"):
         if k in meta:
@@ -220,7 +226,9 @@ def write_strategy_tuning(path: str | Path, strategy: Strategy, result: PSOResul
               "bounds": s["bounds"],
               "x_best": result.x_best.tolist(), "n_iter": result.n_iter,
               "n_evaluations": result.n_evaluations, "n_rejected": result.n_rejected,
-              "n_nonfinite": result.n_nonfinite, "stop_reason": result.stop_reason}
+              "n_nonfinite": result.n_nonfinite, "stop_reason": result.stop_reason,
+              # where the same code regenerates this file bit for bit (docs/reliability.md)
+              "environment": environment()}
     tuning.update(_result_meta(meta))
     tuning["pso"] = {k: s[k] for k in ("variant", "n_particles", "max_iter", "c1", "c2",
                                        "vmax_fraction", "boundary", "tol", "patience")
