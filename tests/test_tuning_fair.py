@@ -87,7 +87,9 @@ def _ema_margins_by_control(gains):
     sys = broken_loop(Plant(TABLE5), gains, "ema")
     L = sys[sys.output_labels.index("L"), 0]
     w = np.logspace(-1, 5, 20000)
-    resp = np.squeeze(control.frequency_response(L, w).response)  # .complex: 0.10.2 only
+    fr = control.frequency_response(L, w)
+    # .complex in python-control 0.10.2 (.response, its deprecated name, in 0.10.1)
+    resp = np.squeeze(fr.complex if hasattr(fr, "complex") else fr.response)
     gm, pm, _wg, _wp = control.margin(control.frd(resp, w))
     return 20 * np.log10(gm), pm
 
