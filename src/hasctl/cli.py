@@ -116,38 +116,45 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     name = f"hasctl {args.command}"
-    with _one_line_warnings(name), _sigterm_raises(), _compilation_notice(name), \
+    with _one_line_warnings(name), _sigterm_raises(), _compilation_notice(name) as notice, \
             command_line_interface():
-        try:
-            if args.validate_only:
-                args.prepare(args)
-                print(f"{name}: arguments valid")
-                return 0
-            return int(args.func(args) or 0)
-        except BrokenPipeError:
-            return _closed_pipe()
-        except (ParameterError, SimulationError, OSError) as exc:
-            if args.debug:
-                raise
-            print(f"{name}: error: {_error_text(exc)}", file=sys.stderr)
-            return 2
-        except Terminated:
-            if args.debug:
-                raise
-            print(f"{name}: terminated", file=sys.stderr)
-            return 143
-        except KeyboardInterrupt:
-            if args.debug:
-                raise
-            print(f"{name}: interrupted", file=sys.stderr)
-            return 130
-        except Exception as exc:  # a bug: still one line, never a traceback
-            if args.debug:
-                raise
-            print(f"{name}: internal error: {type(exc).__name__}: {one_line(exc, 400)} "
-                  "(a bug in hasctl; rerun with --debug for the traceback and report it)",
-                  file=sys.stderr)
-            return 2
+        status = _run(args, name)
+        notice["succeeded"] = status == 0
+        return status
+
+
+def _run(args: argparse.Namespace, name: str) -> int:
+    """Run the parsed command; every failure is one stderr line and an exit status."""
+    try:
+        if args.validate_only:
+            args.prepare(args)
+            print(f"{name}: arguments valid")
+            return 0
+        return int(args.func(args) or 0)
+    except BrokenPipeError:
+        return _closed_pipe()
+    except (ParameterError, SimulationError, OSError) as exc:
+        if args.debug:
+            raise
+        print(f"{name}: error: {_error_text(exc)}", file=sys.stderr)
+        return 2
+    except Terminated:
+        if args.debug:
+            raise
+        print(f"{name}: terminated", file=sys.stderr)
+        return 143
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print(f"{name}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: still one line, never a traceback
+        if args.debug:
+            raise
+        print(f"{name}: internal error: {type(exc).__name__}: {one_line(exc, 400)} "
+              "(a bug in hasctl; rerun with --debug for the traceback and report it)",
+              file=sys.stderr)
+        return 2
 
 
 _SIGPIPE_STATUS = 128 + 13
@@ -203,9 +210,11 @@ def _compilation_notice(name: str):
     installation" holds for every command."""
     from . import _numba_cache
     _numba_cache.announce_compilation(name)
+    notice = {"succeeded": False}
     try:
-        yield
-        if _numba_cache.compiled_here():
+        yield notice
+        # only after a command that succeeded: a refused command ends at once
+        if notice["succeeded"] and _numba_cache.compiled_here():
             from ._warmup import compile_entry_points
             compile_entry_points()
     finally:

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, TypeGuard, TypeVar
 
 if TYPE_CHECKING:
     import os
-    from collections.abc import Iterable
+    from collections.abc import Iterable, Iterator
 
     import numpy as np
     from _typeshed import DataclassInstance
@@ -84,7 +84,7 @@ def in_words(library: str, cli: str) -> str:
 
 
 @contextlib.contextmanager
-def command_line_interface():
+def command_line_interface() -> Iterator[None]:
     """Context manager: messages name settings as command-line flags (:func:`in_words`)."""
     token = _CLI.set(True)
     try:
