@@ -71,7 +71,7 @@ def test_plant_bode_one_unit_per_panel():
 
     from hasctl.analysis.frequency import plant_bode
     b = plant_bode(w=np.logspace(-1, 4, 60))
-    fig = b.plot()
+    fig = b.plot().figure
     units = {u for _g, u in b.responses.values()}
     mags = [ax for ax in fig.axes if "dB re 1" in ax.get_ylabel()]
     # each unit has its own magnitude panel, and each panel names exactly one unit
@@ -90,7 +90,7 @@ def test_command_response_axes_markers_and_phase_range():
 
     from hasctl.analysis.closedloop import command_response
     cr = command_response(w=np.logspace(-2, 4, 300), t_final=0.2, dt=1e-3)
-    fig = cr.plot()
+    fig = cr.plot().figure
     a, b, c, d = fig.axes[:4]
     for ax in (a, b, c):
         assert ax.get_xlabel() == "frequency [rad/s]" and ax.get_ylabel()
@@ -108,10 +108,33 @@ def test_envelope_requirement_lines_labelled():
 
     from hasctl.analysis.envelope import gain_envelope
     env = gain_envelope(n_interior=2, quick=True)
-    fig = env.plot()
+    fig = env.plot().figure
     for ax in fig.axes:
         labels = ax.get_legend_handles_labels()[1]
         assert f"required GM {env.requirements.gain_margin_db:g} dB" in labels
         assert f"required PM {env.requirements.phase_margin_deg:g} deg" in labels
     _legends_clear(fig)
     plt.close(fig)
+
+
+def test_every_result_objects_plot_is_a_control_plot():
+    # one convention (python-control's): plot() returns a ControlPlot whose .axes are the
+    # figure's panels in their layout and whose .lines[i, j] are the lines drawn in them
+    import control
+    import matplotlib.pyplot as plt
+
+    from hasctl.analysis.closedloop import gang_of_four
+    from hasctl.analysis.frequency import plant_bode
+    from hasctl.controllers.fuzzy import FORCE
+    cases = {"gang of four": (gang_of_four(loop="sha", w=np.logspace(-2, 3, 30)), (2, 2)),
+             "plant Bode": (plant_bode(w=np.logspace(-1, 4, 30)), None),
+             "fuzzy surface": (FORCE.surface(n=5), None)}
+    for name, (obj, shape) in cases.items():
+        cplt = obj.plot()
+        assert isinstance(cplt, control.ControlPlot), name
+        assert cplt.axes.ndim == 2 and cplt.lines.shape == cplt.axes.shape, name
+        if shape is not None:
+            assert cplt.axes.shape == shape, name
+        for idx, ax in np.ndenumerate(cplt.axes):
+            assert ax.figure is cplt.figure and cplt.lines[idx] == list(ax.get_lines()), name
+        plt.close(cplt.figure)

@@ -351,9 +351,9 @@ def test_surface_grid_layout_and_counts():
 
 def test_surface_plot_has_the_data():
     s = FORCE.surface(n=5)
-    fig = s.plot(kind="contour")
+    fig = s.plot(kind="contour").figure
     assert len([ax for ax in fig.axes if ax.get_title()]) == 6
-    fig3 = s.plot(outputs=["Kpm"], kind="3d")
+    fig3 = s.plot(outputs=["Kpm"], kind="3d").figure
     assert fig3.axes[0].get_title() == "force: Kpm'"
     # the filled contours span the plotted data (plot tests check data, not pixels)
     cs = next(c for c in fig.axes[0].get_children() if hasattr(c, "levels"))

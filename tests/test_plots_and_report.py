@@ -27,7 +27,7 @@ def test_loop_plot_shows_the_loop_response():
 def test_gang_of_four_plot_data():
     import matplotlib.pyplot as plt
     g = gang_of_four(loop="sha", w=np.logspace(-2, 3, 50))
-    fig = g.plot()
+    fig = g.plot().figure
     for ax, k in zip(fig.axes, ("S", "T", "PS", "CS"), strict=True):
         np.testing.assert_allclose(ax.get_lines()[0].get_ydata(), np.abs(getattr(g, k)))
     plt.close(fig)

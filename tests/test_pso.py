@@ -382,7 +382,7 @@ def test_to_dict_and_plot_show_the_history():
     json.dumps(d, allow_nan=False)
     assert d["settings"]["citation"].startswith("Clerc & Kennedy (2002)")
     assert d["history"]["best_cost"] == r.history.best_cost.tolist()
-    fig = r.plot()
+    fig = r.plot().figure
     ax_c, ax_x = fig.axes[:2]
     np.testing.assert_array_equal(ax_c.lines[0].get_ydata(), r.history.best_cost)
     # second panel: best position normalised to the box, (x - lo)/(hi - lo)

@@ -78,7 +78,7 @@ r = hasctl.simulate(SCENARIOS["step"], STRATEGIES["intelligent"])
 metrics = r.metrics()
 print(f"initial force fight peak {metrics['initial_force_fight_peak_kN']:.3f} kN")
 print(r.provenance_line())
-fig = r.plot()
+cplt = r.plot()      # a python-control ControlPlot, like every result object's plot()
 
 # %%
 # Compare strategies

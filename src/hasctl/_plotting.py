@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["legend_outside", "legend_below", "wrapped_phase_deg", "visible_points"]
+__all__ = ["legend_outside", "legend_below", "wrapped_phase_deg", "visible_points",
+           "control_plot"]
 
 
 def legend_outside(ax: Any, **kwargs: Any) -> Any:
@@ -122,3 +123,29 @@ def visible_points(t: ArrayLike, y: ArrayLike, buckets: int = 2000
                                      base + padded.argmax(axis=1)]))
     keep = keep[keep < n]
     return t[keep], y[keep]
+
+
+def control_plot(fig: Any, axes: Any = None) -> Any:
+    """The figure as python-control's ``ControlPlot``: every ``plot()`` of a result object
+    returns one (``.figure``, ``.axes`` and ``.lines`` as arrays of one shape).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The drawn figure.
+    axes : array_like of matplotlib.axes.Axes, optional
+        The figure's panels in their layout (rows, columns); default: ``fig.axes`` as one
+        column. Twin axes not in ``axes`` stay reachable through ``.figure``.
+
+    Returns
+    -------
+    control.ControlPlot
+        ``lines[i, j]`` is the list of lines drawn in ``axes[i, j]``.
+    """
+    import control
+    ax = np.asarray(fig.axes if axes is None else axes, dtype=object)
+    ax = ax.reshape(-1, 1) if ax.ndim == 1 else ax
+    lines = np.empty(ax.shape, dtype=object)
+    for idx, a in np.ndenumerate(ax):
+        lines[idx] = list(a.get_lines())
+    return control.ControlPlot(lines, ax, fig)

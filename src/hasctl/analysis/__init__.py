@@ -1,7 +1,8 @@
 """Linear analyses of the PID (and feed-forward) loops: margins, responses, envelopes, sensitivity.
 
 Every analysis is a function returning a result object with the data,
-``.plot()`` (a matplotlib Figure; matplotlib is imported lazily) and
+``.plot()`` (a python-control ``ControlPlot``: ``.figure``, ``.axes``, ``.lines``; matplotlib
+is imported lazily) and
 ``.to_dict()`` (JSON-ready, infinite values as None plus a flag).
 Frequency responses are evaluated directly (:func:`freqresp`), so nothing
 depends on whether slycot is installed (docs/model.md, pitfall 1).

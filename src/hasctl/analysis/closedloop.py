@@ -74,9 +74,12 @@ class GangOfFour:
         return {"loop": self.name, "units": self.units,
                 "peaks": {k: {"max": v[0], "at_rad_s": v[1]} for k, v in self.peaks().items()}}
 
-    def plot(self, fig: Figure | None = None) -> Figure:
-        """2x2 magnitude plots of S, T, PS, CS; returns the figure."""
+    def plot(self, fig: Figure | None = None) -> control.ControlPlot:
+        """2x2 magnitude plots of S, T, PS, CS; returns a ``control.ControlPlot`` (``.figure``:
+        the matplotlib Figure)."""
         import matplotlib.pyplot as plt
+
+        from .._plotting import control_plot
         fig = fig or plt.figure(figsize=(9, 6), layout="constrained")
         axs = fig.subplots(2, 2, sharex=True).ravel()
         for ax, k in zip(axs, ("S", "T", "PS", "CS"), strict=True):
@@ -88,7 +91,7 @@ class GangOfFour:
         for ax in axs[2:]:
             ax.set_xlabel("frequency [rad/s]")
         fig.suptitle(f"gang of four, loop {self.name}")
-        return fig
+        return control_plot(fig, [[axs[0], axs[1]], [axs[2], axs[3]]])
 
 
 def gang_of_four(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop: str = "sha",
@@ -252,11 +255,11 @@ class CommandResponse:
                 "fight_step_final_n_per_rad": json_float(self.step_fight[-1]),
                 "step_horizon_s": float(self.t[-1])}
 
-    def plot(self, fig: Figure | None = None) -> Figure:
+    def plot(self, fig: Figure | None = None) -> control.ControlPlot:
         """Bode magnitude/phase of theta_c/theta_ref, ``|F_fight/theta_ref|``, step responses."""
         import matplotlib.pyplot as plt
 
-        from .._plotting import wrapped_phase_deg
+        from .._plotting import control_plot, wrapped_phase_deg
         fig = fig or plt.figure(figsize=(11, 7), layout="constrained")
         (a, b), (c, d) = fig.subplots(2, 2)
         a.semilogx(self.w, 20 * np.log10(np.abs(self.theta)), label="theta_c/theta_ref")
@@ -288,7 +291,7 @@ class CommandResponse:
         h2, l2 = d2.get_legend_handles_labels()
         d.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
         fig.suptitle("closed-loop command response (unit step of theta_ref)")
-        return fig
+        return control_plot(fig, [[a, b], [c, d]])
 
 
 def command_response(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS,

@@ -37,6 +37,7 @@ from .margins import closed_loop_from_broken, json_float, margins_from_response
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
 
 if TYPE_CHECKING:
+    import control
     from matplotlib.figure import Figure
 
     from ..controllers.gains import GainSet
@@ -130,11 +131,12 @@ class GainEnvelope:
                 "kprime_universe": list(KPRIME_UNIVERSE), "statement": STATEMENT,
                 "sample_time_s": self.requirements.sample_time_s}
 
-    def plot(self, fig: Figure | None = None) -> Figure:
-        """PM vs GM of every frozen point for both loops (corners marked); returns the figure."""
+    def plot(self, fig: Figure | None = None) -> control.ControlPlot:
+        """PM vs GM of every frozen point for both loops (corners marked); returns a
+        ``control.ControlPlot`` (``.figure``: the matplotlib Figure)."""
         import matplotlib.pyplot as plt
 
-        from .._plotting import legend_below
+        from .._plotting import control_plot, legend_below
         fig = fig or plt.figure(figsize=(10, 5.2), layout="constrained")
         axs = fig.subplots(1, 2)
         for ax, loop in zip(axs, ("sha", "ema"), strict=True):
@@ -155,7 +157,7 @@ class GainEnvelope:
             ax.set_title(f"loop {loop} (other loop closed)")
             legend_below(ax, ncol=2, fontsize=7)
         fig.suptitle("frozen-gain envelope (necessary, not sufficient, for the scheduled loop)")
-        return fig
+        return control_plot(fig, [list(axs)])
 
 
 def gain_envelope(plant: Plant | None = None, ranges: GainRanges = DEFAULT_RANGES, *,

@@ -45,6 +45,7 @@ from .perturb import PERTURBATIONS, perturbed
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
+    import control
     from matplotlib.figure import Figure
     from numpy.typing import ArrayLike
 
@@ -189,11 +190,11 @@ class FeedforwardAnalysis:
                           "fight_n_per_m": "N/m (F_fight/x_r)"},
                 "cases": rows}
 
-    def plot(self, fig: Figure | None = None) -> Figure:
+    def plot(self, fig: Figure | None = None) -> control.ControlPlot:
         """Tracking error and force fight vs frequency: no FF, nominal FF, perturbed plants."""
         import matplotlib.pyplot as plt
 
-        from .._plotting import legend_outside
+        from .._plotting import control_plot, legend_outside
         fig = fig or plt.figure(figsize=(12, 4.5), layout="constrained")
         a, b = fig.subplots(1, 2)
         for key in self.error:
@@ -216,7 +217,7 @@ class FeedforwardAnalysis:
         legend_outside(b, handles=a.get_legend_handles_labels()[0], fontsize=7)
         fig.suptitle(f"feed-forward benefit (trajectory omega_tr = {self.omega_tr:g} rad/s, "
                      f"zeta_tr = {self.zeta_tr:g})")
-        return fig
+        return control_plot(fig, [[a, b]])
 
 
 def feedforward_analysis(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,

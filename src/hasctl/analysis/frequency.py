@@ -228,13 +228,13 @@ class PlantBode:
                                    "phase_deg": np.degrees(np.unwrap(np.angle(g)))[::10].tolist()}
         return out
 
-    def plot(self, fig: Figure | None = None) -> Figure:
+    def plot(self, fig: Figure | None = None) -> control.ControlPlot:
         """Bode plot of every response: one row per input, one magnitude panel per unit
         [dB re 1 unit] (actuator position, surface angle) and the phase [deg] of that
         input's responses, its legend on the right. Returns the figure."""
         import matplotlib.pyplot as plt
 
-        from .._plotting import legend_outside
+        from .._plotting import control_plot, legend_outside
         fig = fig or plt.figure(figsize=(13, 6.5), layout="constrained")
         inputs = list(dict.fromkeys(u.split("/")[1] for _g, u in self.responses.values()))
         outputs = list(dict.fromkeys(u.split("/")[0] for _g, u in self.responses.values()))
@@ -256,7 +256,7 @@ class PlantBode:
         for ax in axs[-1]:
             ax.set_xlabel("frequency [rad/s]")
         fig.suptitle("Open-loop plant (Table 5, linear model)")
-        return fig
+        return control_plot(fig, axs)
 
 
 def plant_bode(plant: Plant | None = None, w: ArrayLike | None = None) -> PlantBode:

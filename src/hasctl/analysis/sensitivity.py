@@ -30,6 +30,7 @@ from .perturb import PERTURBATIONS, perturbed
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
+    import control
     from matplotlib.figure import Figure
 
 __all__ = ["SensitivityResult", "parameter_sensitivity", "METRICS", "METRIC_LABELS",
@@ -122,9 +123,11 @@ class SensitivityResult:
     def plot(self, fig: Figure | None = None,
              metrics: Any = ("sha_pm_deg", "ema_gm_db", "ema_pm_deg",
                                   "bandwidth_rad_s")
-            ) -> Figure:
+            ) -> control.ControlPlot:
         """Tornado plot: change of each metric from nominal over each parameter's range."""
         import matplotlib.pyplot as plt
+
+        from .._plotting import control_plot
         fig = fig or plt.figure(figsize=(11, 5), layout="constrained")
         axs = fig.subplots(1, len(metrics), sharey=True)
         params = self.parameters()
@@ -144,7 +147,7 @@ class SensitivityResult:
             ax.set_xlabel(f"change from nominal [{unit}]")
         fig.suptitle(f"parameter sensitivity (factors {', '.join(f'{f:g}' for f in self.factors)}"
                      f"; orifice load pressure 0..{max(self.load_fractions):g} p_s)")
-        return fig
+        return control_plot(fig, np.atleast_1d(axs).reshape(1, -1))
 
 
 def parameter_sensitivity(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS, *,

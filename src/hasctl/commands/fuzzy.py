@@ -139,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
                          de_range=args.de_range or de_lim)
     if args.out:
         from ..report.figures import save_figure
-        save_figure(surf.plot(kind=args.kind), args.out, dpi=120)
+        save_figure(surf.plot(kind=args.kind).figure, args.out, dpi=120)
     if args.json:
         print(json.dumps(surf.to_dict()))
     elif args.out:

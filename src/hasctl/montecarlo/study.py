@@ -39,8 +39,8 @@ from .runs import NOISE_CHOICES, StudySpec, columns, engine_metrics, run_chunk
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable
 
+    import control
     import pandas as pd
-    from matplotlib.figure import Figure
 
     from ..simulation.scenarios import Scenario
     from .uncertainty import Uncertainty
@@ -265,7 +265,7 @@ class MonteCarloResult:
                 from None
         return pd.DataFrame(self.runs())
 
-    def plot(self, metric: str | None = None) -> Figure:
+    def plot(self, metric: str | None = None) -> control.ControlPlot:
         """Histograms of one metric per strategy (default the first headline metric).
 
         Parameters
@@ -275,10 +275,13 @@ class MonteCarloResult:
 
         Returns
         -------
-        matplotlib.figure.Figure
+        control.ControlPlot
+            ``.figure`` is the matplotlib Figure, ``.axes`` its panels (python-control's
+            convention, like :meth:`SimulationResult.plot`).
         """
+        from .._plotting import control_plot
         from .readme import histogram_figure
-        return histogram_figure(self.runs(), self.spec, metric)
+        return control_plot(histogram_figure(self.runs(), self.spec, metric))
 
 
 def _write_state(out: Path, state: dict) -> None:

@@ -121,7 +121,7 @@ def _response_section(study, figs, tmp, lines):
             + " |")
     lines.append("")
     for k, g in gof.items():
-        figs[f"gof_{k}"] = _save(g.plot(), tmp, f"gang_of_four_{k}.png")
+        figs[f"gof_{k}"] = _save(g.plot().figure, tmp, f"gang_of_four_{k}.png")
         lines += [f"![gang of four {k}]({figs[f'gof_{k}']})", ""]
     lines += ["Low-frequency `CS` is large for the SHA: with the EMA loop holding the "
               "surface, moving x_s alone needs a large valve current (`CS -> 1/P` where "
@@ -129,7 +129,7 @@ def _response_section(study, figs, tmp, lines):
     cr = study.command
     d = cr.to_dict()
     si = d["step_info_theta"]
-    figs["command"] = _save(cr.plot(), tmp, "command_response.png")
+    figs["command"] = _save(cr.plot().figure, tmp, "command_response.png")
     lines += ["## Closed-loop command response", "",
               "Both loops closed, `x_ref = r_c theta_ref` to both PIDs, no trajectory filter "
               "and no feed-forward, F_air = 0.", ""]
@@ -159,7 +159,7 @@ def _response_section(study, figs, tmp, lines):
 def _ff_section(study, figs, tmp, lines):
     ffa = study.feedforward
     d = ffa.to_dict()
-    figs["ff"] = _save(ffa.plot(), tmp, "feedforward.png")
+    figs["ff"] = _save(ffa.plot().figure, tmp, "feedforward.png")
     ws = [str(w) for w in EVAL_FREQUENCIES_RAD_S]
     lines += ["## Feed-forward (Eq. 18/19, corrected)", "",
               f"Command -> trajectory generator (Eq. 17, linear part, omega_tr = "
@@ -202,7 +202,7 @@ def _ff_section(study, figs, tmp, lines):
 def _envelope_section(study, figs, tmp, lines):
     env = study.envelope
     d = env.to_dict()
-    figs["envelope"] = _save(env.plot(), tmp, "envelope.png")
+    figs["envelope"] = _save(env.plot().figure, tmp, "envelope.png")
     lines += ["## Fuzzy gain envelope (frozen gains)", "",
               "Each scheduled gain K = (K_max - K_min) K' + K_min, K' in [0.1, 1.15] (Table 2), "
               f"K_min and K_max from {study.ranges_source}, so the applied gains span "
@@ -239,7 +239,7 @@ def _sensitivity_section(study, figs, tmp, lines):
     sr = study.sensitivity
     requirements = study.requirements
     d = sr.to_dict()
-    figs["tornado"] = _save(sr.plot(), tmp, "tornado.png")
+    figs["tornado"] = _save(sr.plot().figure, tmp, "tornado.png")
     head = [f"{METRIC_LABELS[m][0]} [{METRIC_LABELS[m][1]}]" for m in METRICS]
     lines += ["## Parameter sensitivity", "",
               "One parameter group at a time (both attachment stiffnesses together; motor "
@@ -299,7 +299,7 @@ def render_frequency_report(study: LinearStudy, folder: str | Path) -> dict:
         lines.append(f"| {key} | {g.kp:g} | {g.ki:g} | {g.kd:g} | {g.omega_d:g} |")
     lines.append("")
     figs = {}
-    figs["plant"] = _save(study.bode.plot(), tmp, "plant_bode.png")
+    figs["plant"] = _save(study.bode.plot().figure, tmp, "plant_bode.png")
     figs["loops"] = _save(la.plot().figure, tmp, "loops_bode_nyquist.png")
     lines += ["## Open-loop plant", "", f"![plant Bode]({figs['plant']})", ""]
     _loops_section(la, lines)

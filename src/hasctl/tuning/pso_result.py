@@ -16,6 +16,7 @@ from .checkpoint import json_settings, nullable
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
+    import control
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -122,14 +123,18 @@ class PSOResult:
             "settings": json_settings(self.settings),
         }
 
-    def plot(self, ax: Sequence[Axes] | None = None) -> Figure:
+    def plot(self, ax: Sequence[Axes] | None = None) -> control.ControlPlot:
         """Convergence plot: best and mean cost per iteration, normalised best position.
 
         Returns
         -------
-        matplotlib.figure.Figure
+        control.ControlPlot
+            ``.figure`` is the matplotlib Figure, ``.axes`` its panels (python-control's
+            convention, like :meth:`SimulationResult.plot`).
         """
         import matplotlib.pyplot as plt
+
+        from .._plotting import control_plot
 
         h = self.history
         if ax is None:
@@ -156,4 +161,4 @@ class PSOResult:
         ax_x.set_xlabel("iteration")
         ax_x.set_ylabel("best position (0 = lower, 1 = upper bound)")
         ax_x.legend(fontsize="small", ncol=2)
-        return fig
+        return control_plot(fig, [ax_c, ax_x])

@@ -14,7 +14,7 @@ import numpy as np
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
-    from matplotlib.figure import Figure
+    import control
 
 __all__ = ["Evaluation", "FiredRule", "Firing", "ControlSurface"]
 
@@ -198,7 +198,8 @@ class ControlSurface:
                      f"{self.e.size * self.de.size} grid points")
         return "\n".join(lines)
 
-    def plot(self, outputs: Sequence[str] | None = None, kind: str = "contour") -> Figure:
+    def plot(self, outputs: Sequence[str] | None = None,
+             kind: str = "contour") -> control.ControlPlot:
         """Plot the control surfaces.
 
         Parameters
@@ -210,9 +211,13 @@ class ControlSurface:
 
         Returns
         -------
-        matplotlib.figure.Figure
+        control.ControlPlot
+            ``.figure`` is the matplotlib Figure, ``.axes`` its panels (python-control's
+            convention, like :meth:`SimulationResult.plot`).
         """
         from matplotlib.figure import Figure
+
+        from ..._plotting import control_plot
 
         names = list(self.values) if outputs is None else list(outputs)
         if kind not in ("contour", "3d"):
@@ -233,4 +238,4 @@ class ControlSurface:
             ax.set_xlabel(f"{self.e_name} [-] (table units)")
             ax.set_ylabel(f"{self.de_name} [-] (table units)")
             ax.set_title(f"{self.scheduler}: {name}'")
-        return fig
+        return control_plot(fig, [a for a in fig.axes if a.get_label() != "<colorbar>"])
