@@ -176,9 +176,8 @@ def run_broadband(args: argparse.Namespace, loop: str, amps: list, strategy: Str
                      f"{d['phase_margin_deg']:+.2f} deg)"))
     sine = None
     if args.compare_sine:
-        from ..analysis.sweep import sine_stream, sweep_record
-        from .sweep import _DEFAULT_AMPLITUDE
-        sw = sine_stream(loop, _DEFAULT_AMPLITUDE[loop], frequency_grid(10_000.0, args.points),
+        from ..analysis.sweep import VALIDATION_AMPLITUDE, sine_stream, sweep_record
+        sw = sine_stream(loop, VALIDATION_AMPLITUDE[loop], frequency_grid(10_000.0, args.points),
                          strategy, params, workers=args.workers)
         sine = sweep_record(sw, None if strategy.fuzzy else
                             strategy_loop_response(loop, sw.omega, strategy, params, dt=1e-4))

@@ -24,7 +24,9 @@ if TYPE_CHECKING:
 
 __all__ = ["register", "prepare", "run"]
 
-_DEFAULT_AMPLITUDE = {"sha": 0.005, "ema": 0.5, "command": 1.0}
+_COMMAND_AMPLITUDE = 1.0
+"""Default command amplitude of ``--closed`` [mrad]; the loop breaks default to the
+validation's small amplitudes (:data:`hasctl.analysis.sweep.VALIDATION_AMPLITUDE`)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -115,7 +117,8 @@ def prepare(args: argparse.Namespace) -> tuple:
     elif args.amplitude is not None:
         amps = [check_real("--amplitude", args.amplitude, unit, low=0.0)]
     else:
-        amps = [_DEFAULT_AMPLITUDE[loop]]
+        from ..analysis.sweep import VALIDATION_AMPLITUDE
+        amps = [_COMMAND_AMPLITUDE if loop == "command" else VALIDATION_AMPLITUDE[loop]]
     from ..analysis.broadband import DEFAULT_PEAK
     from ._broadband import check_options
     check_options(args, loop)

@@ -34,6 +34,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..analysis.requirements import DEFAULT_REQUIREMENTS as REQ
+
 if TYPE_CHECKING:
     from pathlib import Path
 
@@ -281,8 +283,9 @@ def summarise(out: str | Path, spec: StudySpec, n: int) -> dict:
             doc["linear"][s] = {
                 "gain_set": "the strategy's frozen gains (scheduled strategies: the "
                             "mid-range point, hasctl.analysis.frozen.frozen_gains)",
-                "gm_below_6_db": _prop(int(np.sum(gm < 6.0)), nn),
-                "pm_below_45_deg": _prop(int(np.sum(pm < 45.0)), nn),
+                # the requirement's one home (the key names spell its default values)
+                "gm_below_6_db": _prop(int(np.sum(gm < REQ.gain_margin_db)), nn),
+                "pm_below_45_deg": _prop(int(np.sum(pm < REQ.phase_margin_deg)), nn),
                 "unstable": _prop(int(np.sum(unst)), nn),
                 "min_gm_db": _num(float(np.min(gm))) if nn else None,
                 "min_pm_deg": _num(float(np.min(pm))) if nn else None}

@@ -67,7 +67,7 @@ def claims_table(claims: list[dict]) -> list[str]:
     Parameters
     ----------
     claims : list of dict
-        From :func:`hasctl.report.comparison.evaluate_claims`.
+        From :func:`hasctl.study.paper.evaluate_claims`.
 
     Returns
     -------
