@@ -58,8 +58,8 @@ def test_cli_passes_arguments(script_report, tmp_path, monkeypatch, capsys):
     calls = []
     res = json.loads((script_report / "results.json").read_text())
 
-    def fake(out_dir, params, gains, quick=False):
-        calls.append((out_dir, params, gains, quick))
+    def fake(out_dir, params, gains, quick=False, broadband=False):
+        calls.append((out_dir, params, gains, quick, broadband))
         return res
     monkeypatch.setattr(rep, "write_frequency_report", fake)
     assert main(["frequency", "--quick", "--out", str(tmp_path / "c")]) == 0

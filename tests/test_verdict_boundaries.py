@@ -109,7 +109,7 @@ def _sensitivity_verdict(monkeypatch, tmp_path, sha_gm, sha_pm=60.0, stable=True
           "ema_pm_deg": 60.0, "ema_ms": 1.3, "bandwidth_rad_s": 80.0, "stable": True}
     case = dict(ok, sha_gm_db=sha_gm, sha_pm_deg=sha_pm, stable=stable)
     sr = SensitivityResult(ok, {("bulk_modulus", 0.8): case}, (0.8,), ())
-    sr.plot = lambda: None
+    sr.plot = lambda: SimpleNamespace(figure=None)      # a ControlPlot's shape, nothing drawn
     monkeypatch.setattr(fr, "_save", lambda fig, out, name: name)
     study = SimpleNamespace(sensitivity=sr, requirements=DEFAULT_REQUIREMENTS)
     lines = []
