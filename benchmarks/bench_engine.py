@@ -11,7 +11,7 @@ engine's path before the exact discretisation. Times are CPU seconds of this pro
 its previous path alternate, so a busy host slows both alike (it is noisy: +-50 %).
 Then the same calls with a decimated log (``log_every=10``) and without one
 (``log_every=0``), for the choice of the default; the agreement with a DOP853 solve of
-the continuous plant (``tests/_reference.py``, as ``tests/test_engine_reference.py``);
+the continuous plant (``tests/_reference.py``, as ``tests/simulation/test_engine_reference.py``);
 ``import hasctl`` and ``hasctl --help`` in fresh processes; the peak memory (VmHWM) of a
 metrics-only run in a fresh process with the floor that numba sets (importing it and
 running a trivial compiled function); the per-sample ratio against the python-control +

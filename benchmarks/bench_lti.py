@@ -4,7 +4,7 @@ Run: python benchmarks/bench_lti.py [--repeat N]
 
 The 5-s step scenario (50 000 samples, metrics only) with the ``pid`` strategy, then
 with both PIDs replaced by LTI blocks of the same controllers (the kernel's PID written
-in z: 2 states each, ``tests/test_lti_controllers.py``) and with an 8-state LTI block in
+in z: 2 states each, ``tests/controllers/test_lti.py``) and with an 8-state LTI block in
 the EMA loop (the 2-state PID in series with six unit-DC first-order lags at 20 000
 rad/s). Times are CPU seconds (``time.process_time``) of warm calls, the three variants
 alternating so that a busy host slows them alike; medians of N (default 7) and the ratio
@@ -14,7 +14,7 @@ Then the Python-callable escape hatch (:class:`hasctl.PythonController`) on the 
 scenario cut to 0.5 s without its load (which starts at 2.5 s; 5 000 samples, so the
 table finishes in seconds): the built-in PID,
 the same PID as LTI blocks, the EMA loop's PID as a Python callable (the kernel's
-difference equations in plain Python, ``tests/test_callable_controller.py``), both loops
+difference equations in plain Python, ``tests/controllers/test_python_controller.py``), both loops
 as callables, and a trivial callable (``return 0.0``: the cost of the per-sample path
 itself). Printed: medians of N, samples/s, microseconds per sample, the ratio to the
 built-in PID.

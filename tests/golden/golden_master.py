@@ -20,11 +20,11 @@ every metric and a digest of every logged time series, plus the
 ``python tests/golden/golden_master.py --spread A.json [B.json]``
     compare two dumps (or one dump against the stored file), without recomputing:
     the largest relative difference per quantity class (:data:`CLASSES`). This is
-    how the cross-environment tolerances of ``tests/test_golden_master.py`` were
+    how the cross-environment tolerances of ``tests/project/test_golden_master.py`` were
     measured (docs/installation.md, "Checking two environments").
 
 Bit-identity is a developer tool for refactors within one environment (``--check``).
-The committed test (``tests/test_golden_master.py``) compares with per-class
+The committed test (``tests/project/test_golden_master.py``) compares with per-class
 tolerances measured across the supported environments: numpy/scipy/LLVM versions
 and CPU code paths (FMA, SIMD widths) move the last bits of a float between
 machines, and a 50 000-step closed loop carries such differences along.

@@ -32,7 +32,7 @@ from .conftest import TRIED
 NO_LIMITS = PlantOptions(limits=False)
 # SHA integral gain 1e7 A/(m s): the discrete-time frozen loop at 10 kHz has a pole at
 # 175.8 +- 1592j rad/s
-# (tests/reliability/test_reliability_ii.py checks it against python-control)
+# (tests/reliability/test_campaign_defects.py checks it against python-control)
 UNSTABLE = STRATEGIES["pid"].replace(gains=dataclasses.replace(
     STRATEGIES["pid"].gains, sha=dataclasses.replace(STRATEGIES["pid"].gains.sha, ki=1e7)))
 SHORT = dataclasses.replace(SCENARIOS["step"], duration=0.5, load=JerkLoad(enabled=False))

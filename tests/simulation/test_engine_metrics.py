@@ -1,6 +1,6 @@
 """The compiled engine's in-loop metrics: every sample reaches the accumulators and counters.
 
-``tests/test_metric_edges.py`` pins the region edges of :func:`accumulate` and
+``tests/simulation/test_metrics.py`` pins the region edges of :func:`accumulate` and
 :func:`compute_metrics` on synthetic signals. This file pins the *engine's* side of the
 in-loop path (:func:`hasctl.simulation.engine._run_chunk`): that it calls
 :func:`accumulate` once per sample with the sample time ``t = k dt``, the load onset
@@ -126,7 +126,7 @@ def _log_counts(r):
 # mutation: rhs.limit_flags abs(i_m) >= im_max -> > -> fails (the limiter holds i_m at
 #   exactly 10 A, so the inclusive edge matters in a real run)
 # (rhs.limit_flags abs(u_sv) > isv_max -> >= survives here: no sample sits exactly at
-#   0.1 A; tests/test_limit_edges.py pins that edge)
+#   0.1 A; tests/controllers/test_limits.py pins that edge)
 @pytest.mark.parametrize("key", ["limited", "stroke"])
 def test_limit_and_anti_windup_counts_follow_the_documented_rules(runs, key):
     r = runs[key]
@@ -160,7 +160,7 @@ def test_every_counter_equals_its_logged_flags(runs):
 
 # mutation: kernels/step out[O_FZ0] = 1.0 if fz0 -> if fz1 (flag of the wrong input) -> fails
 # (fuzzy.core.limit x > hi -> x >= hi survives here: no g_e e exactly at 10;
-#   tests/test_limit_edges.py pins that edge)
+#   tests/controllers/test_limits.py pins that edge)
 def test_fuzzy_limited_count_of_the_position_error(runs):
     """Position error input of the SHA scheduler, limited when g_e e is outside the span
     of the outermost peaks, at scheduler samples only (every 10th: 1 kHz at 10 kHz)."""

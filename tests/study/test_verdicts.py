@@ -8,7 +8,7 @@
   strictly lower than our PID value" (docs/assumptions.md); equal values do NOT hold.
 
 (The margin requirement GM >= 6 dB, PM >= 45 deg is pinned in
-``tests/test_requirement_boundaries.py``.)
+``tests/analysis/test_requirements.py``.)
 """
 
 from __future__ import annotations

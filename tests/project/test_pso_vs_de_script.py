@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "analyses" / "pso_vs_de.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "analyses" / "pso_vs_de.py"
 
 
 def _script():

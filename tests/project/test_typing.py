@@ -97,7 +97,7 @@ def test_allow_list_names_existing_modules():
 def test_py_typed_marker_is_package_data():
     import tomllib
     assert (Path(hasctl.__file__).parent / "py.typed").is_file()
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     with open(root / "pyproject.toml", "rb") as f:
         data = tomllib.load(f)
     assert "py.typed" in data["tool"]["setuptools"]["package-data"]["hasctl"]

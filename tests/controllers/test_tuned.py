@@ -12,7 +12,7 @@ from hasctl.cli import main
 from hasctl.controllers.strategies import load_strategy, structure
 from hasctl.controllers.tuned import read_strategy_tuning, read_tuned_gains
 
-DATA = Path(__file__).resolve().parents[1] / "src" / "hasctl" / "data"
+DATA = Path(__file__).resolve().parents[2] / "src" / "hasctl" / "data"
 GAIN_FILES = sorted(DATA.glob("*_gains*.toml"))        # pid_gains*.toml, solo_gains.toml
 STRATEGY_FILES = sorted(DATA.glob("*_tuning*.toml"))   # classical, intelligent (+ weights)
 

@@ -5,7 +5,7 @@ damper coefficient, frozen screw) or with a solve_ivp integration of the faulted
 equations written out here in numpy from docs/model.md, section 'Faults'. The
 tolerances are commented; the mutations tried are listed in the branch's report. The
 physics runs switch the fault monitors off (``monitor=False``): they test the faulted
-plant, not the reconfiguration (tests/test_monitoring.py).
+plant, not the reconfiguration (tests/controllers/test_monitoring.py).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Closed-loop effect of the force loops' sign: the documented sign reduces the force fight,
 the opposite sign increases it - for each actuator's force loop alone and for both.
 
-``tests/test_force_loops.py`` pins the sign and size of ``u_11``, ``u_21`` for hand-made
+``tests/controllers/test_force.py`` pins the sign and size of ``u_11``, ``u_21`` for hand-made
 measurements and shows that the loop lowers the fight on the step scenario. Here the
 same strategy is run three times on a short step with the jerk load: force loop off,
 on with the documented sign (``e_f = F_ref - F_own``), and on with every force gain

@@ -410,7 +410,7 @@ def test_benchmark_script_quick(capsys):
                         "with scikit-fuzzy (and its networkx), not installed")
     import importlib.util
     from pathlib import Path
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_fuzzy.py"
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_fuzzy.py"
     spec = importlib.util.spec_from_file_location("bench_fuzzy", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)

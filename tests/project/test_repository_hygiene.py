@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 MAX_BYTES = 1_000_000
 """Largest tracked file outside the generated folders [bytes] (1 MB)."""

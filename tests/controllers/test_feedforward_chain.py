@@ -1,7 +1,7 @@
 """The per-sample feed-forward chain x_r[k] -> u_ff[k] of the compiled controller step,
 against a discrete state-space model built by hand and run with ``scipy.signal.dlsim``.
 
-``tests/test_feedforward_kernels.py`` checks the kernels ``ff_sha``, ``ff_ema``,
+``tests/controllers/test_feedforward_kernels.py`` checks the kernels ``ff_sha``, ``ff_ema``,
 ``predicted_share`` against ``feedforward_filters`` at ``s = j w``. What feeds them per
 sample - the trajectory generator's RK4 step, its acceleration law and the sample-averaged
 jerk with the command-jump term (docs/model.md, section 'Trajectory generator') - is

@@ -17,7 +17,7 @@ from hasctl.simulation import simulate
 from hasctl.study import SIX_METRICS, comparison_scenarios
 from hasctl.tuning import tuned_intelligent, tuned_pid_gains
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FILES = ("README.md", "frequency_response.md", "time_domain.md", "faults.md", "results.json",
          "manifest.json")
 

@@ -14,7 +14,7 @@ import pytest
 from hasctl.cli import build_parser, main
 from hasctl.errors import ParameterError, command_line_interface, in_words
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PAGE = ROOT / "docs" / "configuration.md"
 
 

@@ -145,7 +145,7 @@ def test_sensor_offset_fight_matches_first_order_propagation(tmp_path):
     # Known answer. PID (integrating position loops, no force loop), SHA position sensor
     # biased by b from t_f: each loop drives its measured position to the command, so
     # x_s = x_ref - b, x_m = x_ref, and the spring balance of the surface gives the steady
-    # fight F = -2 k_s k_ms b / (k_s + k_ms) (tests/test_fault_models.py). With k_s normal
+    # fight F = -2 k_s k_ms b / (k_s + k_ms) (tests/simulation/test_faults.py). With k_s normal
     # (mean mu, std sigma) the first-order propagation is mean F(mu), std |F'(mu)| sigma,
     # F'(k_s) = -2 k_ms^2 b / (k_s + k_ms)^2.
     from hasctl.simulation.faults import Fault

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import scipy.io
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "analyses" / "lead_lag_ema.py"
 
 

@@ -72,7 +72,7 @@ TOLERANCES = {
 
 def _module():
     spec = importlib.util.spec_from_file_location("golden_master",
-                                                  HERE / "golden" / "golden_master.py")
+                                                  HERE.parent / "golden" / "golden_master.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

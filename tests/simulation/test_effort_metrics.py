@@ -16,7 +16,7 @@ from hasctl.simulation import SCENARIOS, Command, JerkLoad, simulate
 
 SCEN = SCENARIOS["step"].replace(duration=0.8, load=JerkLoad(start_time=0.6, hold_time=0.05))
 # lowered limits: the valve current, the voltage and the motor current limits all act
-# during the 3 mm step (as in tests/test_engine_metric_wiring.py)
+# during the 3 mm step (as in tests/simulation/test_engine_metrics.py)
 LIMITED = TABLE5.replace(sha__max_current=0.1, ema__max_voltage=15.0, ema__max_current=10.0)
 NEW = ("effort_sha_max_over_limit", "effort_ema_max_over_limit", "motor_current_rms_A",
        "motor_current_max_A", "motor_current_max_over_limit")

@@ -20,7 +20,7 @@ import pytest
 
 from hasctl.fs import DEFAULT_REPORT_FOLDER
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _git(*args, cwd):

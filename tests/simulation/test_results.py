@@ -269,7 +269,7 @@ def test_docs_signal_table_is_generated():
     from pathlib import Path
 
     from hasctl.display import signals_markdown
-    doc = (Path(__file__).resolve().parents[1] / "docs" / "results.md").read_text("utf-8")
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text("utf-8")
     inner = doc.split("<!-- signals:begin -->\n", 1)[1].split("\n<!-- signals:end -->", 1)[0]
     assert inner == signals_markdown()
     for n, unit, *_ in SIGNALS:

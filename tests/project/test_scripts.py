@@ -11,7 +11,7 @@ import pytest
 from hasctl.analysis.linear_study import RESULT_KEYS
 from hasctl.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

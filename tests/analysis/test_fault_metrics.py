@@ -80,7 +80,7 @@ def _intelligent_hand_fight(case, kind):
 
 
 def _spring_balance_fight(kind):
-    """Steady F_fight [N] of position loops alone (tests/test_fault_models.py)."""
+    """Steady F_fight [N] of position loops alone (tests/simulation/test_faults.py)."""
     sign = 1.0 if kind == "ema-sensor-bias" else -1.0
     return sign * 2.0 * B / COMPLIANCE
 
@@ -200,7 +200,7 @@ def test_force_loop_halves_the_steady_sensor_bias_fight(kind):
         st = get_strategy(name)
         fights[name] = _bias_case(name, kind).metrics["steady_force_fight_kN"]
         # slowest closed-loop pole (-0.94 pid, -0.62 classical) as in the test of
-        # tests/test_fault_models.py: 10 exp(sigma (DUR - 0.5 - T_F)) = 8e-4 / 2.7e-2.
+        # tests/simulation/test_faults.py: 10 exp(sigma (DUR - 0.5 - T_F)) = 8e-4 / 2.7e-2.
         # Fails if the spring balance is computed with k_s alone (2 b k_s, 20 kN).
         sigma = max(p.real for p in closed_loop_poles(closed_loop(gains=st.gains)))
         tol = 10 * np.exp(sigma * (DUR - STEADY_WINDOW_S - T_F))

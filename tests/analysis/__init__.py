@@ -1,0 +1,1 @@
+"""Tests of the linear and frequency-domain analyses (hasctl/analysis/)."""

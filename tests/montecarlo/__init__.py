@@ -1,0 +1,1 @@
+"""Tests of the Monte Carlo and Sobol' studies (hasctl/montecarlo/)."""

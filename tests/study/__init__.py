@@ -1,0 +1,1 @@
+"""Tests of the paper's comparison and the fair protocol (hasctl/study/)."""
