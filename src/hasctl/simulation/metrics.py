@@ -93,7 +93,8 @@ if TYPE_CHECKING:
 
     from numpy.typing import ArrayLike
 
-__all__ = ["compute_metrics", "accumulate", "finish_metrics", "new_accumulators", "load_region"]
+__all__ = ["compute_metrics", "accumulate", "finish_metrics", "new_accumulators", "load_region",
+           "itae", "trapezoid"]
 
 
 def new_accumulators() -> np.ndarray:
@@ -259,6 +260,67 @@ def load_region(t: ArrayLike, t_on: float) -> np.ndarray:
     return np.asarray(t) >= t_on
 
 
+def trapezoid(y: ArrayLike, x: ArrayLike) -> np.ndarray | float:
+    """Trapezoidal rule along the last axis (numpy 1.26 and 2.x alike).
+
+    Parameters
+    ----------
+    y : array_like, shape (..., n)
+        Integrand samples [any unit].
+    x : array_like, shape (n,)
+        Sample abscissae [s], increasing.
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        ``sum 0.5 (y[k] + y[k+1]) (x[k+1] - x[k])`` [unit of y times s].
+    """
+    y = np.asarray(y)
+    return 0.5 * np.sum((y[..., 1:] + y[..., :-1]) * np.diff(x), axis=-1)
+
+
+def itae(t: ArrayLike, abs_error: ArrayLike, *, rule: str, t_origin: float = 0.0,
+         dt: float | None = None) -> np.ndarray | float:
+    """Integral of the time-weighted absolute error, ``int (t - t_origin) |e| dt``: the one home.
+
+    Two quantities of the package are this integral, and differ on purpose:
+
+    - the *run metric* ``itae_mrad_s2`` of :func:`compute_metrics` (and of the compiled
+      :func:`accumulate`, which sums the same terms per sample): ``rule="rectangle"``,
+      ``t_origin = 0`` (the run's start), every sample of the run;
+    - the *tuning cost's ITAE term* of :func:`hasctl.tuning.cost.tracking_cost`:
+      ``rule="trapezoid"``, ``t_origin`` = the scenario start (or the caller's), over the
+      cost window only.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times [s], increasing.
+    abs_error : array_like, shape (..., n)
+        ``|e|`` at the samples [mrad] (a batch along the leading axes).
+    rule : {"rectangle", "trapezoid"}
+        ``"rectangle"``: ``sum (t_k - t_origin) |e_k| dt`` (left rectangles of width ``dt``);
+        ``"trapezoid"``: the trapezoidal rule on the samples of ``(t - t_origin) |e|``.
+    t_origin : float
+        Time origin of the weight [s].
+    dt : float, optional
+        Rectangle width [s] (``"rectangle"`` only; default ``t[1] - t[0]``).
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        ITAE [mrad s^2] for ``|e|`` in [mrad].
+    """
+    t = np.asarray(t, dtype=float)
+    weighted = (t - t_origin) * np.asarray(abs_error, dtype=float)
+    if rule == "trapezoid":
+        return trapezoid(weighted, t)
+    if rule != "rectangle":
+        raise ValueError(f"itae: rule = {rule!r}; allowed 'rectangle', 'trapezoid'")
+    step = float(t[1] - t[0]) if dt is None else dt
+    return np.sum(weighted, axis=-1) * step
+
+
 def _rms(x):
     return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
 
@@ -324,7 +386,7 @@ def compute_metrics(t: np.ndarray, theta_ref: np.ndarray, theta_c: np.ndarray, f
         "sync_error_max_um": _max(sync),
         "sync_error_rms_um": _rms(sync),
         "iae_mrad_s": float(np.sum(np.abs(e)) * dt_log),
-        "itae_mrad_s2": float(np.sum(t * np.abs(e)) * dt_log),
+        "itae_mrad_s2": float(itae(t, np.abs(e), rule="rectangle", dt=dt_log)),
         "effort_sha_rms_A": _rms(u_sv),
         "effort_ema_rms_V": _rms(u_m),
         "effort_sha_max_A": _max(u_sv),

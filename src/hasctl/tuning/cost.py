@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten
+from ..simulation.metrics import itae as _itae
+from ..simulation.metrics import trapezoid as _trapezoid
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -98,10 +100,12 @@ def tracking_cost(t: ArrayLike, theta_ref: ArrayLike, theta_c: ArrayLike, f_figh
     Notes
     -----
     ``ITAE = int (t - t0) |e(t)| dt`` with ``e = 1e3 (theta_ref - theta_c)`` [mrad], in
-    [mrad s^2]; ``IAF = int |F_fight| dt / 1e3`` in [kN s]. Both integrals use the
-    trapezoidal rule on the samples of the integrand (error O(h^2) for smooth signals;
-    sample finely enough that ``|e|`` and ``|F_fight|`` are resolved). The force-fight
-    weight has to be chosen per scenario; state it (and the scenario) in the
+    [mrad s^2]; ``IAF = int |F_fight| dt / 1e3`` in [kN s]. The ITAE is the *tuning cost's
+    ITAE term* of :func:`hasctl.simulation.metrics.itae` (trapezoidal, weighted from
+    ``t_origin``; not the run metric ``itae_mrad_s2``, rectangles from t = 0). Both
+    integrals use the trapezoidal rule on the samples of the integrand (error O(h^2) for
+    smooth signals; sample finely enough that ``|e|`` and ``|F_fight|`` are resolved). The
+    force-fight weight has to be chosen per scenario; state it (and the scenario) in the
     ``cost_definition`` metadata of a tuned gain file (:data:`COST_DEFINITION`).
     """
     t = np.asarray(t, dtype=float)
@@ -162,7 +166,7 @@ def tracking_cost(t: ArrayLike, theta_ref: ArrayLike, theta_c: ArrayLike, f_figh
     # rows flagged `bad` may produce nan/inf arithmetic here; they are set to +inf below
     with np.errstate(invalid="ignore", over="ignore"):
         err = 1e3 * np.abs(sig["theta_ref"][..., mask] - sig["theta_c"][..., mask])  # [mrad]
-        itae = _trapezoid((tw - t0) * err, tw)  # [mrad s^2]
+        itae = _itae(tw, err, rule="trapezoid", t_origin=t0)  # [mrad s^2], the cost's ITAE
         iaf = _trapezoid(np.abs(sig["f_fight"][..., mask]) / 1e3, tw)  # [kN s]
         itae = np.broadcast_to(itae, shape[:-1]).astype(float)
         iaf = np.broadcast_to(iaf, shape[:-1]).astype(float)
@@ -175,11 +179,6 @@ def tracking_cost(t: ArrayLike, theta_ref: ArrayLike, theta_c: ArrayLike, f_figh
     if return_terms:
         return {"cost": cost, "itae_mrad_s2": itae, "iaf_kN_s": iaf}
     return cost
-
-
-def _trapezoid(y, x):
-    """Trapezoidal rule along the last axis (numpy 1.26 and 2.x alike)."""
-    return 0.5 * np.sum((y[..., 1:] + y[..., :-1]) * np.diff(x), axis=-1)
 
 
 def _finite(name, v, unit):
