@@ -111,16 +111,15 @@ def feedforward_filters(w: ArrayLike, params: HASParameters = TABLE5,
     options = options or PlantOptions()
     s = 1j * np.asarray(w, dtype=float)
     sh, em, su = params.sha, params.ema, params.surface
-    k_tot = sh.connection_stiffness + em.connection_stiffness
+    share_s, share_m = params.load_shares
     load = su.equivalent_mass * s ** 2 + su.aero_stiffness  # [N/m] total surface load
-    f_s = sh.connection_stiffness / k_tot * load
-    f_m = em.connection_stiffness / k_tot * load
-    k_ce = sh.flow_pressure_gain + sh.leakage
+    f_s = share_s * load
+    f_m = share_m * load
     p_f = (sh.piston_mass * s ** 2 + sh.damping * s + f_s) / sh.piston_area
-    ff_sha = (sh.piston_area * s + (sh.chamber_volume / (4 * sh.bulk_modulus) * s + k_ce) * p_f
+    ff_sha = (sh.piston_area * s + (sh.hydraulic_compliance * s + sh.total_flow_pressure) * p_f
               ) / (sh.valve_gain * sh.flow_gain)
     n_kin, n_force = options.ema_ratios(em)
-    i_ff = (em.rotor_inertia * n_kin * s ** 2 + em.damping * n_kin * s + f_m / n_force
+    i_ff = (options.ema_inertia(em) * s ** 2 + em.damping * n_kin * s + f_m / n_force
             ) / em.torque_constant
     ff_ema = (em.inductance * s + em.resistance) * i_ff + em.back_emf_constant * n_kin * s
     return ff_sha, ff_ema

@@ -87,12 +87,9 @@ def ff_ema(v: float, a: float, j: float, f: float, df: float, d: np.ndarray) -> 
 
     Parameters
     ----------
-    v, a, j : float
-        Trajectory velocity [m/s], acceleration [m/s^2], jerk [m/s^3].
-    f, df : float
-        EMA load force [N] and its rate [N/s].
-    d : ndarray
-        Packed design model.
+    v, a, j, f, df, d
+        As for :func:`ff_sha` (trajectory [m/s, m/s^2, m/s^3], design model), with
+        ``f, df`` the EMA's load force [N] and its rate [N/s].
 
     Returns
     -------

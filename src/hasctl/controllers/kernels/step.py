@@ -146,6 +146,17 @@ def _range(cp, i, kq):
 
 
 @njit(inline="always")
+def _store_gains(out, i, k0, k1, k2, k3, k4, k5):
+    """The six gains of one sample (SHA P, I, D, EMA P, I, D) into ``out[i:i + 6]``."""
+    out[i] = k0
+    out[i + 1] = k1
+    out[i + 2] = k2
+    out[i + 3] = k3
+    out[i + 4] = k4
+    out[i + 5] = k5
+
+
+@njit(inline="always")
 def position_errors(x_r: float, y: np.ndarray, cp: np.ndarray, cs: np.ndarray
                     ) -> tuple[float, float]:
     """The position errors ``(e_s, e_m)`` [m] of the sample :func:`controller_step` is about
@@ -258,20 +269,13 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
         u1 = lti_output(cp, C_LTI_S, cs, e_s, y[IY_FS], y[IY_VS])
         g_sp = g_si = g_sd = 0.0
         if fuzzy:
-            out[O_FZ0] = 0.0
-            out[O_FZ0 + 1] = 0.0
+            out[O_FZ0:O_FZ0 + 2] = 0.0
     if lti_m:
         u2 = lti_output(cp, C_LTI_M, cs, e_m, y[IY_FM], y[IY_VM])
         g_mp = g_mi = g_md = 0.0
         if fuzzy:
-            out[O_FZ0 + 2] = 0.0
-            out[O_FZ0 + 3] = 0.0
-    out[O_GAIN0] = g_sp
-    out[O_GAIN0 + 1] = g_si
-    out[O_GAIN0 + 2] = g_sd
-    out[O_GAIN0 + 3] = g_mp
-    out[O_GAIN0 + 4] = g_mi
-    out[O_GAIN0 + 5] = g_md
+            out[O_FZ0 + 2:O_FZ0 + 4] = 0.0
+    _store_gains(out, O_GAIN0, g_sp, g_si, g_sd, g_mp, g_mi, g_md)
     out[O_U1] = u1
     out[O_U2] = u2
 
@@ -322,10 +326,7 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
         elif fuzzy:
             k6, k7, k8 = cs[S_KQ + 6], cs[S_KQ + 7], cs[S_KQ + 8]
             k9, k10, k11 = cs[S_KQ + 9], cs[S_KQ + 10], cs[S_KQ + 11]
-            out[O_FZ0 + 4] = 0.0
-            out[O_FZ0 + 5] = 0.0
-            out[O_FZ0 + 6] = 0.0
-            out[O_FZ0 + 7] = 0.0
+            out[O_FZ0 + 4:O_FZ0 + 8] = 0.0
         else:      # mid-range (K' = 0.5) without scheduling
             k6 = k7 = k8 = k9 = k10 = k11 = 0.5
         gf0, gf1, gf2 = _range(cp, C_F0, k6), _range(cp, C_F0 + 2, k7), \
@@ -341,20 +342,13 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
             u11 = lti_output(cp, C_LTI_FS, cs, e_fs, 0.0, 0.0)
             gf0 = gf1 = gf2 = 0.0
             if fuzzy:
-                out[O_FZ0 + 4] = 0.0
-                out[O_FZ0 + 5] = 0.0
+                out[O_FZ0 + 4:O_FZ0 + 6] = 0.0
         if lti_fm:
             u21 = lti_output(cp, C_LTI_FM, cs, e_fm, 0.0, 0.0)
             gf3 = gf4 = gf5 = 0.0
             if fuzzy:
-                out[O_FZ0 + 6] = 0.0
-                out[O_FZ0 + 7] = 0.0
-        out[O_GAIN_F] = gf0
-        out[O_GAIN_F + 1] = gf1
-        out[O_GAIN_F + 2] = gf2
-        out[O_GAIN_F + 3] = gf3
-        out[O_GAIN_F + 4] = gf4
-        out[O_GAIN_F + 5] = gf5
+                out[O_FZ0 + 6:O_FZ0 + 8] = 0.0
+        _store_gains(out, O_GAIN_F, gf0, gf1, gf2, gf3, gf4, gf5)
         out[O_U11] = u11
         out[O_U21] = u21
 

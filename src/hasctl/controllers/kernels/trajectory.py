@@ -108,10 +108,8 @@ def trajectory_step(x0: float, v0: float, x_r: float, dt: float, dt6: float, kv:
         Command [m] held over the sample.
     dt, dt6 : float
         Sample period and ``dt / 6`` [s].
-    kv, ka : float
-        Gains :func:`trajectory_gains` [1/s, rad/s].
-    vm, am : float
-        Velocity [m/s] and acceleration [m/s^2] limits.
+    kv, ka, vm, am : float
+        Gains [1/s, rad/s] and limits [m/s, m/s^2], as for :func:`sample_jerk`.
 
     Returns
     -------
