@@ -153,10 +153,6 @@ def _check_pair(faulted, healthy):
                              "design model and controller with only the fault removed")
 
 
-def _peak(x) -> float:
-    return float(np.max(np.abs(x))) if x.size else float("nan")
-
-
 def fault_metrics(faulted: SimulationResult, healthy: SimulationResult) -> dict:
     """The fault metrics of the module docstring from a pair of runs.
 
@@ -170,6 +166,7 @@ def fault_metrics(faulted: SimulationResult, healthy: SimulationResult) -> dict:
     dict
         Metric name -> value ([mrad], [kN], [s]; None where the module docstring says).
     """
+    from ..simulation.metrics import peak_abs as _peak
     _check_pair(faulted, healthy)
     assert faulted.scenario.fault is not None  # for the type checker: _check_pair refused None
     t = faulted.t

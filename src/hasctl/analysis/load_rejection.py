@@ -160,17 +160,13 @@ def induced_response(loaded: SimulationResult, unloaded: SimulationResult) -> di
             "load_region": load_region(t, loaded.scenario.load.start_time)}
 
 
-def _peak(x):
-    return float(np.max(np.abs(x))) if x.size else float("nan")
-
-
 def induced_metrics(loaded: SimulationResult, unloaded: SimulationResult) -> dict:
     """The load-induced metrics of the module docstring from a pair of runs.
 
     Parameters
     ----------
     loaded, unloaded : SimulationResult
-        A pair (:func:`run_pair`), both logged at every sample.
+        As for :func:`induced_response`.
 
     Returns
     -------
@@ -178,6 +174,7 @@ def induced_metrics(loaded: SimulationResult, unloaded: SimulationResult) -> dic
         ``load_induced_deviation_mrad`` [mrad], ``load_induced_force_fight_peak_kN`` [kN];
         NaN for an empty load region (as the run's metrics).
     """
+    from ..simulation.metrics import peak_abs as _peak
     d = induced_response(loaded, unloaded)
     m = d["load_region"]
     return {"load_induced_deviation_mrad": _peak(d["theta_c"][m]),

@@ -94,7 +94,7 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 __all__ = ["compute_metrics", "accumulate", "finish_metrics", "new_accumulators", "load_region",
-           "itae", "trapezoid"]
+           "itae", "trapezoid", "peak_abs"]
 
 
 def new_accumulators() -> np.ndarray:
@@ -325,8 +325,23 @@ def _rms(x):
     return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
 
 
-def _max(x):
+def peak_abs(x: np.ndarray) -> float:
+    """Largest ``|x|`` of the samples, NaN for none: every peak metric's one rule.
+
+    Parameters
+    ----------
+    x : ndarray
+        Samples [any unit], e.g. one region of a run's error [mrad].
+
+    Returns
+    -------
+    float
+        ``max |x|`` [unit of x]; NaN for an empty region.
+    """
     return float(np.max(np.abs(x))) if x.size else float("nan")
+
+
+_max = peak_abs
 
 
 def compute_metrics(t: np.ndarray, theta_ref: np.ndarray, theta_c: np.ndarray, f_fight: np.ndarray,
