@@ -1,9 +1,10 @@
 """Requirement check of the loops' stability margins.
 
-Default limits: gain margin >= 6 dB and phase margin >= 45 deg, the classic
-flight-control guidance (MIL-F-9490D, 1975, section 3.1.3.6; its successor
-SAE AS94900). Both thresholds are configurable (:class:`Requirements`); a
-loop also fails when its closed loop is unstable, whatever its margins.
+Default limits (their one home: :mod:`hasctl.requirement_limits`): gain margin >= 6 dB
+and phase margin >= 45 deg, the classic flight-control guidance (MIL-F-9490D, 1975,
+section 3.1.3.6; its successor SAE AS94900). Both thresholds are configurable
+(:class:`Requirements`); a loop also fails when its closed loop is unstable, whatever
+its margins.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import check_real
+from ..requirement_limits import GAIN_MARGIN_DB, PHASE_MARGIN_DEG, SAMPLE_TIME_S, SOURCE
 from .margins import LoopMargins
 
 __all__ = ["Requirements", "RequirementCheck", "check_requirements", "DEFAULT_REQUIREMENTS"]
@@ -41,10 +43,10 @@ class Requirements:
         validated; docs/tuning.md).
     """
 
-    gain_margin_db: float = 6.0
-    phase_margin_deg: float = 45.0
-    source: str = "MIL-F-9490D / SAE AS94900 guidance (configurable)"
-    sample_time_s: float | None = 1e-4
+    gain_margin_db: float = GAIN_MARGIN_DB
+    phase_margin_deg: float = PHASE_MARGIN_DEG
+    source: str = SOURCE
+    sample_time_s: float | None = SAMPLE_TIME_S
 
     def __post_init__(self):
         object.__setattr__(self, "gain_margin_db", check_real(

@@ -7,6 +7,7 @@ import dataclasses
 from typing import TYPE_CHECKING
 
 from ..errors import check_int, check_real
+from ..requirement_limits import GAIN_MARGIN_DB, PHASE_MARGIN_DEG
 from ..simulation.scenarios import get_scenario
 
 if TYPE_CHECKING:
@@ -74,8 +75,8 @@ class TuneSettings:
     seed: int = 1576
     patience: int = 8
     tol: float = 1e-4
-    gain_margin_db: float = 6.0
-    phase_margin_deg: float = 45.0
+    gain_margin_db: float = GAIN_MARGIN_DB
+    phase_margin_deg: float = PHASE_MARGIN_DEG
 
     def __post_init__(self):
         object.__setattr__(self, "n_particles",
