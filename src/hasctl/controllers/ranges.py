@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten
-from .gains import HAND_TUNED, GainSet, PIDGains
+from .gains import HAND_TUNED, GainSet, PIDGains, gain_unit
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -26,8 +26,7 @@ __all__ = ["GainRanges", "DEFAULT_RANGES", "ranges_around", "KPRIME_UNIVERSE"]
 KPRIME_UNIVERSE = (0.1, 1.15)
 """Output universe of the normalised gain ``K'`` [-] (Table 2)."""
 
-_FIELDS = {"sha_kp": "A/m", "sha_ki": "A/(m*s)", "sha_kd": "A*s/m",
-           "ema_kp": "V/m", "ema_ki": "V/(m*s)", "ema_kd": "V*s/m"}
+_FIELDS = {f"{a}_{t}": gain_unit(a, t) for a in ("sha", "ema") for t in ("kp", "ki", "kd")}
 
 
 @dataclass(frozen=True)

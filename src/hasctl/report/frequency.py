@@ -19,7 +19,7 @@ from ..analysis.feedforward_benefit import EVAL_FREQUENCIES_RAD_S
 from ..analysis.linear_study import RESULT_KEYS, LinearStudy, linear_study
 from ..analysis.requirements import DEFAULT_REQUIREMENTS, Requirements
 from ..analysis.sensitivity import METRIC_LABELS, METRICS
-from ..controllers.gains import GainSet
+from ..controllers.gains import GainSet, gain_unit
 from ..controllers.tuned import DEFAULT_GAINS
 from ..fs import output_folder
 from ..parameters import TABLE5, HASParameters
@@ -291,8 +291,10 @@ def render_frequency_report(study: LinearStudy, folder: str | Path) -> dict:
              f"Parameter set: {params.name}. Gains: {gains.name} ({gains.source}). "
              f"Linear model of Eq. 4-15 (corrected, docs/model.md), continuous time, SI "
              f"units. {'Quick mode (coarse grids). ' if study.quick else ''}", "",
-             "Gain units: SHA kp [A/m], ki [A/(m s)], kd [A s/m]; EMA kp [V/m], "
-             "ki [V/(m s)], kd [V s/m]; omega_d [rad/s] (see docs/frequency_response.md).", "",
+             "Gain units: " + "; ".join(
+                 f"{a.upper()} " + ", ".join(f"{t} [{gain_unit(a, t).replace('*', ' ')}]"
+                                             for t in ("kp", "ki", "kd")) for a in ("sha", "ema"))
+             + f"; omega_d [{gain_unit('sha', 'omega_d')}] (see docs/frequency_response.md).", "",
              "| loop | kp | ki | kd | omega_d |", "|---|---|---|---|---|"]
     for key in ("sha", "ema"):
         g = getattr(gains, key)

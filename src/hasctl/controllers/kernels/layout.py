@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...errors import ParameterError
+from ..gains import gain_unit
 
 if TYPE_CHECKING:
     from ..strategies import Strategy
@@ -101,8 +102,8 @@ OUTPUT_NAMES = (
 """Controller outputs of one sample (``out``), units in :data:`OUTPUT_UNITS`."""
 OUTPUT_UNITS = (
     "A", "V", "m", "m", "m/s", "m/s^2", "m/s^3", "A", "V", "A", "V", "A", "V",
-    "A/m", "A/(m*s)", "A*s/m", "V/m", "V/(m*s)", "V*s/m",
-    "A/N", "A/(N*s)", "A*s/N", "V/N", "V/(N*s)", "V*s/N", "-", "-",
+    *(gain_unit(a, t, e) for e in ("m", "N") for a in ("sha", "ema") for t in ("kp", "ki", "kd")),
+    "-", "-",
     "-", "-", "-", "-", "-", "-", "-", "-")
 N_OUT = len(OUTPUT_NAMES)
 _O = {n: k for k, n in enumerate(OUTPUT_NAMES)}
