@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ParameterError, SimulationError, one_line, shorten
+from ..metric_lists import LOAD_INDUCED_METRICS
 from ..parameters import TABLE5
 
 if TYPE_CHECKING:
@@ -45,7 +46,7 @@ if TYPE_CHECKING:
 __all__ = ["INDUCED_METRICS", "unloaded_scenario", "run_pair", "induced_response",
            "induced_metrics", "paired_metrics", "PairFailed"]
 
-INDUCED_METRICS = ("load_induced_deviation_mrad", "load_induced_force_fight_peak_kN")
+INDUCED_METRICS = LOAD_INDUCED_METRICS
 """Names of the paired metrics (units in the names: [mrad], [kN])."""
 
 

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..analysis.requirements import DEFAULT_REQUIREMENTS as REQ
+from ..metric_lists import MONTECARLO_METRICS
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -52,9 +53,7 @@ B_BOOT = 1000
 
 QUANTILES = {"p5": 0.05, "p50": 0.50, "p95": 0.95, "p99": 0.99}
 
-HEADLINE = ("initial_force_fight_peak_kN", "load_force_fight_peak_kN",
-            "load_max_deviation_mrad", "tracking_error_rms_before_load_mrad",
-            "force_fight_rms_kN", "effort_sha_max_over_limit")
+HEADLINE = MONTECARLO_METRICS
 """Metrics of the tables, figures, paired differences and worst runs."""
 
 THRESHOLDS = {

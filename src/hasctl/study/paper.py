@@ -8,13 +8,11 @@ derived from it.
 
 from __future__ import annotations
 
+from ..metric_lists import SIX_METRICS
+
 __all__ = ["SIX_METRICS", "CLAIMS", "INDUCED_CLAIMS", "RAW_LOAD_CLAIMS", "PAPER_METRICS",
            "evaluate_claims", "judge_claims"]
 
-SIX_METRICS = ("initial_force_fight_peak_kN", "load_force_fight_peak_kN",
-               "load_max_deviation_mrad", "tracking_error_rms_before_load_mrad",
-               "tracking_error_rms_after_load_mrad", "force_fight_rms_kN")
-"""The metric keys every ``time_domain.<scenario>.<strategy>`` entry of results.json carries."""
 
 CLAIMS = (
     # (id, scenario, metric, paper PID, paper intelligent, statement)
