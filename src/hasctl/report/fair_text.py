@@ -9,8 +9,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ..controllers.tuned import DEFAULT_WEIGHT
+from ..metric_lists import EFFORT_METRICS, HEADLINE_METRICS, LOAD_INDUCED_METRICS
+from ..requirement_limits import GAIN_MARGIN_DB, PHASE_MARGIN_DEG, limits_text
+from ..simulation.scenarios import SCENARIOS
+from ..study.comparison import NOISE_SEED, OUT_OF_SAMPLE
 from ..study.fair import FAIR, STEP_ONLY
-from ..study.paper import SIX_METRICS
+from ..tuning.settings import DEFAULT_SETTINGS, TUNE_SCENARIO
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable
@@ -24,16 +29,7 @@ __all__ = ["HEADLINE_METRICS", "EFFORT_METRICS", "metric_label", "protocol_lines
            "out_of_sample_lines",
            "step_only_lines"]
 
-INDUCED = ("load_induced_deviation_mrad", "load_induced_force_fight_peak_kN")
-HEADLINE_METRICS = SIX_METRICS + INDUCED
-"""Metrics of the headline table (the paper's six and the two load-induced ones)."""
-
-EFFORT_METRICS = ("effort_sha_max_A", "effort_sha_rms_A", "effort_sha_max_over_limit",
-                  "effort_ema_max_V", "effort_ema_rms_V", "effort_ema_max_over_limit",
-                  "motor_current_max_A", "motor_current_rms_A",
-                  "motor_current_max_over_limit", "time_at_limit_isv_s",
-                  "time_at_limit_xsv_s", "time_at_limit_um_s", "time_at_limit_im_s")
-"""Effort and limit metrics (peak against the limit, RMS against heating, time at limits)."""
+INDUCED = LOAD_INDUCED_METRICS
 
 _LABELS = {
     "initial_force_fight_peak_kN": "initial force fight peak [kN]",
@@ -91,26 +87,31 @@ def protocol_lines() -> list[str]:
         "- **Strategies**: `pid` (the paper's baseline, PID on the raw command), `classical` "
         "(the intelligent strategy's trajectory generator and feed-forward with fixed-gain "
         "PIDs, no fuzzy scheduling, no force loop), `intelligent` (all components).",
-        "- **Each at its best, same budget**: the same seeded PSO (16 particles x 24 "
-        "iterations, seed 1576) on the same cost, sum over the step and the dynamic "
-        "scenario (each with the jerk load, cut at 4 s) of ITAE + 1 mrad s/kN x IAF. For "
+        "- **Each at its best, same budget**: the same seeded PSO "
+        f"({DEFAULT_SETTINGS.n_particles} particles x {DEFAULT_SETTINGS.max_iter} "
+        f"iterations, seed {DEFAULT_SETTINGS.seed}) on the same cost, sum over the step and "
+        f"the dynamic scenario (each with the jerk load, cut at {TUNE_SCENARIO.duration:g} s) "
+        f"of ITAE + {DEFAULT_WEIGHT:g} mrad s/kN x IAF. For "
         "the trajectory strategies omega_tr and zeta_tr are design variables, omega_tr "
         "bounded by what both actuators can follow (rate authority, the feed-forward's "
         "current and voltage demand on the step, the slower loop's bandwidth). Tuning "
         "order pid -> classical -> intelligent; the intelligent ranges are centred on the "
         "tuned classical gains (a head start the others do not have).",
-        "- **One robustness standard**: every candidate must keep GM >= 6 dB and PM >= 45 "
-        "deg in both loops (broken at u_sv and at u_m) at every frozen gain set it can "
-        "reach (for the scheduled strategy: the ranges through the scheduler's whole "
-        "output universe, corners, centre and interior points, force loops included).",
+        f"- **One robustness standard**: every candidate must keep GM >= {GAIN_MARGIN_DB:g} "
+        f"dB and PM >= {PHASE_MARGIN_DEG:g} deg in both loops (broken at u_sv and at u_m) "
+        "at every frozen gain set it can reach (for the scheduled strategy: the ranges "
+        "through the scheduler's whole output universe, corners, centre and interior "
+        "points, force loops included).",
         "- **Load rejection apart from tracking**: the load-induced metrics compare each "
         "run with a paired run without the load.",
         "- **Meaningful**: a difference between two strategies is called meaningful only "
         "when it exceeds the change of that metric between the fair and the step-only "
         "tuning of either strategy (how much the tuning protocol alone moves it).",
-        "- **Out of sample**: the multisine command (0.5, 1, 2 Hz); **imperfect models**: "
+        f"- **Out of sample**: the {OUT_OF_SAMPLE} command ("
+        f"{', '.join(f'{f:g}' for f in SCENARIOS[OUT_OF_SAMPLE].command.frequencies)} Hz); "
+        "**imperfect models**: "
         "seven mismatch cases, controller on the nominal model; **sensors**: typical LVDT "
-        "and load-cell noise and 16-bit quantisation (seed 1576).", ""]
+        f"and load-cell noise and 16-bit quantisation (seed {NOISE_SEED}).", ""]
 
 
 def scenario_tables(comp: ComparisonResult, metrics: Iterable[str], heading: str = "###",
@@ -189,7 +190,7 @@ def robustness_lines(table: dict, keys: Iterable[str], title: str = "### Worst-c
     """
     lines = [title, "", "| strategy | gain sets | SHA GM [dB] | SHA PM [deg] | SHA Ms | "
              "EMA GM [dB] | EMA PM [deg] | EMA Ms | stable everywhere | "
-             "meets 6 dB / 45 deg everywhere |", "|---|" + "---|" * 9]
+             f"meets {limits_text()} everywhere |", "|---|" + "---|" * 9]
     for k in keys:
         r = table[k]
         lines.append(

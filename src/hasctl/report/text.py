@@ -4,10 +4,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..controllers.gains import gain_unit
 from ..controllers.tuned import WEIGHTS
+from ..simulation.scenarios import SCENARIOS
 from ..study.comparison import ABLATION, LOAD_FACTORS
 from ..study.paper import SIX_METRICS, evaluate_claims
 from ..tuning.problems import INTELLIGENT_SPACE, PID_FACTOR
+from ..tuning.settings import TUNE_SCENARIO
 from . import fair_text
 
 if TYPE_CHECKING:
@@ -15,9 +18,23 @@ if TYPE_CHECKING:
 
 __all__ = ["claims_table", "time_domain_lines", "readme_lines", "EXPLANATIONS"]
 
+_STEP = SCENARIOS["step"]
+_DYNAMIC = SCENARIOS["dynamic"]
+
+
+def _mrad(angle_rad: float) -> str:
+    return f"{angle_rad * 1e3:g} mrad"
+
+
+def _unit(actuator: str, term: str) -> str:
+    """A position-loop gain unit as the text writes it (``A/(m s)``)."""
+    return gain_unit(actuator, term).replace("*", " ")
+
+
 EXPLANATIONS = {
     "step_initial_ff": (
-        "The PID loops see the raw 30 mrad step, so both actuators are driven hard at once "
+        f"The PID loops see the raw {_mrad(_STEP.command.amplitude)} step, so both actuators "
+        "are driven hard at once "
         "and their different dynamics (SHA ~ first order in current, EMA through the motor "
         "inertia and inductance) open a position gap; the trajectory generator and the "
         "model-inversion feed-forward make both follow the same smooth reference."),
@@ -31,19 +48,22 @@ EXPLANATIONS = {
         "loops. Both strategies use PID position loops of similar strength (the intelligent "
         "ranges are centred on the tuned PID gains); the fuzzy scheduling raises the gains "
         "only while the error is large, the trajectory and feed-forward do not act on the "
-        "load at all. The load size is ours (3.5 kN, sized for ~3 mrad with the hand-tuned "
+        f"load at all. The load size is ours ({_STEP.load.amplitude / 1e3:g} kN, sized for "
+        "~3 mrad with the hand-tuned "
         "PID), so the absolute numbers are not the paper's."),
     "step_err_before": (
         "Measured against the raw command (as the paper's Fig. 7): the intelligent strategy "
         "follows the trajectory generator, which deliberately rounds the step (omega_tr, "
         "zeta_tr are ours); that lag counts as tracking error before the load. The PID on "
-        "the raw step reaches 30 mrad faster. The paper's figure shows the opposite; with "
+        f"the raw step reaches {_mrad(_STEP.command.amplitude)} faster. The paper's figure "
+        "shows the opposite; with "
         "the trajectory as reference the intelligent error would be smaller."),
     "step_err_after": (
         "After the load onset the error is the load deviation and its recovery, "
         "a position-loop property as for the maximum deviation."),
     "dyn_err_before": (
-        "For the 1 Hz sine (our choice of the paper's unnamed dynamic signal) the trajectory "
+        f"For the {_DYNAMIC.command.frequency:g} Hz sine (our choice of the paper's unnamed "
+        "dynamic signal) the trajectory "
         "generator's second-order filter (omega_tr, zeta_tr: documented choices, not tuned - "
         "the PSO cost is on the step only) lags the raw command; the feed-forward makes the "
         "surface follow the *trajectory*, not the command, so the generator's own lag stays in "
@@ -102,7 +122,8 @@ def _tuning_lines(tuning, figs) -> list[str]:
     lines = ["## How much tuning each side got", "",
              "Every side was tuned by the same seeded constriction PSO (Clerc & Kennedy 2002) "
              "on the same cost (sum over the step and the dynamic scenario, each with the jerk "
-             "load and cut at 4 s, of ITAE of surface tracking + weight x integral |F_fight|, "
+             f"load and cut at {TUNE_SCENARIO.duration:g} s, of ITAE of surface tracking + "
+             "weight x integral |F_fight|, "
              f"weight {tuning['weight_default']:g} mrad s/kN) with the same swarm budget and "
              "under the same robustness constraint. Costs below are recomputed in this run "
              "[mrad s^2].", "",
@@ -163,12 +184,15 @@ def time_domain_lines(comp: ComparisonResult, claims: list[dict], tuning: dict, 
     lines = ["# Time-domain comparison: pid, classical and intelligent, each at its best", "",
              "Paper: Ur Rehman et al., Mathematics 2023, 11, 1576, Section 5 (Figures 6-11). "
              "Nonlinear plant (corrected Eq. 4-15, limits on), sampled-data controllers at "
-             f"{sc['step'].sample_rate:g} Hz. Step: 30 mrad at t = 0; dynamic: 30 mrad 1 Hz "
+             f"{sc['step'].sample_rate:g} Hz. Step: {_mrad(sc['step'].command.amplitude)} at "
+             f"t = {sc['step'].command.start_time:g}; dynamic: "
+             f"{_mrad(sc['dynamic'].command.amplitude)} {sc['dynamic'].command.frequency:g} Hz "
              f"sine; jerk load {sc['step'].load.amplitude / 1e3:g} kN at "
              f"{sc['step'].load.start_time:g} s for {sc['step'].load.hold_time:g} s "
              "(docs/assumptions.md).", ""]
     if quick:
-        lines += ["**Quick mode**: 3-s runs with a 0.3-s load hold; numbers are not the "
+        lines += [f"**Quick mode**: {sc['step'].duration:g}-s runs with a "
+                  f"{sc['step'].load.hold_time:g}-s load hold; numbers are not the "
                   "default report's.", ""]
     lines += fair_text.protocol_lines()
     if comp.verdicts:
@@ -360,7 +384,7 @@ def readme_lines(model: dict, results: dict, comp: ComparisonResult, claims: lis
               "git revision", ""]
     g = results["gains"]
     lines += [f"PID baseline gains ({results['gains_source']}): "
-              f"SHA kp {g['sha']['kp']:.4g} A/m, ki {g['sha']['ki']:.4g} A/(m s), "
-              f"kd {g['sha']['kd']:.4g} A s/m; EMA kp {g['ema']['kp']:.4g} V/m, "
-              f"ki {g['ema']['ki']:.4g} V/(m s), kd {g['ema']['kd']:.4g} V s/m.", ""]
+              + "; ".join(f"{a.upper()} " + ", ".join(
+                  f"{t} {g[a][t]:.4g} {_unit(a, t)}" for t in ("kp", "ki", "kd"))
+                  for a in ("sha", "ema")) + ".", ""]
     return lines
