@@ -36,6 +36,8 @@ __all__ = [
     "FAULT_PARAMETERS",
     "load_parameters",
     "parameters_from_dict",
+    "split_parameter_path",
+    "parameter_keyword",
 ]
 
 TABLE5_CITATION = (
@@ -47,6 +49,54 @@ TABLE5_CITATION = (
 POS = "positive"      # > 0
 NONNEG = "nonneg"     # >= 0
 EFF = "efficiency"    # (0, 1]
+
+
+def split_parameter_path(path: str) -> tuple[str, str]:
+    """``"sha.bulk_modulus"`` -> ``("sha", "bulk_modulus")``: the one reading of a path.
+
+    A parameter's canonical name is its dotted path ``section.field`` (TOML tables, error
+    messages, Monte Carlo columns); :meth:`HASParameters.replace` takes the same path as
+    the keyword ``section__field`` (:func:`parameter_keyword`), also read here.
+
+    Parameters
+    ----------
+    path : str
+        ``"section.field"`` or ``"section__field"`` (e.g. ``"sha.bulk_modulus"`` [Pa]).
+
+    Returns
+    -------
+    (str, str)
+        Section and field name (not checked against the dataclasses).
+
+    Raises
+    ------
+    ParameterError
+        Neither separator in ``path``.
+    """
+    for sep in (".", "__"):
+        section, found, name = path.partition(sep)
+        if found and section and name:
+            return section, name
+    raise ParameterError(f"parameter path '{path}' must be written section.field (or "
+                         "section__field as a keyword), e.g. sha.bulk_modulus")
+
+
+def parameter_keyword(path: str) -> str:
+    """The keyword of :meth:`HASParameters.replace` for a parameter path.
+
+    Parameters
+    ----------
+    path : str
+        ``"sha.bulk_modulus"`` (or already ``"sha__bulk_modulus"``), a field in SI units
+        (here [Pa]).
+
+    Returns
+    -------
+    str
+        ``"sha__bulk_modulus"``.
+    """
+    section, name = split_parameter_path(path)
+    return f"{section}__{name}"
 
 
 def _f(unit: str, doc: str, rule: str = POS, default=None, symbol: str = ""):
@@ -318,7 +368,7 @@ def check_derived(params) -> None:
         if v is not None and math.isfinite(v) and abs(v) >= _NORMAL_MIN:
             continue
         culprit = max(fields, key=lambda q: _decades_from_default(params, q))
-        sec, fname = culprit.split(".")
+        sec, fname = split_parameter_path(culprit)
         section = getattr(params, sec)
         fdef = {f.name: f for f in dataclasses.fields(section)}[fname]
         got = "cannot be computed" if v is None else f"= {v:g} {unit}"
@@ -333,7 +383,7 @@ _NORMAL_MIN = 2.2250738585072014e-308   # smallest normal float64
 
 
 def _decades_from_default(params, qualified: str) -> float:
-    sec, fname = qualified.split(".")
+    sec, fname = split_parameter_path(qualified)
     section = getattr(params, sec)
     v = getattr(section, fname)
     defaults: dict[str, Any] = {f.name: f.default for f in dataclasses.fields(section)}
@@ -428,13 +478,30 @@ class HASParameters:
             check_text(f"HASParameters.{key}", getattr(self, key))
         check_derived(self)
 
+    def value(self, path: str) -> float:
+        """The value of one parameter by its path.
+
+        Parameters
+        ----------
+        path : str
+            ``"section.field"`` (:func:`split_parameter_path`), e.g. ``"sha.bulk_modulus"``.
+
+        Returns
+        -------
+        float
+            The value in SI units (here [Pa]).
+        """
+        section, name = split_parameter_path(path)
+        return getattr(getattr(self, section), name)
+
     def replace(self, **changes: Any) -> HASParameters:
         """Return a copy with fields changed, written ``section__field=value``.
 
         Parameters
         ----------
         **changes
-            E.g. ``sha__bulk_modulus=6e8`` [Pa], ``surface__inertia=7.0`` [kg m^2].
+            E.g. ``sha__bulk_modulus=6e8`` [Pa], ``surface__inertia=7.0`` [kg m^2]
+            (:func:`parameter_keyword` spells a path ``sha.bulk_modulus`` so).
             ``name`` and ``citation`` may be given directly.
 
         Raises

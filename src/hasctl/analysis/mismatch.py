@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..controllers.design import DesignModel
 from ..errors import ParameterError, SimulationError, shorten, suggest
-from ..parameters import TABLE5, HASParameters
+from ..parameters import TABLE5, HASParameters, parameter_keyword
 from ..plant.options import PlantOptions
 from .perturb import perturbed
 
@@ -76,8 +76,9 @@ class MismatchCase:
 
 
 def _scaled(section: str, field: str, factor: float, label: str) -> HASParameters:
-    value = getattr(getattr(TABLE5, section), field) * factor
-    return TABLE5.replace(name=f"{TABLE5.name} ({label})", **{f"{section}__{field}": value})
+    path = f"{section}.{field}"
+    return TABLE5.replace(name=f"{TABLE5.name} ({label})",
+                          **{parameter_keyword(path): TABLE5.value(path) * factor})
 
 
 AERO_STIFFNESS = 1e6

@@ -53,7 +53,7 @@ import numpy as np
 
 from .._toml import read_toml
 from ..errors import ParameterError, check_real, check_text, shorten, suggest, with_source
-from ..parameters import _SECTIONS, TABLE5, HASParameters
+from ..parameters import _SECTIONS, TABLE5, HASParameters, parameter_keyword, split_parameter_path
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -89,7 +89,7 @@ def parameter_names() -> list[str]:
 
 
 def _field(name: str):
-    sec, _, fname = name.partition(".")
+    sec, fname = split_parameter_path(name)
     cls = _SECTIONS[sec]
     return {f.name: f for f in dataclasses.fields(cls)}[fname]
 
@@ -286,14 +286,14 @@ class Uncertainty:
         ParameterError
             The set is not valid (e.g. a return pressure above the supply pressure).
         """
-        return self.base.replace(**{k.replace(".", "__"): v for k, v in values.items()},
+        return self.base.replace(**{parameter_keyword(k): v for k, v in values.items()},
                                  name=f"{self.base.name} (sampled)")
 
     def to_dict(self) -> dict:
         """TOML-ready nested table (``{"sha": {"bulk_modulus": {...}}}``)."""
         out: dict = {}
         for d in self.distributions:
-            sec, _, f = d.name.partition(".")
+            sec, f = split_parameter_path(d.name)
             out.setdefault(sec, {})[f] = d.to_dict()
         return out
 
@@ -391,8 +391,7 @@ def distribution_from_table(name: str, table, base: HASParameters = TABLE5) -> D
         raise ParameterError(f"{name}.unit = {shorten(table['unit'])} is not allowed; allowed: "
                              f"'{unit}' (numbers are in the parameter's SI unit, not converted)")
     reason = check_text(f"{name}.reason", table.get("reason", ""))
-    sec, _, fname = name.partition(".")
-    nominal = getattr(getattr(base, sec), fname)
+    nominal = base.value(name)
     kw = {}
     if kind == "normal":
         mean = _number(name, "mean", table, unit, nominal)
