@@ -192,18 +192,11 @@ def _centroid_chain(w0, w1, w2, w3, w4, tab, r):
         A2, M2 = _seg(w0, w0, 1.0, w0)
         area += h * (A1 + A2)
         mom += h * (a * (A1 + A2) + h * (M1 + M2))
-    dA, dM = _piece(tab[r, 0, 1], tab[r, 1, 1], w0, w1)
-    area += dA
-    mom += dM
-    dA, dM = _piece(tab[r, 1, 1], tab[r, 2, 1], w1, w2)
-    area += dA
-    mom += dM
-    dA, dM = _piece(tab[r, 2, 1], tab[r, 3, 1], w2, w3)
-    area += dA
-    mom += dM
-    dA, dM = _piece(tab[r, 3, 1], tab[r, 4, 1], w3, w4)
-    area += dA
-    mom += dM
+    ws = (w0, w1, w2, w3, w4)
+    for k in range(4):            # the inner pieces [b_k, b_k+1]
+        dA, dM = _piece(tab[r, k, 1], tab[r, k + 1, 1], ws[k], ws[k + 1])
+        area += dA
+        mom += dM
     if w4 > 0.0:                  # outer falling edge of B, [b_4, c_4]
         b, c = tab[r, 4, 1], tab[r, 4, 2]
         h = c - b
