@@ -82,18 +82,12 @@ class SensorModel:
 
     def __post_init__(self):
         s = object.__setattr__
-        s(self, "position_noise_rms", check_real(
-            "sensors.position_noise_rms", self.position_noise_rms, "m", low=0.0,
-            low_open=False, high=POSITION_FULL_SCALE))
-        s(self, "force_noise_rms", check_real(
-            "sensors.force_noise_rms", self.force_noise_rms, "N", low=0.0, low_open=False,
-            high=FORCE_FULL_SCALE))
-        s(self, "position_resolution", check_real(
-            "sensors.position_resolution", self.position_resolution, "m", low=0.0,
-            low_open=False, high=POSITION_FULL_SCALE))
-        s(self, "force_resolution", check_real(
-            "sensors.force_resolution", self.force_resolution, "N", low=0.0, low_open=False,
-            high=FORCE_FULL_SCALE))
+        for name, unit, full_scale in (("position_noise_rms", "m", POSITION_FULL_SCALE),
+                                       ("force_noise_rms", "N", FORCE_FULL_SCALE),
+                                       ("position_resolution", "m", POSITION_FULL_SCALE),
+                                       ("force_resolution", "N", FORCE_FULL_SCALE)):
+            s(self, name, check_real(f"sensors.{name}", getattr(self, name), unit, low=0.0,
+                                     low_open=False, high=full_scale))
         s(self, "seed", check_int("sensors.seed", self.seed, low=0, high=_SEED_MAX))
 
     @classmethod
