@@ -270,6 +270,19 @@ def contribution_lines(rows: list) -> list[str]:
                     "the others are within what the tuning protocol alone moves.", ""]
 
 
+def _row(cells: Iterable[str]) -> str:
+    """One markdown table row."""
+    return "| " + " | ".join(cells) + " |"
+
+
+def _header(lead: Iterable[str], metrics: Iterable[str], scenario: str,
+            tail: Iterable[str] = ()) -> list[str]:
+    """Header and rule of a table: the ``lead`` columns, one per metric (labelled for the
+    scenario), the ``tail`` columns."""
+    cols = [*lead, *(metric_label(m, scenario) for m in metrics), *tail]
+    return [_row(cols), "|" + "---|" * len(cols)]
+
+
 def _row_value(row, m):
     if row.get("status", "ok") != "ok":
         return row.get("status")
@@ -301,17 +314,15 @@ def mismatch_lines(mismatch: dict, nominal: dict, metrics: Iterable[str] = HEADL
         return nominal[sc][k] if case == "nominal" else mismatch[case][k][sc]
 
     for sc in nominal:
-        lines += [f"### {sc}", "", "| case | strategy | " +
-                  " | ".join(metric_label(m, sc) for m in metrics) +
-                  " | lower than pid |", "|---|---|" + "---|" * (len(metrics) + 1)]
+        lines += [f"### {sc}", "", *_header(("case", "strategy"), metrics, sc,
+                                            ("lower than pid",))]
         for case in ("nominal", *mismatch):
             for k in FAIR:
                 r, base = row(case, k, sc), row(case, "pid", sc)
                 ok = r.get("status", "ok") == "ok" and base.get("status", "ok") == "ok"
                 held = ("-" if k == "pid" or not ok else
                         f"{sum(r[m] < base[m] for m in metrics)} of {len(metrics)}")
-                lines.append(f"| {case} | {k} | " +
-                             " | ".join(_row_value(r, m) for m in metrics) + f" | {held} |")
+                lines.append(_row([case, k, *(_row_value(r, m) for m in metrics), held]))
         lines.append("")
     return lines
 
@@ -364,16 +375,12 @@ def noise_lines(noise: dict, ideal: dict, metrics: Iterable[str] = HEADLINE_METR
     metrics = tuple(metrics)
     lines = []
     for sc in ideal:
-        lines += [f"### {sc}", "", "| strategy | sensors | " +
-                  " | ".join(metric_label(m, sc) for m in metrics) + " |",
-                  "|---|---|" + "---|" * len(metrics)]
+        lines += [f"### {sc}", "", *_header(("strategy", "sensors"), metrics, sc)]
         for k in FAIR:
             if k not in noise:
                 continue
-            lines.append(f"| {k} | ideal | " +
-                         " | ".join(_f(ideal[sc][k].get(m)) for m in metrics) + " |")
-            lines.append(f"| {k} | typical | " +
-                         " | ".join(_row_value(noise[k][sc], m) for m in metrics) + " |")
+            lines.append(_row([k, "ideal", *(_f(ideal[sc][k].get(m)) for m in metrics)]))
+            lines.append(_row([k, "typical", *(_row_value(noise[k][sc], m) for m in metrics)]))
         lines.append("")
     return lines
 
@@ -430,12 +437,10 @@ def out_of_sample_lines(oos: dict, metrics: Iterable[str] = HEADLINE_METRICS) ->
     scen = sorted({sc for v in oos.values() for sc in v})
     lines = []
     for sc in scen:
-        lines += ["| strategy | " + " | ".join(metric_label(m, sc) for m in metrics) + " |",
-                  "|---|" + "---|" * len(metrics)]
+        lines += _header(("strategy",), metrics, sc)
         for k in FAIR:
             if k in oos:
-                lines.append(f"| {k} | " + " | ".join(_row_value(oos[k][sc], m)
-                                                      for m in metrics) + " |")
+                lines.append(_row([k, *(_row_value(oos[k][sc], m) for m in metrics)]))
         lines.append("")
     return lines
 
@@ -455,14 +460,12 @@ def step_only_lines(comp: ComparisonResult) -> list[str]:
     """
     lines = []
     for sc, row in comp.step_only.items():
-        lines += [f"#### {sc}", "", "| strategy | tuning | " +
-                  " | ".join(metric_label(m, sc) for m in HEADLINE_METRICS) + " |",
-                  "|---|---|" + "---|" * len(HEADLINE_METRICS)]
+        lines += [f"#### {sc}", "", *_header(("strategy", "tuning"), HEADLINE_METRICS, sc)]
         for k in FAIR:
-            lines.append(f"| {k} | fair | " + " | ".join(
-                _f(comp.time_domain[sc][k].get(m)) for m in HEADLINE_METRICS) + " |")
-            lines.append(f"| {k} | step-only (`{STEP_ONLY[k]}`) | " + " | ".join(
-                _row_value(row[k], m) for m in HEADLINE_METRICS) + " |")
+            lines.append(_row([k, "fair", *(_f(comp.time_domain[sc][k].get(m))
+                                            for m in HEADLINE_METRICS)]))
+            lines.append(_row([k, f"step-only (`{STEP_ONLY[k]}`)",
+                               *(_row_value(row[k], m) for m in HEADLINE_METRICS)]))
         lines.append("")
     if comp.robustness_step_only:
         lines += robustness_lines(comp.robustness_step_only, FAIR,

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from ..parameters import HASParameters
     from ..simulation.results import SimulationResult
 
-__all__ = ["FAIR", "STEP_ONLY", "CONTRIBUTIONS", "fair_strategies", "step_only_strategies",
+__all__ = ["FAIR", "STEP_ONLY", "CONTRIBUTIONS", "step_only_strategies",
            "paired_results", "paired_table", "pair_spread", "contributions",
            "robustness_table", "scheduler_noise"]
 
@@ -45,22 +45,6 @@ sensitivity row that measures the tuning spread."""
 CONTRIBUTIONS = (("pid", "classical", "trajectory + feed-forward"),
                  ("classical", "intelligent", "fuzzy scheduling + force loops"))
 """(from, to, what the step adds) of the component chain."""
-
-
-def fair_strategies() -> dict:
-    """The three compared strategies with the package's stored (fair-protocol) sets.
-
-    Parameters
-    ----------
-    (none)
-
-    Returns
-    -------
-    dict
-        ``{"pid", "classical", "intelligent"}`` -> Strategy (gains in [A/m], [V/m], ...).
-    """
-    from ..controllers.strategies import get_strategy
-    return {k: get_strategy(k) for k in FAIR}
 
 
 def step_only_strategies() -> dict:
@@ -124,16 +108,8 @@ def paired_table(scenarios: dict, strategies: dict, params: HASParameters = TABL
 
     Parameters
     ----------
-    scenarios : dict
-        name -> Scenario (times [s], load [N]).
-    strategies : dict
-        key -> Strategy.
-    params : HASParameters
-        The simulated plant (SI).
-    executor : object with ``map``, optional
-        For :func:`~hasctl.simulation.simulate_many`.
-    workers : int, optional
-        Worker processes of the default pool.
+    scenarios, strategies, params, executor, workers
+        As for :func:`paired_results` (times [s], load [N], SI plant).
 
     Returns
     -------
