@@ -145,15 +145,23 @@ def _range(cp, i, kq):
     return (cp[i + 1] - lo) * kq + lo
 
 
+# _store_loops writes each pair of loop outputs as out[j], out[j + 1]
+if O_U2 != O_U1 + 1 or O_U21 != O_U11 + 1:  # pragma: no cover - a layout change
+    raise ImportError("controller output layout: u_2 must follow u_1 and u_21 follow u_11")
+
+
 @njit(inline="always")
-def _store_gains(out, i, k0, k1, k2, k3, k4, k5):
-    """The six gains of one sample (SHA P, I, D, EMA P, I, D) into ``out[i:i + 6]``."""
+def _store_loops(out, i, k0, k1, k2, k3, k4, k5, j, u_sha, u_ema):
+    """One pair of loops' sample: the six gains (SHA P, I, D, EMA P, I, D) into
+    ``out[i:i + 6]``, the two loop outputs into ``out[j], out[j + 1]``."""
     out[i] = k0
     out[i + 1] = k1
     out[i + 2] = k2
     out[i + 3] = k3
     out[i + 4] = k4
     out[i + 5] = k5
+    out[j] = u_sha
+    out[j + 1] = u_ema
 
 
 @njit(inline="always")
@@ -275,9 +283,7 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
         g_mp = g_mi = g_md = 0.0
         if fuzzy:
             out[O_FZ0 + 2:O_FZ0 + 4] = 0.0
-    _store_gains(out, O_GAIN0, g_sp, g_si, g_sd, g_mp, g_mi, g_md)
-    out[O_U1] = u1
-    out[O_U2] = u2
+    _store_loops(out, O_GAIN0, g_sp, g_si, g_sd, g_mp, g_mi, g_md, O_U1, u1, u2)
 
     # feed-forward (Eq. 18-19, corrected)
     uff_s = 0.0
@@ -348,9 +354,7 @@ def controller_step(x_r: float, y: np.ndarray, d: np.ndarray, cp: np.ndarray, cs
             gf3 = gf4 = gf5 = 0.0
             if fuzzy:
                 out[O_FZ0 + 6:O_FZ0 + 8] = 0.0
-        _store_gains(out, O_GAIN_F, gf0, gf1, gf2, gf3, gf4, gf5)
-        out[O_U11] = u11
-        out[O_U21] = u21
+        _store_loops(out, O_GAIN_F, gf0, gf1, gf2, gf3, gf4, gf5, O_U11, u11, u21)
 
     u_sv = u1 + uff_s + u11
     u_m = u2 + uff_m + u21
