@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from hasctl.simulation.metrics import compute_metrics, itae, trapezoid
+from hasctl.simulation.metrics import compute_metrics, itae, trapezoid_integral
 from hasctl.tuning.cost import tracking_cost
 
 
@@ -28,7 +28,7 @@ def test_trapezoid_rule_matches_scipy():
     got = itae(t, np.abs(e), rule="trapezoid", t_origin=t[0])
     want = integrate.trapezoid((t - t[0]) * np.abs(e), t, axis=-1)
     np.testing.assert_allclose(got, want, rtol=1e-13)
-    np.testing.assert_allclose(trapezoid(np.abs(e), t), integrate.trapezoid(np.abs(e), t),
+    np.testing.assert_allclose(trapezoid_integral(np.abs(e), t), integrate.trapezoid(np.abs(e), t),
                                rtol=1e-13)
 
 

@@ -94,7 +94,7 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 __all__ = ["compute_metrics", "accumulate", "finish_metrics", "new_accumulators", "load_region",
-           "itae", "trapezoid", "peak_abs"]
+           "itae", "trapezoid_integral", "peak_abs"]
 
 
 def new_accumulators() -> np.ndarray:
@@ -260,7 +260,7 @@ def load_region(t: ArrayLike, t_on: float) -> np.ndarray:
     return np.asarray(t) >= t_on
 
 
-def trapezoid(y: ArrayLike, x: ArrayLike) -> np.ndarray | float:
+def trapezoid_integral(y: ArrayLike, x: ArrayLike) -> np.ndarray | float:
     """Trapezoidal rule along the last axis (numpy 1.26 and 2.x alike).
 
     Parameters
@@ -314,7 +314,7 @@ def itae(t: ArrayLike, abs_error: ArrayLike, *, rule: str, t_origin: float = 0.0
     t = np.asarray(t, dtype=float)
     weighted = (t - t_origin) * np.asarray(abs_error, dtype=float)
     if rule == "trapezoid":
-        return trapezoid(weighted, t)
+        return trapezoid_integral(weighted, t)
     if rule != "rectangle":
         raise ValueError(f"itae: rule = {rule!r}; allowed 'rectangle', 'trapezoid'")
     step = float(t[1] - t[0]) if dt is None else dt

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_real, shorten
 from ..simulation.metrics import itae as _itae
-from ..simulation.metrics import trapezoid as _trapezoid
+from ..simulation.metrics import trapezoid_integral as _trapezoid
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
