@@ -23,8 +23,11 @@ from ..controllers.gains import GainSet, gain_unit
 from ..controllers.tuned import DEFAULT_GAINS
 from ..fs import output_folder
 from ..parameters import TABLE5, HASParameters
+from ..simulation.scenarios import SCENARIOS
 
 __all__ = ["render_frequency_report", "write_frequency_report", "RESULT_KEYS"]
+
+_STEP_RAD = SCENARIOS["step"].command.amplitude  # the step command [rad] (30 mrad)
 
 
 def _fmt(v, spec=".4g"):
@@ -149,7 +152,8 @@ def _response_section(study, figs, tmp, lines):
               f"| step settling time (2 %) | {_fmt(si['SettlingTime'])} s |",
               f"| step overshoot | {_fmt(si['Overshoot'], '.2f')} % |",
               f"| step peak abs F_fight | {d['fight_step_peak_n_per_rad']:.4g} N/rad "
-              f"({d['fight_step_peak_n_per_rad'] * 0.03 / 1e3:.3g} kN for a 30 mrad step) |",
+              f"({d['fight_step_peak_n_per_rad'] * _STEP_RAD / 1e3:.3g} kN for a "
+              f"{_STEP_RAD * 1e3:g} mrad step) |",
               f"| F_fight at end of step ({d['step_horizon_s']:g} s) | "
               f"{d['fight_step_final_n_per_rad']:.4g} N/rad (decays with the slowest "
               "closed-loop pole) |",
