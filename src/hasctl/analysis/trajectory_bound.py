@@ -173,10 +173,8 @@ def loop_bandwidths(params: HASParameters, options: PlantOptions, gains: GainSet
 
     Parameters
     ----------
-    params : HASParameters
-        Parameter set (SI).
-    options : PlantOptions
-        Plant options.
+    params, options : HASParameters, PlantOptions
+        Parameter set (SI) and plant options.
     gains : GainSet
         PID gains [A/m, V/m, ...].
 

@@ -280,6 +280,7 @@ class Uncertainty:
         Returns
         -------
         HASParameters
+            :attr:`base` with the values, named ``"<base> (sampled)"``.
 
         Raises
         ------
@@ -491,6 +492,7 @@ def load_uncertainty(path: str | Path | None = None, base: HASParameters = TABLE
     Returns
     -------
     Uncertainty
+        The file's distributions around ``base`` (its source: the file's path).
 
     Raises
     ------
