@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ParameterError, SimulationError, one_line, shorten
+from ..metric_lists import LOAD_INDUCED_METRICS
 from ..parameters import TABLE5
 
 if TYPE_CHECKING:
@@ -45,7 +46,7 @@ if TYPE_CHECKING:
 __all__ = ["INDUCED_METRICS", "unloaded_scenario", "run_pair", "induced_response",
            "induced_metrics", "paired_metrics", "PairFailed"]
 
-INDUCED_METRICS = ("load_induced_deviation_mrad", "load_induced_force_fight_peak_kN")
+INDUCED_METRICS = LOAD_INDUCED_METRICS
 """Names of the paired metrics (units in the names: [mrad], [kN])."""
 
 
@@ -160,17 +161,13 @@ def induced_response(loaded: SimulationResult, unloaded: SimulationResult) -> di
             "load_region": load_region(t, loaded.scenario.load.start_time)}
 
 
-def _peak(x):
-    return float(np.max(np.abs(x))) if x.size else float("nan")
-
-
 def induced_metrics(loaded: SimulationResult, unloaded: SimulationResult) -> dict:
     """The load-induced metrics of the module docstring from a pair of runs.
 
     Parameters
     ----------
     loaded, unloaded : SimulationResult
-        A pair (:func:`run_pair`), both logged at every sample.
+        As for :func:`induced_response`.
 
     Returns
     -------
@@ -178,6 +175,7 @@ def induced_metrics(loaded: SimulationResult, unloaded: SimulationResult) -> dic
         ``load_induced_deviation_mrad`` [mrad], ``load_induced_force_fight_peak_kN`` [kN];
         NaN for an empty load region (as the run's metrics).
     """
+    from ..simulation.metrics import peak_abs as _peak
     d = induced_response(loaded, unloaded)
     m = d["load_region"]
     return {"load_induced_deviation_mrad": _peak(d["theta_c"][m]),

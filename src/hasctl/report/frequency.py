@@ -19,12 +19,15 @@ from ..analysis.feedforward_benefit import EVAL_FREQUENCIES_RAD_S
 from ..analysis.linear_study import RESULT_KEYS, LinearStudy, linear_study
 from ..analysis.requirements import DEFAULT_REQUIREMENTS, Requirements
 from ..analysis.sensitivity import METRIC_LABELS, METRICS
-from ..controllers.gains import GainSet
+from ..controllers.gains import GainSet, gain_unit
 from ..controllers.tuned import DEFAULT_GAINS
 from ..fs import output_folder
 from ..parameters import TABLE5, HASParameters
+from ..simulation.scenarios import SCENARIOS
 
 __all__ = ["render_frequency_report", "write_frequency_report", "RESULT_KEYS"]
+
+_STEP_RAD = SCENARIOS["step"].command.amplitude  # the step command [rad] (30 mrad)
 
 
 def _fmt(v, spec=".4g"):
@@ -149,7 +152,8 @@ def _response_section(study, figs, tmp, lines):
               f"| step settling time (2 %) | {_fmt(si['SettlingTime'])} s |",
               f"| step overshoot | {_fmt(si['Overshoot'], '.2f')} % |",
               f"| step peak abs F_fight | {d['fight_step_peak_n_per_rad']:.4g} N/rad "
-              f"({d['fight_step_peak_n_per_rad'] * 0.03 / 1e3:.3g} kN for a 30 mrad step) |",
+              f"({d['fight_step_peak_n_per_rad'] * _STEP_RAD / 1e3:.3g} kN for a "
+              f"{_STEP_RAD * 1e3:g} mrad step) |",
               f"| F_fight at end of step ({d['step_horizon_s']:g} s) | "
               f"{d['fight_step_final_n_per_rad']:.4g} N/rad (decays with the slowest "
               "closed-loop pole) |",
@@ -291,8 +295,10 @@ def render_frequency_report(study: LinearStudy, folder: str | Path) -> dict:
              f"Parameter set: {params.name}. Gains: {gains.name} ({gains.source}). "
              f"Linear model of Eq. 4-15 (corrected, docs/model.md), continuous time, SI "
              f"units. {'Quick mode (coarse grids). ' if study.quick else ''}", "",
-             "Gain units: SHA kp [A/m], ki [A/(m s)], kd [A s/m]; EMA kp [V/m], "
-             "ki [V/(m s)], kd [V s/m]; omega_d [rad/s] (see docs/frequency_response.md).", "",
+             "Gain units: " + "; ".join(
+                 f"{a.upper()} " + ", ".join(f"{t} [{gain_unit(a, t).replace('*', ' ')}]"
+                                             for t in ("kp", "ki", "kd")) for a in ("sha", "ema"))
+             + f"; omega_d [{gain_unit('sha', 'omega_d')}] (see docs/frequency_response.md).", "",
              "| loop | kp | ki | kd | omega_d |", "|---|---|---|---|---|"]
     for key in ("sha", "ema"):
         g = getattr(gains, key)
