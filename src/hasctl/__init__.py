@@ -14,6 +14,7 @@ ParameterError, SimulationError, HasctlWarning
     Errors for bad input and failed runs; warnings that do not stop the work.
 """
 
+from ._version import __version__
 from .errors import HasctlWarning, ParameterError, SimulationError
 from .parameters import (
     TABLE5,
@@ -37,8 +38,6 @@ def __getattr__(name):
         import importlib
         return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'hasctl' has no attribute {name!r}")
-
-__version__ = "0.1.0.dev0"
 
 __all__ = [
     "TABLE5",

@@ -152,7 +152,7 @@ def manifest(params: HASParameters, scenarios: dict, strategies: dict, tuning: d
         ``gains``, ``seeds``, ``tuning``, ``quick``, ``command``, ``date``. The revision
         ends in ``-dirty`` when ``src/`` has uncommitted changes.
     """
-    from .. import __version__
+    from .._version import __version__
     return {
         "hasctl_version": __version__, "python": platform.python_version(),
         "platform": platform.platform(),

@@ -125,7 +125,7 @@ def write_tuned_gains(path: str | Path, gain_set: GainSet, result: PSOResult, me
         raise ParameterError(f"write_tuned_gains: parameter_names = {shorten(names)}; allowed a "
                              "list "
                              f"of {s['dim']} strings (one per bound)")
-    from .. import __version__
+    from .._version import __version__
 
     tuning = {
         "seed": s["seed"],
