@@ -36,6 +36,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import HasctlWarning, ParameterError, shorten
+from .loop_signals import CONTROLLER_LOOPS, FORCE_LOOP_SIGNALS, INPUTS, LOOP_SIGNALS
+from .state_space import MINREAL_TOL, minimal_realisation  # noqa: F401  (old path)
+from .state_space import tf_realisation as _tf_realisation
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -50,131 +53,14 @@ __all__ = ["LTIController", "LoopControllers", "lti_controller", "controller_fro
            "minimal_realisation", "INPUTS", "LOOP_SIGNALS", "FORCE_LOOP_SIGNALS",
            "CONTROLLER_KEYS", "CONTROLLER_LOOPS"]
 
-INPUTS = ("e", "F", "v")
-"""Allowed controller inputs, in this order: the loop's position error [m], the loop's own
-measured actuator force [N], the loop's own measured rod velocity [m/s]."""
-LOOP_SIGNALS = {"sha": {"e": "e_s", "F": "F_s", "v": "v_s", "u": "c_sv", "unit": "A"},
-                "ema": {"e": "e_m", "F": "F_m", "v": "v_m", "u": "c_m", "unit": "V"}}
-"""Signal names of each loop's controller in the linear interconnections
-(:mod:`hasctl.analysis.interconnect`) and the unit of its command."""
-FORCE_LOOP_SIGNALS = {"sha_force": {"e": "e_fs", "u": "u_11", "unit": "A",
-                                    "actuator": "sha"},
-                      "ema_force": {"e": "e_fm", "u": "u_21", "unit": "V",
-                                    "actuator": "ema"}}
-"""The force loops an LTI controller may replace the PID of: the name of its input, the force
-error [N] (as :func:`hasctl.controllers.kernels.step.controller_step` defines it), of its
-output and the unit of its command, and the actuator it drives."""
-CONTROLLER_LOOPS = (*LOOP_SIGNALS, *FORCE_LOOP_SIGNALS)
-"""Every loop an :class:`LTIController` may command: ``"sha"``, ``"ema"`` (position),
-``"sha_force"``, ``"ema_force"`` (force)."""
 CONTROLLER_KEYS = ("num", "den", "dt", "ss", "A", "B", "C", "D", "inputs")
 """Keys of a ``[controllers.<loop>]`` table of a strategy TOML."""
-MINREAL_TOL = 1e-9
-"""Relative singular-value threshold [-] below which a direction counts as uncontrollable or
-unobservable in :func:`minimal_realisation` (relative to the balanced matrices' norms)."""
 DT_RTOL = 1e-9
 """Relative tolerance [-] on a discrete controller's ``dt`` against the loop period."""
 
 
 def _tuple2(a):
     return tuple(tuple(float(v) for v in row) for row in np.asarray(a, dtype=float))
-
-
-def _orth_krylov(A, B, tol):
-    """Orthonormal basis of the Krylov space span[B, AB, A^2 B, ...] (block Arnoldi).
-
-    Each new block is orthogonalised twice against the basis and kept where its singular
-    values exceed ``tol`` times the scale of ``A`` and ``B``.
-    """
-    n = A.shape[0]
-    scale = max(np.linalg.norm(A, 2), 1e-300)
-    bnorm = np.linalg.norm(B, 2)
-    if n == 0 or bnorm == 0.0:
-        return np.zeros((n, 0))
-    u, s, _ = np.linalg.svd(B, full_matrices=False)
-    basis = u[:, s > tol * bnorm]
-    block = basis
-    while basis.shape[1] < n and block.shape[1]:
-        w = A @ block / scale
-        for _ in range(2):
-            w = w - basis @ (basis.T @ w)
-        u, s, _ = np.linalg.svd(w, full_matrices=False)
-        block = u[:, s > tol] if s.size else np.zeros((n, 0))
-        if block.shape[1]:
-            basis = np.hstack([basis, block])
-    return basis
-
-
-def minimal_realisation(A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike,
-                        tol: float = MINREAL_TOL
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
-    """Remove the uncontrollable and unobservable states of ``(A, B, C, D)``.
-
-    Parameters
-    ----------
-    A, B, C, D : array_like
-        Realisation, shapes (n, n), (n, m), (p, n), (p, m) (any units; continuous or
-        discrete).
-    tol : float
-        Relative singular-value threshold [-] (:data:`MINREAL_TOL`).
-
-    Returns
-    -------
-    (A, B, C, D, removed) : ndarray x 4, int
-        A minimal realisation with the same transfer function, and how many states were
-        removed.
-
-    Notes
-    -----
-    Orthogonal projections onto the controllable subspace (block Arnoldi on ``(A, B)``)
-    and then onto the observable subspace (on ``(A^T, C^T)``), after a diagonal balancing
-    of ``A`` (:func:`scipy.linalg.matrix_balance`): the SI-scaled controllers span decades.
-    A reduction is kept only if the reduced transfer function equals the given one at test
-    points (relative 1e-6); otherwise the given realisation is returned with 0 removed.
-    Unlike ``control.minreal`` it needs no slycot.
-    """
-    import scipy.linalg
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    C = np.asarray(C, dtype=float)
-    D = np.asarray(D, dtype=float)
-    n = A.shape[0]
-    if n == 0:
-        return A, B, C, D, 0
-    _, (sc, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    T = np.diag(sc)
-    Ti = np.diag(1.0 / sc)
-    Ab, Bb, Cb = Ti @ A @ T, Ti @ B, C @ T
-    V = _orth_krylov(Ab, Bb, tol)
-    Ab, Bb, Cb = V.T @ Ab @ V, V.T @ Bb, Cb @ V
-    W = _orth_krylov(Ab.T, Cb.T, tol)
-    Ab, Bb, Cb = W.T @ Ab @ W, W.T @ Bb, Cb @ W
-    removed = n - Ab.shape[0]
-    if removed == 0 or not _same_response((A, B, C, D), (Ab, Bb, Cb, D)):
-        return A, B, C, D, 0
-    return Ab, Bb, Cb, D, removed
-
-
-def _same_response(full, reduced, rtol=1e-6):
-    """True if two realisations give the same transfer function at test points.
-
-    The guard against a false reduction: a nearly defective ``A`` (a repeated pole, split
-    by rounding) can look rank-deficient to the Krylov test while it is minimal. Test
-    points ``rho (0.3 + 1j)`` for ``rho`` each pole magnitude and 1 (off every pole).
-    """
-    A, B, C, D = full
-    rho = np.abs(np.linalg.eigvals(A))
-    pts = [r * (0.3 + 1j) for r in np.unique(np.concatenate([rho[rho > 0], [1.0]]))]
-
-    def resp(real, z):
-        a, b, c, d = real
-        n = a.shape[0]
-        return c @ np.linalg.solve(z * np.eye(n) - a, b) + d if n else d
-    for z in pts:
-        g1, g2 = resp(full, z), resp(reduced, z)
-        if not np.all(np.abs(g1 - g2) <= rtol * max(np.max(np.abs(g1)), 1e-300)):
-            return False
-    return True
 
 
 @dataclass(frozen=True)
@@ -417,41 +303,6 @@ def _from_matrices(loop, A, B, C, D, dt, inputs, source):
     _warn_unstable(loop, Am, dt, source)
     return LTIController(loop, Am, Bm, Cm, Dm, dt=dt, inputs=inputs, removed_states=removed,
                          source=source)
-
-
-def _tf_realisation(loop, num, den, source):
-    """Controllable canonical realisation of ``num(s)/den(s)`` (descending powers)."""
-    num = np.atleast_1d(np.asarray(num, dtype=float))
-    den = np.atleast_1d(np.asarray(den, dtype=float))
-    for key, v in (("num", num), ("den", den)):
-        if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):
-            raise ParameterError(f"controllers.{loop}.{key} = {shorten(v.tolist())} must be a "
-                                 "non-empty list of finite coefficients (descending powers)")
-    num = np.trim_zeros(num, "f")
-    den = np.trim_zeros(den, "f")
-    if den.size == 0:
-        raise ParameterError(f"controllers.{loop}.den is all zeros; allowed: a non-zero "
-                             "polynomial (descending powers)")
-    if num.size == 0:
-        num = np.zeros(1)
-    if num.size > den.size:
-        raise ParameterError(
-            f"controllers.{loop}: improper transfer function (num degree {num.size - 1} > "
-            f"den degree {den.size - 1}); allowed: num degree <= den degree")
-    num, den = num / den[0], den / den[0]
-    n = den.size - 1
-    num = np.concatenate([np.zeros(den.size - num.size), num])
-    d0 = num[0]
-    r = num[1:] - d0 * den[1:]
-    A = np.zeros((n, n))
-    if n:
-        A[0, :] = -den[1:]
-        A[1:, :-1] = np.eye(n - 1)
-    B = np.zeros((n, 1))
-    if n:
-        B[0, 0] = 1.0
-    C = r.reshape(1, n)
-    return A, B, C, np.array([[d0]])
 
 
 def lti_controller(sys: control.StateSpace | control.TransferFunction | LTIController,

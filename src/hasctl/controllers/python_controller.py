@@ -53,7 +53,7 @@ import numpy as np
 
 from ..errors import ParameterError, shorten
 from ..plant.layout import LIMIT_NAMES, MEAS_NAMES
-from .lti import LOOP_SIGNALS
+from .loop_signals import LOOP_SIGNALS
 
 __all__ = ["PythonController", "PREVIOUS", "CALL_KEYS", "checked_command"]
 
