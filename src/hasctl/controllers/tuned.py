@@ -19,122 +19,30 @@ must pass.
 from __future__ import annotations
 
 import functools
-import math
-import numbers
-from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .._toml import read_toml
-from ..errors import ParameterError, check_choice, shorten, suggest
+from ..errors import ParameterError, suggest
 from ..fs import display_path
-from .gains import GainSet, gains_from_dict, with_file_source
+from .gains import GainSet, with_file_source
+from .strategy import STRUCTURES
+from .strategy_tables import strategy_from_table
+from .tuned_files import (  # noqa: F401  (their old path)
+    DEFAULT_WEIGHT,
+    PROTOCOLS,
+    WEIGHTS,
+    data_path,
+    read_tuned_gains,
+)
+from .tuned_files import check_tuning_table as _check_tuning  # noqa: F401
 
 if TYPE_CHECKING:
-    from .strategies import Strategy
+    from .strategy import Strategy
 
 __all__ = ["WEIGHTS", "DEFAULT_WEIGHT", "DEFAULT_GAINS", "GAIN_SETS", "PROTOCOLS",
            "named_gains", "data_path", "read_tuned_gains", "read_intelligent_tuning",
            "read_strategy_tuning", "tuned_pid_gains", "tuned_intelligent", "tuned_classical"]
-
-DEFAULT_WEIGHT = 1.0
-"""Force-fight weight of the tuning cost [mrad s/kN]: with HAND_TUNED the two terms are 4.8
-and 3.2."""
-
-WEIGHTS = {"low": 0.25, "default": DEFAULT_WEIGHT, "high": 4.0}
-"""Named force-fight weights [mrad s/kN] of the stored tuned sets (tag -> weight)."""
-
-_FILES = {"pid": "pid_gains", "classical": "classical_tuning",
-          "intelligent": "intelligent_tuning"}
-PROTOCOLS = {"fair": "", "step-only": "_step_only"}
-"""Tuning protocols of the stored files (tag -> file-name suffix): ``fair`` (the defaults:
-step + dynamic cost, robustness constraint, classical tuned too) and ``step-only`` (the
-sets tuned on the step alone, kept for comparison)."""
-# key -> type required when reading [tuning]
-_TUNING_TYPES = {"seed": int, "cost": float, "cost_definition": str, "command": str, "date": str,
-                 "bounds": list, "n_iter": int, "n_evaluations": int, "n_rejected": int,
-                 "n_nonfinite": int, "stop_reason": str, "x_best": list, "pso": dict}
-
-
-def data_path(strategy: str = "pid", weight: str = "default", protocol: str = "fair") -> Path:
-    """Path of a stored tuning file in the package data.
-
-    Parameters
-    ----------
-    strategy : {"pid", "classical", "intelligent"}
-        Which strategy of the comparison.
-    weight : str
-        Tag of :data:`WEIGHTS` (``"default"`` -> ``pid_gains.toml``; others get a suffix).
-    protocol : {"fair", "step-only"}
-        Tag of :data:`PROTOCOLS` (``"step-only"`` -> ``pid_gains_step_only.toml``).
-
-    Returns
-    -------
-    pathlib.Path
-        ``src/hasctl/data/<file>.toml`` (inside the installed package; its gains in
-        [A/m], [V/m], ...); the file need not exist (``classical`` before its first
-        fair tuning).
-    """
-    check_choice("tuning strategy", strategy, _FILES)
-    check_choice("tuning weight tag", weight, WEIGHTS)
-    check_choice("tuning protocol", protocol, PROTOCOLS)
-    suffix = ("" if weight == "default" else f"_{weight}") + PROTOCOLS[protocol]
-    return Path(str(resources.files("hasctl") / "data" / f"{_FILES[strategy]}{suffix}.toml"))
-
-
-def _check_tuning(p, tuning):
-    if not isinstance(tuning, dict):
-        raise ParameterError(f"tuned file {p}: no [tuning] table; this is a plain gain or "
-                             "strategy file")
-    for k, typ in _TUNING_TYPES.items():
-        if k not in tuning:
-            raise ParameterError(f"tuned file {p}: [tuning] lacks '{k}'")
-        v = tuning[k]
-        ok = (isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
-              if typ is float else isinstance(v, typ) and not isinstance(v, bool))
-        if not ok:
-            raise ParameterError(f"tuned file {p}: tuning.{k} = {shorten(v)} must be "
-                                 f"{'a finite real' if typ is float else 'a ' + typ.__name__}")
-
-
-def read_tuned_gains(path: str | Path) -> tuple[GainSet, dict]:
-    """Read a tuned gain file (written by :func:`hasctl.tuning.store.write_tuned_gains`).
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        TOML file: ``[sha]``, ``[ema]`` with ``kp`` [A/m or V/m], ``ki``, ``kd``,
-        ``omega_d`` [rad/s], and ``[tuning]``.
-
-    Returns
-    -------
-    (GainSet, dict)
-        The gains (named by the file, with the file as their source) and the
-        ``[tuning]`` table (with its ``pso`` sub-table).
-
-    Raises
-    ------
-    ParameterError
-        Unreadable or invalid TOML, no ``[tuning]`` table, a gain missing from
-        ``[sha]``/``[ema]`` (a tuned file must be complete, nothing is filled in
-        from defaults), or a metadata entry missing or of the wrong type.
-    """
-    p = Path(path)
-    data = read_toml(p, "tuned gain")
-    tuning = data.get("tuning")
-    if not isinstance(tuning, dict):
-        raise ParameterError(f"tuned gain file {p}: no [tuning] table; this is a plain gain "
-                             "file (read it with hasctl.controllers.load_gains)")
-    for sec in ("sha", "ema"):
-        got = data.get(sec)
-        missing = [k for k in ("kp", "ki", "kd", "omega_d")
-                   if not isinstance(got, dict) or k not in got]
-        if missing:
-            raise ParameterError(f"tuned gain file {p}: [{sec}] lacks {', '.join(missing)}; "
-                                 "a tuned file must give every gain")
-    _check_tuning(p, tuning)
-    gains = gains_from_dict(data, source=display_path(p))
-    return with_file_source(gains, p), tuning
 
 
 def read_strategy_tuning(path: str | Path, bases: dict | None = None) -> tuple[Strategy, dict]:
@@ -154,35 +62,18 @@ def read_strategy_tuning(path: str | Path, bases: dict | None = None) -> tuple[S
     (Strategy, dict)
         The tuned strategy and the ``[tuning]`` table.
     """
-    return read_intelligent_tuning(path, bases)
-
-
-def read_intelligent_tuning(path: str | Path, bases: dict | None = None) -> tuple[Strategy, dict]:
-    """Read a tuned strategy file (written by ``hasctl tune --strategy intelligent``).
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        TOML file (strategy layout of :mod:`hasctl.controllers.strategies` + ``[tuning]``;
-        gains in [A/m, V/m, ...]).
-    bases : dict, optional
-        Named strategies its ``base`` is looked up in (default: the structures with
-        the hand-tuned gains, so that the file alone defines the tuned values).
-
-    Returns
-    -------
-    (Strategy, dict)
-        The tuned strategy and the ``[tuning]`` table.
-    """
-    from .strategies import _STRUCTURES, strategy_from_dict
     p = Path(path)
     data = read_toml(p, "intelligent tuning")
     tuning = data.pop("tuning", None)
     if not isinstance(tuning, dict):
         raise ParameterError(f"intelligent tuning file {p}: no [tuning] table")
-    st = strategy_from_dict(data, source=display_path(p),
-                            bases=_STRUCTURES if bases is None else bases)
+    st = strategy_from_table(data, source=display_path(p),
+                             bases=STRUCTURES if bases is None else bases)
     return st.replace(gains=with_file_source(st.gains, p)), tuning
+
+
+read_intelligent_tuning = read_strategy_tuning
+"""The reader of ``hasctl tune --strategy intelligent``'s file (:func:`read_strategy_tuning`)."""
 
 
 @functools.cache
@@ -246,14 +137,31 @@ def tuned_intelligent(weight: str = "default") -> Strategy:
     return read_intelligent_tuning(data_path("intelligent", weight))[0]
 
 
-DEFAULT_GAINS = tuned_pid_gains()
-"""The package's default PID gains: the stored PSO-tuned set of the default weight
-(``hasctl/data/pid_gains.toml``), used by ``STRATEGIES["pid"]`` and by every analysis
-whose ``gains`` argument is omitted. :data:`~hasctl.controllers.gains.HAND_TUNED` stays
-available by name."""
+_GAIN_SET_NAMES = ("pso-tuned", "hand-tuned", "pso-tuned-low", "pso-tuned-high")
 
-GAIN_SETS = {"pso-tuned": DEFAULT_GAINS, "hand-tuned": None, "pso-tuned-low": None,
-             "pso-tuned-high": None}
+
+def __getattr__(name: str) -> Any:
+    # the stored sets are read when first asked for, not when the package is imported
+    if name == "DEFAULT_GAINS":
+        return tuned_pid_gains()
+    if name == "GAIN_SETS":
+        return _gain_sets()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+@functools.cache
+def _gain_sets() -> dict:
+    return {"pso-tuned": tuned_pid_gains(), "hand-tuned": None, "pso-tuned-low": None,
+            "pso-tuned-high": None}
+
+
+DEFAULT_GAINS: GainSet
+"""The package's default PID gains: the stored PSO-tuned set of the default weight
+(``hasctl/data/pid_gains.toml``, read when first used), used by ``STRATEGIES["pid"]`` and
+by every analysis whose ``gains`` argument is omitted.
+:data:`~hasctl.controllers.gains.HAND_TUNED` stays available by name."""
+
+GAIN_SETS: dict
 """Gain sets by name (``--gains NAME`` on the command line); see :func:`named_gains`."""
 
 
@@ -272,9 +180,9 @@ def named_gains(name: str) -> GainSet:
         Gains [A/m, V/m, ...] with their name and source.
     """
     from .gains import HAND_TUNED
-    if name not in GAIN_SETS:
-        raise ParameterError(f"gain set '{name}' is unknown{suggest(name, GAIN_SETS)}; "
-                             f"allowed: {', '.join(GAIN_SETS)} or a gain file (.toml)")
+    if name not in _GAIN_SET_NAMES:
+        raise ParameterError(f"gain set '{name}' is unknown{suggest(name, _GAIN_SET_NAMES)}; "
+                             f"allowed: {', '.join(_GAIN_SET_NAMES)} or a gain file (.toml)")
     if name == "hand-tuned":
         return HAND_TUNED
     tag = name[len("pso-tuned-"):] if name.startswith("pso-tuned-") else "default"
