@@ -18,15 +18,15 @@ the highest gain crossover frequency (the bandwidth). :func:`write_solo_gains` s
 from __future__ import annotations
 
 import dataclasses
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._toml import dumps
-from ..controllers.gains import GainSet, PIDGains, load_gains, pid_matrices
+from ..controllers.gains import GainSet, PIDGains, pid_matrices
 from ..controllers.tuned import DEFAULT_GAINS
+from ..controllers.tuned_files import solo_gains, solo_path  # noqa: F401  (their old path)
 from ..fs import atomic_write_text
 from ..plant import Plant
 from .frequency import response_function
@@ -195,16 +195,6 @@ def design_solo_gains(loop: str, plant: Plant | None = None, base: GainSet = DEF
                       n_feasible=n + n2)
 
 
-def solo_path() -> Path:
-    """Path of the stored solo gains, ``src/hasctl/data/solo_gains.toml`` [A/m, V/m, ...].
-
-    Returns
-    -------
-    pathlib.Path
-    """
-    return Path(str(resources.files("hasctl") / "data" / "solo_gains.toml"))
-
-
 def write_solo_gains(path: str | Path | None = None, base: GainSet = DEFAULT_GAINS,
                      requirements: Requirements = DEFAULT_REQUIREMENTS) -> dict:
     """Design both survivors' solo gains and write them as a gain file with its derivation.
@@ -254,18 +244,3 @@ def write_solo_gains(path: str | Path | None = None, base: GainSet = DEFAULT_GAI
               "in [tuning].")
     atomic_write_text(path, dumps(data, header))
     return data
-
-
-def solo_gains(path: str | Path | None = None) -> GainSet:
-    """The stored solo gains as a :class:`GainSet` (``sha``: SHA survivor, ``ema``: EMA survivor).
-
-    Parameters
-    ----------
-    path : str or pathlib.Path, optional
-        TOML file (default :func:`solo_path`); gains in [A/m], [V/m], ...
-
-    Returns
-    -------
-    GainSet
-    """
-    return load_gains(solo_path() if path is None else path)

@@ -7,14 +7,13 @@ reconfiguration'. This module holds what the flight-control computer is given:
 - :class:`MonitorSettings` - thresholds and persistence times (:data:`DEFAULT_MONITOR`);
 - :data:`OPERATIONS` - active/active or active/standby (which lane is active);
 - :func:`solo_strategy` - the survivor's controller after a reconfiguration: its position
-  PID with the solo gains of :func:`hasctl.analysis.solo.solo_gains` (the same for every
+  PID with the stored solo gains (:func:`hasctl.controllers.tuned_files.solo_gains`, designed
+  by :mod:`hasctl.analysis.solo`; the same for every
   strategy), no feed-forward, no scheduling, no force loop (the trajectory generator,
   where the strategy has one, stays, so the reference stays smooth);
-- :func:`reference_positions` - the lane positions the design model predicts for the
-  command, against which the per-lane monitors compare the measured positions: the same
-  strategy and operation run on the *design model* (no load, ideal sensors, no fault).
-  It depends on the command, the strategy and the design model only, so a flight-control
-  computer could run it alongside; computing it before the run is the same thing.
+- the lane positions the design model predicts for the command, against which the
+  per-lane monitors compare the measured positions, are computed where runs are prepared:
+  :func:`hasctl.simulation.reference.reference_positions`.
 """
 
 from __future__ import annotations
@@ -26,14 +25,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ParameterError, check_real, shorten, suggest
+from .tuned_files import solo_gains
 
 if TYPE_CHECKING:
-    from ..simulation.scenarios import Scenario
-    from .design import DesignModel
     from .strategies import Strategy
 
 __all__ = ["MonitorSettings", "DEFAULT_MONITOR", "OPERATIONS", "check_operation",
-           "pack_monitor", "solo_strategy", "reference_positions", "NO_REFERENCE"]
+           "pack_monitor", "solo_strategy", "NO_REFERENCE"]
 
 OPERATIONS = ("active-active", "sha-active", "ema-active")
 """Operation of the pair: both lanes active (default), or one active and the other in
@@ -192,39 +190,23 @@ def solo_strategy(strategy: Strategy) -> Strategy:
     -------
     Strategy
         Named ``"<name> solo"``: fixed PIDs with the solo gains
-        (:func:`hasctl.analysis.solo.solo_gains`, kp [A/m, V/m], ki, kd), the strategy's
+        (:func:`hasctl.controllers.tuned_files.solo_gains`, kp [A/m, V/m], ki, kd), the strategy's
         trajectory generator, no feed-forward, no fuzzy scheduling, no force loop.
     """
-    from ..analysis.solo import solo_gains
     return dataclasses.replace(strategy, name=f"{strategy.name} solo", feedforward=False,
                                fuzzy=False, force_loop=False, gains=solo_gains())
 
 
-def reference_positions(scenario: Scenario, strategy: Strategy, design: DesignModel) -> np.ndarray:
-    """The lane positions the design model predicts for the scenario's command.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The run (its command, duration, rate and operation are used).
-    strategy : Strategy
-        The controller.
-    design : DesignModel
-        The controller's design model (parameters and options it believes in).
-
-    Returns
-    -------
-    ndarray, shape (n_samples, 2)
-        ``x_hat_s, x_hat_m`` [m] at every sample: the strategy on the design model with no
-        load, ideal sensors and no fault, in the scenario's operation. Read-only.
-    """
-    from ..plant.sensor_model import SensorModel
-    from ..simulation.engine import simulate
-    from ..simulation.scenarios import JerkLoad
-    ref_sc = scenario.replace(name=f"{scenario.name} (design reference)",
-                              load=JerkLoad(enabled=False), sensors=SensorModel(), fault=None,
-                              monitor=False)
-    r = simulate(ref_sc, strategy, design.params, design.options, log_every=1, design=design)
-    out = np.ascontiguousarray(np.column_stack([r.raw("x_s"), r.raw("x_m")]))
-    out.setflags(write=False)
-    return out
+def __getattr__(name: str) -> Any:
+    # Deprecated path (issue 23): the design-model reference is a simulation run, computed
+    # where runs are prepared, hasctl.simulation.reference.reference_positions. Looked up by
+    # name (importlib, not an import statement: no arrow from this layer up to the one that
+    # runs simulations); removed in the next release.
+    if name == "reference_positions":
+        import importlib
+        import warnings
+        warnings.warn("hasctl.controllers.monitoring.reference_positions moved to "
+                      "hasctl.simulation.reference.reference_positions; the old path is "
+                      "removed in the next release", DeprecationWarning, stacklevel=2)
+        return importlib.import_module("hasctl.simulation.reference").reference_positions
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -16,7 +16,6 @@ from ..controllers.monitoring import (
     NO_REFERENCE,
     MonitorSettings,
     pack_monitor,
-    reference_positions,
     solo_strategy,
 )
 from ..controllers.strategies import Strategy
@@ -203,8 +202,9 @@ class Job:
         0 none, 1 ``u_sv``, 2 ``u_m``.
     reference : ndarray, shape (n_samples, 2) or (1, 2)
         The lane positions the design model predicts [m]
-        (:func:`hasctl.controllers.monitoring.reference_positions`; one row of zeros when
-        the monitors do not run).
+        (:func:`hasctl.simulation.reference.reference_positions`, filled in by
+        :func:`~hasctl.simulation.engine.simulate`; one row of zeros from :func:`prepare`
+        and when the monitors do not run).
     """
 
     scenario: Scenario
@@ -375,8 +375,7 @@ def prepare(scenario: Scenario, strategy: Strategy, params: HASParameters = TABL
     if standby or scenario.monitoring:
         cp_solo = pack_controller(solo_strategy(strategy), dt)[0]
         cp_solo.setflags(write=False)
-    reference = (reference_positions(scenario, strategy, design) if scenario.monitoring
-                 else NO_REFERENCE)
+    reference = NO_REFERENCE    # a monitored run's: filled in by simulate (.reference)
     return Job(scenario=scenario, strategy=strategy, params=params, options=options,
                design=design, design_source=source, p=p, d=d, cp=cp, cs0=cs, tables=tables,
                cmd=cmd, lp=lp, dt=dt, x0=x0, mode=mode, disc=disc, bounds=bounds,
