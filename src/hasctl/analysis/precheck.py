@@ -162,8 +162,8 @@ def checked_gain_sets(strategy: Strategy) -> list:
         EMA K_min|K_max)``, position and force gains together, for a scheduled one; each
         with the strategy's own LTI blocks in the loops that run them.
     """
-    from ..tuning.problems import corner_gains
     from .frozen import FrozenGains, _force_at, _own_controllers, _own_force, frozen_gains
+    from .loop_stability import corner_gains
     own = [loop for loop, c in strategy.own_controllers.items() if c is not None]
     with_own = f" with own controllers.{', controllers.'.join(own)}" if own else ""
     if not strategy.fuzzy:

@@ -34,30 +34,37 @@ ranges). An infeasible candidate is rejected by the optimiser's ``constraint``
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..analysis.frozen import is_robust
-from ..analysis.interconnect import broken_loop_direct, is_stable
-from ..analysis.margins import closed_loop_from_broken
+from ..analysis.loop_stability import (  # noqa: F401  (their old path)
+    closed_loop_stable,
+    closed_loop_stable_poles,
+    corner_gains,
+)
 from ..analysis.requirements import DEFAULT_REQUIREMENTS
-from ..controllers.force import ForceLoopParams, PositionScaling
 from ..controllers.gains import HAND_TUNED, GainSet
 from ..controllers.ranges import ranges_around
 from ..controllers.strategies import Strategy, structure
 from ..controllers.trajectory import OMEGA_TR, ZETA_TR, TrajectoryParams
 from ..errors import ParameterError
 from ..parameters import TABLE5
+from .search import (  # noqa: F401  (their old path)
+    INTELLIGENT_SPACE,
+    PID_FACTOR,
+    PID_SPACE,
+    Problem,
+    intelligent_strategy,
+    pid_strategy,
+)
 from .space import SearchSpace
 
 if TYPE_CHECKING:
     import control
-    from numpy.typing import ArrayLike
 
     from ..analysis.requirements import Requirements
     from ..parameters import HASParameters
@@ -67,25 +74,6 @@ __all__ = ["PID_FACTOR", "PID_SPACE", "INTELLIGENT_SPACE", "OMEGA_TR_LOW", "ZETA
            "intelligent_problem", "make_problem", "pid_strategy", "classical_strategy",
            "intelligent_strategy", "trajectory_space", "omega_tr_max", "closed_loop_stable",
            "closed_loop_stable_poles", "corner_gains", "robust_feasible"]
-
-PID_FACTOR = 5.0
-"""Half-width of the PID log box: each gain in ``[g/5, 5 g]`` around HAND_TUNED [-]."""
-
-PID_SPACE = SearchSpace.around(HAND_TUNED, factor=PID_FACTOR)
-"""kp, ki, kd of both loops in ``[g/5, 5 g]`` around :data:`HAND_TUNED`, log10 search."""
-
-INTELLIGENT_SPACE = SearchSpace(
-    names=("range_low", "range_high", "g_e", "g_de", "d_f1", "d_f2", "force_scale"),
-    lower=(0.2, 1.0, 1e3, 50.0, 2e-4, 1e-6, 0.1),
-    upper=(1.0, 3.0, 1e5, 5e3, 2e-2, 1e-4, 10.0),
-    log=(False, False, True, True, True, True, True),
-    units=("-", "-", "1/m", "s/m", "1/N", "s/N", "-"),
-    meanings=("K_min = range_low x tuned PID gain", "K_max = range_high x tuned PID gain",
-              "position-error input gain", "position-error-rate input gain",
-              "force-error input gain D_f1", "force-error-rate input gain D_f2",
-              "factor on all force-gain ranges"))
-"""The intelligent strategy's fuzzy design variables (names, bounds, scale, units, meaning);
-its tuning problem adds :func:`trajectory_space`."""
 
 OMEGA_TR_LOW = 5.0
 """Lower bound of the trajectory's natural frequency omega_tr [rad/s]."""
@@ -97,148 +85,6 @@ N_INTERIOR = 16
 """Interior points of the reachable gain sets in the constraint [-]: the default of
 :func:`hasctl.analysis.frozen.robustness`, so the constraint and the reported worst-case
 margins check the same sets."""
-
-
-@dataclasses.dataclass(frozen=True)
-class Problem:
-    """One tuning problem.
-
-    Attributes
-    ----------
-    name : str
-        ``"pid"``, ``"classical"`` or ``"intelligent"``.
-    space : SearchSpace
-        The box searched.
-    build : callable
-        Search-space position -> Strategy.
-    feasible : callable
-        Position -> bool (the robustness constraint, module docstring).
-    start : Strategy
-        The starting point reported beside the optimum.
-    constraint : str
-        Statement of the constraint (enters the checkpoint fingerprint).
-    x_start : ndarray or None
-        The starting point in search coordinates (``build(x_start)`` is ``start`` up to
-        the round-off of ``10**log10``), or None where the start is no point of the
-        space; :func:`hasctl.tuning.run.tune` keeps it when the swarm finds nothing
-        better.
-    """
-
-    name: str
-    space: SearchSpace
-    build: Callable
-    feasible: Callable
-    start: Strategy
-    constraint: str = "linear closed-loop stability"
-    x_start: np.ndarray | None = None
-
-
-def pid_strategy(gains: GainSet) -> Strategy:
-    """The ``pid`` baseline strategy with the given gains.
-
-    Parameters
-    ----------
-    gains : GainSet
-        PID gains [A/m, ... as ``hasctl.controllers.gains``].
-
-    Returns
-    -------
-    Strategy
-    """
-    return structure("pid").replace(gains=gains)
-
-
-def intelligent_strategy(x: ArrayLike, pid_gains: GainSet) -> Strategy:
-    """The ``intelligent`` strategy at a point of :data:`INTELLIGENT_SPACE`.
-
-    Parameters
-    ----------
-    x : array_like, shape (7,)
-        Physical values ``range_low [-], range_high [-], g_e [1/m], g_de [s/m],
-        d_f1 [1/N], d_f2 [s/N], force_scale [-]``.
-    pid_gains : GainSet
-        Centre gains of the scheduled ranges (the tuned PID gains).
-
-    Returns
-    -------
-    Strategy
-        ``intelligent`` with ``gains = pid_gains`` (used by the ablations without
-        fuzzy scheduling), ranges ``(range_low K, range_high K)`` (paper Eq. 21),
-        scaled fuzzy inputs and force ranges.
-    """
-    lo, hi, g_e, g_de, d_f1, d_f2, fs = (float(v) for v in np.asarray(x, dtype=float))
-    base = structure("intelligent")
-    f0 = base.force
-    force = ForceLoopParams(d_f1=d_f1, d_f2=d_f2, omega_d=f0.omega_d,
-                            **{k: (fs * getattr(f0, k)[0], fs * getattr(f0, k)[1])
-                               for k in ("sha_kp", "sha_ki", "sha_kd", "ema_kp", "ema_ki",
-                                         "ema_kd")})
-    return base.replace(gains=pid_gains, ranges=ranges_around(pid_gains, lo, hi),
-                        scaling=PositionScaling(g_e=g_e, g_de=g_de), force=force)
-
-
-def closed_loop_stable(lin: control.StateSpace, gains: GainSet) -> bool:
-    """True if the linear coupled loop with both PIDs at ``gains`` is strictly stable.
-
-    Parameters
-    ----------
-    lin : control.StateSpace
-        Coupled linear plant (:meth:`hasctl.Plant.linear`).
-    gains : GainSet
-        PID gains [A/m, V/m, ...].
-
-    Returns
-    -------
-    bool
-    """
-    return closed_loop_stable_poles(lin, gains)[0]
-
-
-def closed_loop_stable_poles(lin: control.StateSpace, gains: GainSet) -> tuple[bool, np.ndarray]:
-    """Stability and poles of the linear coupled loop with both PIDs at ``gains``.
-
-    Parameters
-    ----------
-    lin : control.StateSpace
-        Coupled linear plant (:meth:`hasctl.Plant.linear`).
-    gains : GainSet
-        PID gains [A/m, V/m, ...].
-
-    Returns
-    -------
-    stable : bool
-        Strictly stable (:func:`hasctl.analysis.interconnect.is_stable`).
-    poles : ndarray of complex
-        Closed-loop poles [rad/s].
-    """
-    sys = broken_loop_direct(lin, gains, "sha")
-    poles = np.linalg.eigvals(closed_loop_from_broken(sys))
-    return is_stable(poles), poles
-
-
-def corner_gains(strategy: Strategy) -> list[GainSet]:
-    """The four frozen gain sets at the corners of a strategy's ranges (K_min / K_max).
-
-    Parameters
-    ----------
-    strategy : Strategy
-        A scheduled strategy (its ``ranges`` [A/m, V/m, ...]).
-
-    Returns
-    -------
-    list of GainSet
-        SHA at min/max x EMA at min/max.
-    """
-    r = strategy.ranges
-    out = []
-    for a in (0, 1):
-        for b in (0, 1):
-            sha = dataclasses.replace(strategy.gains.sha, kp=r.sha_kp[a], ki=r.sha_ki[a],
-                                      kd=r.sha_kd[a])
-            ema = dataclasses.replace(strategy.gains.ema, kp=r.ema_kp[b], ki=r.ema_ki[b],
-                                      kd=r.ema_kd[b])
-            out.append(dataclasses.replace(strategy.gains, sha=sha, ema=ema))
-    return out
 
 
 def classical_strategy(gains: GainSet, omega: float, zeta: float) -> Strategy:

@@ -7,9 +7,9 @@ defaults. These problems keep that protocol available, so that the step-only fil
 regenerate and ``hasctl report --retune`` keeps comparing what the stored defaults of
 the report were tuned by, until the report moves to the fair protocol:
 
-- ``"pid"``: :data:`~hasctl.tuning.problems.PID_SPACE`; feasible if the linear coupled
-  closed loop is strictly stable (:func:`~hasctl.tuning.problems.closed_loop_stable`);
-- ``"intelligent"``: :data:`~hasctl.tuning.problems.INTELLIGENT_SPACE` around the tuned
+- ``"pid"``: :data:`~hasctl.tuning.search.PID_SPACE`; feasible if the linear coupled
+  closed loop is strictly stable (:func:`~hasctl.analysis.loop_stability.closed_loop_stable`);
+- ``"intelligent"``: :data:`~hasctl.tuning.search.INTELLIGENT_SPACE` around the tuned
   PID gains; feasible if stable at the four corners of the ranges.
 """
 
@@ -17,19 +17,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..analysis.loop_stability import closed_loop_stable, corner_gains
 from ..controllers.gains import HAND_TUNED, GainSet
 from ..controllers.ranges import ranges_around
 from ..controllers.strategies import structure
 from ..errors import ParameterError
-from .problems import (
-    INTELLIGENT_SPACE,
-    PID_SPACE,
-    Problem,
-    closed_loop_stable,
-    corner_gains,
-    intelligent_strategy,
-    pid_strategy,
-)
+from .search import INTELLIGENT_SPACE, PID_SPACE, Problem, intelligent_strategy, pid_strategy
 from .settings import TUNE_SCENARIO
 
 if TYPE_CHECKING:
