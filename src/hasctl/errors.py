@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, TypeGuard, TypeVar
 
 if TYPE_CHECKING:
     import os
-    from collections.abc import Iterable, Iterator
+    from collections.abc import Iterable, Iterator, Sequence
 
     import numpy as np
     from _typeshed import DataclassInstance
@@ -24,7 +24,7 @@ _T = TypeVar("_T", bound="DataclassInstance")
 
 __all__ = ["ParameterError", "SimulationError", "HasctlWarning", "suggest", "with_source",
            "check_choice", "check_text", "check_int", "check_real", "checked_replace",
-           "shorten", "one_line", "in_words", "command_line_interface"]
+           "shorten", "one_line", "in_words", "command_line_interface", "check_table"]
 
 MAX_ECHO = 80
 """Longest value echoed in a message [characters]; longer ones are shortened."""
@@ -198,6 +198,39 @@ def one_line(message: object, limit: int = 400) -> str:
         return text
     keep = (limit - 5) // 2
     return f"{text[:keep]} ... {text[-keep:]}"
+
+
+def check_table(data: object, source: str, table: str, keys: Sequence[str],
+                key_format: str = "'{}'") -> dict:
+    """``data`` if it is a table (dict) with no key outside ``keys``, else a one-line
+    ParameterError (the close match of an unknown key suggested).
+
+    Parameters
+    ----------
+    data : object
+        A TOML table.
+    source : str
+        Origin for messages (a file path).
+    table : str
+        What the table is, for the message: ``"[fault]"``, ``"a strategy"``.
+    keys : sequence of str
+        The allowed keys.
+    key_format : str
+        How a key is named in the message: ``"fault.{}"``; default quoted, ``"'{}'"``.
+
+    Returns
+    -------
+    dict
+        ``data``.
+    """
+    if not isinstance(data, dict):
+        raise ParameterError(f"{source}: {table} must be a table, not "
+                             f"{type(data).__name__} {shorten(data)}")
+    for k in data:
+        if k not in keys:
+            raise ParameterError(f"{source}: unknown key {key_format.format(k)}"
+                                 f"{suggest(k, keys)}; allowed: {', '.join(keys)}")
+    return data
 
 
 def check_text(name: str, value: object) -> str:

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._toml import read_toml, replace_from_table
-from ..errors import ParameterError, shorten, suggest
+from ..errors import ParameterError, check_table, shorten, suggest
 from ..parameters import parameters_from_dict
 from ..plant.options import PlantOptions
 from .design import DesignModel
@@ -137,13 +137,7 @@ def strategy_from_table(data: dict, source: str = "strategy", bases: Any = None,
     ParameterError
         Unknown keys (with the close match) or invalid values.
     """
-    if not isinstance(data, dict):
-        raise ParameterError(f"{source}: a strategy must be a table, not "
-                             f"{type(data).__name__} {shorten(data)}")
-    for k in data:
-        if k not in KEYS:
-            raise ParameterError(f"{source}: unknown key '{k}'{suggest(k, KEYS)}; "
-                                 f"allowed: {', '.join(KEYS)}")
+    data = check_table(data, source, "a strategy", KEYS)
     base_name = data.get("base", "pid")
     if bases is None and registry is not None:
         base = registry(base_name)

@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ParameterError, check_real, shorten, suggest
+from ..errors import ParameterError, check_real, check_table, shorten, suggest
 
 if TYPE_CHECKING:
     from ..parameters import FaultParameters, HASParameters
@@ -155,13 +155,7 @@ def fault_from_table(data: object, source: str) -> Fault:
     -------
     Fault
     """
-    if not isinstance(data, dict):
-        raise ParameterError(f"{source}: [fault] must be a table, not "
-                             f"{type(data).__name__} {shorten(data)}")
-    for k in data:
-        if k not in _KEYS:
-            raise ParameterError(f"{source}: unknown key fault.{k}{suggest(k, _KEYS)}; "
-                                 f"allowed: {', '.join(_KEYS)}")
+    data = check_table(data, source, "[fault]", _KEYS, "fault.{}")
     if "kind" not in data:
         raise ParameterError(f"{source}: [fault] needs kind; allowed: {', '.join(FAULT_KINDS)}")
     return Fault(**data)

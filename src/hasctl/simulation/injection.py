@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ParameterError, check_real, shorten, suggest
+from ..errors import ParameterError, check_real, check_table, shorten, suggest
 
 if TYPE_CHECKING:
     from .excitation import Excitation
@@ -136,13 +136,7 @@ def injection_from_table(data: object, source: str) -> Injection:
     -------
     Injection
     """
-    if not isinstance(data, dict):
-        raise ParameterError(f"{source}: [injection] must be a table, not "
-                             f"{type(data).__name__} {shorten(data)}")
-    for k in data:
-        if k not in _KEYS:
-            raise ParameterError(f"{source}: unknown key injection.{k}{suggest(k, _KEYS)}; "
-                                 f"allowed: {', '.join(_KEYS)}")
+    data = check_table(data, source, "[injection]", _KEYS, "injection.{}")
     missing = [k for k in _KEYS[:3] if k not in data]
     if missing:
         raise ParameterError(f"{source}: [injection] needs {', '.join(missing)} (channel, "

@@ -58,6 +58,7 @@ from ..controllers.monitoring import check_operation
 from ..errors import (
     ParameterError,
     check_real,
+    check_table,
     check_text,
     checked_replace,
     shorten,
@@ -444,13 +445,7 @@ def scenario_from_dict(data: dict, source: str = "scenario") -> Scenario:
     ParameterError
         Unknown keys (with the close match) or invalid values.
     """
-    if not isinstance(data, dict):
-        raise ParameterError(f"{source}: a scenario must be a table, not "
-                             f"{type(data).__name__} {shorten(data)}")
-    for k in data:
-        if k not in _TOP:
-            raise ParameterError(f"{source}: unknown key '{k}'{suggest(k, _TOP)}; "
-                                 f"allowed: {', '.join(_TOP)}")
+    data = check_table(data, source, "a scenario", _TOP)
     base = get_scenario(data.get("base", "step"))
     kw = {k: data[k] for k in ("name", "duration", "sample_rate", "substeps", "integrator",
                                "operation", "monitor") if k in data}
