@@ -25,14 +25,13 @@ __all__ = ["closed_loop_stable", "closed_loop_stable_poles", "corner_gains"]
 
 
 def closed_loop_stable(lin: control.StateSpace, gains: GainSet) -> bool:
-    """True if the linear coupled loop with both PIDs at ``gains`` is strictly stable.
+    """True if the linear coupled loop with both PIDs at ``gains`` [A/m, V/m, ...] is
+    strictly stable.
 
     Parameters
     ----------
-    lin : control.StateSpace
-        Coupled linear plant (:meth:`hasctl.Plant.linear`).
-    gains : GainSet
-        PID gains [A/m, V/m, ...].
+    lin, gains
+        As :func:`closed_loop_stable_poles`.
 
     Returns
     -------

@@ -74,7 +74,7 @@ from .._toml import read_toml
 from ..errors import ParameterError, shorten, suggest, with_source
 from .gains import with_file_source
 from .strategy import COMPONENTS, STRUCTURES, Strategy, structure  # noqa: F401  (old path)
-from .strategy_tables import (  # noqa: F401  (their old path)
+from .strategy_tables import (  # noqa: F401
     KEYS,
     design_from_dict,
     strategy_from_table,
@@ -201,25 +201,15 @@ def strategy_from_dict(data: dict, source: str = "strategy", bases: dict | None 
 
     Parameters
     ----------
-    data : dict
-        Keys as in the module docstring; ``base`` names the starting strategy.
-    source : str
-        Origin used in error messages.
+    data, source, base_dir
+        As :func:`hasctl.controllers.strategy_tables.strategy_from_table` (``data`` in SI
+        units, gains in [A/m], [V/m], ...).
     bases : dict, optional
         Where ``base`` names are looked up (default :data:`STRATEGIES`).
-    base_dir : str or pathlib.Path, optional
-        Folder that file names (``gains = "file.toml"``, ``[controllers.<loop>] ss``) are
-        relative to (the strategy file's folder; default the working directory).
 
     Returns
     -------
     Strategy
-        Values in the units of the TOML layout (SI; gains in [A/m], [V/m], ...).
-
-    Raises
-    ------
-    ParameterError
-        Unknown keys (with the close match) or invalid values.
     """
     return strategy_from_table(data, source, bases, base_dir, registry=get_strategy)
 

@@ -28,13 +28,7 @@ from ..fs import display_path
 from .gains import GainSet, with_file_source
 from .strategy import STRUCTURES
 from .strategy_tables import strategy_from_table
-from .tuned_files import (  # noqa: F401  (their old path)
-    DEFAULT_WEIGHT,
-    PROTOCOLS,
-    WEIGHTS,
-    data_path,
-    read_tuned_gains,
-)
+from .tuned_files import DEFAULT_WEIGHT, PROTOCOLS, WEIGHTS, data_path, read_tuned_gains  # noqa: F401  (their old path)
 from .tuned_files import check_tuning_table as _check_tuning  # noqa: F401
 
 if TYPE_CHECKING:

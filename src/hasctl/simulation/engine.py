@@ -1,21 +1,10 @@
-"""The compiled sampled-data simulation engine.
-
-Every controller sample the sensor layer (:func:`hasctl.plant.sensors.measure`, then
-with non-ideal sensors :func:`hasctl.plant.sensors.corrupt`: noise and quantisation)
-turns the true plant state into measurements; the controllers
-(:func:`hasctl.controllers.kernels.step.controller_step`) read those and their
-design model, and their commands are held constant (zero-order hold) while the
-continuous plant, :func:`hasctl.plant.rhs.plant_rhs` (the same function as
-:meth:`hasctl.Plant.nonlinear`), is integrated to the next sample with
-``substeps`` classical RK4 steps. The jerk load is evaluated at the RK4 stage
-times (it is continuous, not sampled). The whole loop is one numba function
-(``cache=True``), run in chunks so that a wall-time cap can stop a runaway run
-between chunks (:mod:`.loop`).
+"""Simulate one scenario with one strategy: :func:`simulate`, the public entry point.
 
 :func:`prepare` (:mod:`.job`) validates a run and packs it into an immutable :class:`Job`;
 the monitors' design-model reference is computed next (:mod:`.reference`), and
-:func:`simulate` runs the job (:func:`.loop.run_job`) and wraps the log in a
-:class:`~hasctl.simulation.results.SimulationResult`.
+:func:`simulate` runs the job (:func:`.runner.run_job`, through the compiled sampled-data
+loop of :mod:`.loop`: sensors, controllers, zero-order hold, RK4 plant) and wraps the log
+in a :class:`~hasctl.simulation.results.SimulationResult`.
 
 Accuracy: checked against a ``solve_ivp`` (Radau, rtol 1e-10) integration of
 the same sampled-data loop in ``tests/test_engine_reference.py``.
@@ -28,7 +17,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import ParameterError, check_real, shorten
 from ..parameters import TABLE5, HASParameters
-from .job import (  # noqa: F401  (their old path)
+from .job import (
     DEFAULT_OPTIONS,
     MIN_SAMPLES_PER_MODE,
     Job,

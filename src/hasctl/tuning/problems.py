@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..analysis.frozen import is_robust
-from ..analysis.loop_stability import (  # noqa: F401  (their old path)
+from ..analysis.loop_stability import (  # noqa: F401
     closed_loop_stable,
     closed_loop_stable_poles,
     corner_gains,
