@@ -27,7 +27,7 @@ from ..plant.options import PlantOptions
 from ..plant.sensor_model import N_SENSOR, noise_samples
 from .discrete import Discretisation, discretise
 from .divergence import divergence_bounds
-from .faults import PRESSURE_FAULTS, pack_fault
+from .fault_spec import PRESSURE_FAULTS, pack_fault
 from .injection import pack_injection
 from .scenarios import Scenario
 
@@ -185,7 +185,7 @@ class Job:
     sensor_quanta : ndarray, shape (4,)
         Quantisation steps of those channels [m, m, N, N] (0: none).
     fault : ndarray, shape (N_FAULT,)
-        The packed fault (:func:`hasctl.simulation.faults.pack_fault`; all zeros for a
+        The packed fault (:func:`hasctl.simulation.fault_spec.pack_fault`; all zeros for a
         healthy run; the standby lane's mode set for active/standby operation).
         Read-only: :func:`simulate` copies it (the loop stores a stuck sensor's value and
         the lane modes in it).

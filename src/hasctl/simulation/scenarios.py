@@ -30,7 +30,7 @@ TOML layout (:func:`load_scenario`; unknown keys are rejected)::
                (:class:`hasctl.plant.sensor_model.SensorModel`)
     [fault]    kind, time [s] (in [0, duration)), size [kind unit; only for the kinds with
                one, then required], monitor (default true)
-               (:class:`hasctl.simulation.faults.Fault`; no table: a healthy run)
+               (:class:`hasctl.simulation.fault_spec.Fault`; no table: a healthy run)
     operation = "active-active"   # or "sha-active" / "ema-active": the other lane in
                                   # standby (hasctl.controllers.monitoring.OPERATIONS)
     monitor = true         # optional: monitors on (or off) whatever the fault says
@@ -66,7 +66,7 @@ from ..errors import (
     with_source,
 )
 from ..plant.sensor_model import SensorModel
-from .faults import Fault, fault_from_table
+from .fault_spec import Fault, fault_from_table
 from .injection import Injection, injection_from_table
 
 if TYPE_CHECKING:
@@ -234,7 +234,7 @@ class Scenario:
         Noise and quantisation of the measured positions and forces (default ideal;
         :meth:`SensorModel.typical` for the protocol's levels).
     fault : Fault or None
-        One fault with its onset (default None: healthy; :mod:`hasctl.simulation.faults`).
+        One fault with its onset (default None: healthy; :mod:`hasctl.simulation.fault_spec`).
     operation : str
         ``"active-active"`` (default), ``"sha-active"`` or ``"ema-active"`` (the other
         lane in standby; :data:`hasctl.controllers.monitoring.OPERATIONS`).
@@ -278,7 +278,7 @@ class Scenario:
                                  "SensorModel (hasctl.plant.sensor_model)")
         if self.fault is not None and not isinstance(self.fault, Fault):
             raise ParameterError(f"scenario.fault = {shorten(self.fault)} must be a Fault "
-                                 "(hasctl.simulation.faults) or None")
+                                 "(hasctl.simulation.fault_spec) or None")
         check_operation(self.operation)
         if self.injection is not None:
             if not isinstance(self.injection, Injection):
