@@ -35,7 +35,8 @@ PACKAGE = "hasctl"
 # Layer of each top-level part of the package: lower numbers are lower layers.
 LAYERS: dict[str, int] = {
     **dict.fromkeys(["errors", "_toml", "fs", "_jit", "_numba_cache", "_lazy", "_progress",
-                     "_testhooks", "_version", "provenance", "_plotting"], 0),
+                     "_testhooks", "_version", "provenance", "_plotting",
+                     "requirement_limits", "metric_lists"], 0),
     "parameters": 1,
     "plant": 2,
     "controllers": 3,
