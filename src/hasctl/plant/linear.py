@@ -1,7 +1,9 @@
-"""Analytic small-signal matrices of the plant, derived by hand from Eq. 4-15.
+"""Analytic small-signal matrices of the plant (Eq. 4-15): their one home.
 
-These are written independently of :func:`hasctl.plant.rhs.plant_rhs`; the
-tests check that ``control.linearize`` of the nonlinear system reproduces them.
+:func:`plant_matrices` writes ``(A, B)`` from the packed parameter vector (the
+expressions of :func:`hasctl.plant.rhs.plant_rhs`); :func:`linear_matrices` selects
+a configuration from it. The tests check that ``control.linearize`` of the
+nonlinear system reproduces them.
 The linearisation is about a trim point with the piston centred, zero load
 pressure and all limits inactive. For the ``orifice`` valve law the flow gain
 and flow-pressure coefficient at a non-zero operating load pressure are given
@@ -15,13 +17,37 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .layout import STATE_NAMES
+from .layout import (
+    P_AREA,
+    P_BJ,
+    P_BM,
+    P_G4EV,
+    P_INV_JN,
+    P_INV_L,
+    P_INV_MC,
+    P_INV_MJ,
+    P_INV_NF,
+    P_KAC,
+    P_KAERO,
+    P_KE,
+    P_KMS,
+    P_KS,
+    P_KSC,
+    P_KSQ,
+    P_KSV,
+    P_KT,
+    P_NKIN,
+    P_R,
+    STATE_NAMES,
+    pack_parameters,
+)
 
 if TYPE_CHECKING:
     from ..parameters import HASParameters, SHAParameters
     from .options import PlantOptions
 
-__all__ = ["linear_matrices", "orifice_coefficients", "output_matrix", "linear_model"]
+__all__ = ["plant_matrices", "linear_matrices", "orifice_coefficients", "output_matrix",
+           "linear_model"]
 
 _FULL = STATE_NAMES
 
@@ -70,6 +96,49 @@ def orifice_coefficients(sha: SHAParameters, load_pressure: float) -> tuple[floa
     return k_q, k_c
 
 
+def plant_matrices(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` of the linear-valve plant from the packed vector; ``B`` columns
+    ``[x_sv [m], u_m [V], F_air [N]]``.
+
+    The one home of the plant matrices (Eq. 4-15 linearised): the same expressions
+    as :func:`hasctl.plant.rhs.plant_rhs` (with its packed reciprocals), so
+    ``A x + B u`` equals the right-hand side to rounding when no limit acts (checked
+    in the tests). The sampled-data discretisation
+    (:mod:`hasctl.simulation.discrete`), :func:`linear_matrices` (and through it the
+    linear model and the degraded modes) all build on it. Rows in the state layout
+    of :mod:`hasctl.plant.layout` [SI/s].
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed parameters (:func:`hasctl.plant.layout.pack_parameters`).
+    """
+    A = np.zeros((8, 8))
+    B = np.zeros((8, 3))
+    A[0, 1] = 1.0
+    A[1, 0] = -p[P_KS] * p[P_INV_MJ]
+    A[1, 1] = -p[P_BJ] * p[P_INV_MJ]
+    A[1, 2] = p[P_AREA] * p[P_INV_MJ]
+    A[1, 6] = p[P_KS] * p[P_INV_MJ]
+    A[2, 1] = -p[P_G4EV] * p[P_AREA]
+    A[2, 2] = -p[P_G4EV] * (p[P_KSC] + p[P_KAC])
+    B[2, 0] = p[P_G4EV] * p[P_KSQ]
+    A[3, 4] = 1.0
+    A[4, 3] = -p[P_KMS] * p[P_INV_NF] * p[P_INV_JN]
+    A[4, 4] = -p[P_BM] * p[P_NKIN] * p[P_INV_JN]
+    A[4, 5] = p[P_KT] * p[P_INV_JN]
+    A[4, 6] = p[P_KMS] * p[P_INV_NF] * p[P_INV_JN]
+    A[5, 4] = -p[P_KE] * p[P_NKIN] * p[P_INV_L]
+    A[5, 5] = -p[P_R] * p[P_INV_L]
+    B[5, 1] = p[P_INV_L]
+    A[6, 7] = 1.0
+    A[7, 0] = p[P_KS] * p[P_INV_MC]
+    A[7, 3] = p[P_KMS] * p[P_INV_MC]
+    A[7, 6] = -(p[P_KS] + p[P_KMS] + p[P_KAERO]) * p[P_INV_MC]
+    B[7, 2] = -p[P_INV_MC]
+    return A, B
+
+
 def linear_matrices(params: HASParameters, options: PlantOptions, *, sha: bool = True,
                     ema: bool = True, surface: str = "free", flow_gain: float | None = None,
                     flow_pressure: float | None = None
@@ -98,42 +167,19 @@ def linear_matrices(params: HASParameters, options: PlantOptions, *, sha: bool =
     states : list of str
     inputs : list of str
     """
-    s, e, c = params.sha, params.ema, params.surface
-    n_kin, n_force = options.ema_ratios(e)
-    kq = s.flow_gain if flow_gain is None else flow_gain
-    ksc = s.flow_pressure_gain if flow_pressure is None else flow_pressure
-    A = np.zeros((8, 8))
-    B = np.zeros((8, 3))
+    p = pack_parameters(params, options)
+    if flow_gain is not None:
+        p[P_KSQ] = flow_gain
+    if flow_pressure is not None:
+        p[P_KSC] = flow_pressure
+    # a detached actuator has no spring on the surface (Eq. 4)
+    if not sha:
+        p[P_KS] = 0.0
+    if not ema:
+        p[P_KMS] = 0.0
+    A, B = plant_matrices(p)
+    B[:, 0] *= p[P_KSV]  # spool position x_sv = k_sv u_sv: the input is the valve current
     free = surface == "free"
-    # SHA (Eq. 8-10)
-    A[0, 1] = 1.0
-    A[1, 0] = -s.connection_stiffness / s.piston_mass
-    A[1, 1] = -s.damping / s.piston_mass
-    A[1, 2] = s.piston_area / s.piston_mass
-    A[1, 6] = s.connection_stiffness / s.piston_mass
-    g = s.pressure_rate_gain
-    A[2, 1] = -g * s.piston_area
-    A[2, 2] = -g * (ksc + s.leakage)  # k_ce at the operating point (total_flow_pressure at null)
-    B[2, 0] = g * kq * s.valve_gain
-    # EMA (Eq. 12-15)
-    jn = options.ema_inertia(e)
-    A[3, 4] = 1.0
-    A[4, 3] = -e.connection_stiffness / (n_force * jn)
-    A[4, 4] = -e.damping * n_kin / jn
-    A[4, 5] = e.torque_constant / jn
-    A[4, 6] = e.connection_stiffness / (n_force * jn)
-    A[5, 4] = -e.back_emf_constant * n_kin / e.inductance
-    A[5, 5] = -e.resistance / e.inductance
-    B[5, 1] = 1.0 / e.inductance
-    # surface (Eq. 4-7)
-    mc = c.equivalent_mass
-    A[6, 7] = 1.0
-    A[7, 0] = s.connection_stiffness / mc if sha else 0.0
-    A[7, 3] = e.connection_stiffness / mc if ema else 0.0
-    A[7, 6] = -((s.connection_stiffness if sha else 0.0)
-                + (e.connection_stiffness if ema else 0.0) + c.aero_stiffness) / mc
-    B[7, 2] = -1.0 / mc
-
     keep = ([0, 1, 2] if sha else []) + ([3, 4, 5] if ema else []) + ([6, 7] if free else [])
     inputs = (["u_sv"] if sha else []) + (["u_m"] if ema else []) + (["F_air"] if free else [])
     in_idx = {"u_sv": 0, "u_m": 1, "F_air": 2}

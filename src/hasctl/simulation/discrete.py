@@ -46,29 +46,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..plant.layout import (
-    IX_IM,
-    N_STATES,
-    P_AREA,
-    P_BJ,
-    P_BM,
-    P_G4EV,
-    P_INV_JN,
-    P_INV_L,
-    P_INV_MC,
-    P_INV_MJ,
-    P_INV_NF,
-    P_KAC,
-    P_KAERO,
-    P_KE,
-    P_KMS,
-    P_KS,
-    P_KSC,
-    P_KSQ,
-    P_KT,
-    P_NKIN,
-    P_R,
-)
+from ..plant.layout import IX_IM, N_STATES
+from ..plant.linear import plant_matrices
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -79,46 +58,6 @@ __all__ = ["N_Z", "Z_XSV", "Z_UM", "Z_F", "Z_DF", "plant_matrices", "expm_balanc
 N_Z = N_STATES + 4
 """Length of the augmented state ``[x (8), x_sv, u_m, F_k, dF]``."""
 Z_XSV, Z_UM, Z_F, Z_DF = range(N_STATES, N_Z)
-
-
-def plant_matrices(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(A, B)`` of the linear-valve plant from the packed vector; ``B`` columns
-    ``[x_sv [m], u_m [V], F_air [N]]``.
-
-    The same expressions as :func:`hasctl.plant.rhs.plant_rhs` (with its packed
-    reciprocals), so ``A x + B u`` equals the right-hand side to rounding when no
-    limit acts (checked in the tests). Rows in the state layout of
-    :mod:`hasctl.plant.layout` [SI/s].
-
-    Parameters
-    ----------
-    p : ndarray
-        Packed parameters (:func:`hasctl.plant.layout.pack_parameters`).
-    """
-    A = np.zeros((8, 8))
-    B = np.zeros((8, 3))
-    A[0, 1] = 1.0
-    A[1, 0] = -p[P_KS] * p[P_INV_MJ]
-    A[1, 1] = -p[P_BJ] * p[P_INV_MJ]
-    A[1, 2] = p[P_AREA] * p[P_INV_MJ]
-    A[1, 6] = p[P_KS] * p[P_INV_MJ]
-    A[2, 1] = -p[P_G4EV] * p[P_AREA]
-    A[2, 2] = -p[P_G4EV] * (p[P_KSC] + p[P_KAC])
-    B[2, 0] = p[P_G4EV] * p[P_KSQ]
-    A[3, 4] = 1.0
-    A[4, 3] = -p[P_KMS] * p[P_INV_NF] * p[P_INV_JN]
-    A[4, 4] = -p[P_BM] * p[P_NKIN] * p[P_INV_JN]
-    A[4, 5] = p[P_KT] * p[P_INV_JN]
-    A[4, 6] = p[P_KMS] * p[P_INV_NF] * p[P_INV_JN]
-    A[5, 4] = -p[P_KE] * p[P_NKIN] * p[P_INV_L]
-    A[5, 5] = -p[P_R] * p[P_INV_L]
-    B[5, 1] = p[P_INV_L]
-    A[6, 7] = 1.0
-    A[7, 0] = p[P_KS] * p[P_INV_MC]
-    A[7, 3] = p[P_KMS] * p[P_INV_MC]
-    A[7, 6] = -(p[P_KS] + p[P_KMS] + p[P_KAERO]) * p[P_INV_MC]
-    B[7, 2] = -p[P_INV_MC]
-    return A, B
 
 
 def _balance(M, sweeps: int = 60):
