@@ -166,9 +166,10 @@ def _linear(strategy, params) -> dict:
 
 
 def _final_fight(res, params) -> float:
-    x = res.final_state
-    f_s = params.sha.connection_stiffness * (x[0] - x[6])
-    f_m = params.ema.connection_stiffness * (x[3] - x[6])
+    """Force fight ``F_s - F_m`` at the run's final state [kN] (the one force function)."""
+    from ..plant.layout import pack_parameters
+    from ..plant.rhs import actuator_forces
+    f_s, f_m = actuator_forces(res.final_state, pack_parameters(params))
     return (f_s - f_m) * 1e-3
 
 

@@ -77,7 +77,7 @@ from .layout import (
     VALVE_ORIFICE,
 )
 
-__all__ = ["plant_rhs", "plant_derivative", "actuator_forces", "plant_forces",
+__all__ = ["plant_rhs", "plant_derivative", "actuator_forces",
            "limit_activity", "valve_flow", "held_inputs", "connection_forces", "held",
            "limit_flags"]
 
@@ -291,26 +291,6 @@ def connection_forces(x_s: float, x_m: float, x_c: float, k_s: float, k_ms: floa
         ``F_s``, ``F_m`` [N].
     """
     return k_s * (x_s - x_c), k_ms * (x_m - x_c)
-
-
-@njit
-def plant_forces(x: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
-    """Return ``(F_s, F_m, F_fight)`` [N] for state ``x`` (paper Eq. 1, 5, 6).
-
-    Parameters
-    ----------
-    x : ndarray, shape (8,)
-        State [SI].
-    p : ndarray, shape (N_PARAMS,)
-        Packed parameters.
-
-    Returns
-    -------
-    tuple of float
-        SHA force, EMA force and force fight ``F_s - F_m`` [N].
-    """
-    f_s, f_m = actuator_forces(x, p)
-    return f_s, f_m, f_s - f_m
 
 
 @njit
