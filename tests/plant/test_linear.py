@@ -7,8 +7,38 @@ import numpy as np
 import pytest
 
 from hasctl.parameters import TABLE5
-from hasctl.plant.linear import linear_matrices, orifice_coefficients
+from hasctl.plant.layout import pack_parameters
+from hasctl.plant.linear import linear_matrices, orifice_coefficients, plant_matrices
 from hasctl.plant.options import PlantOptions
+
+
+def _reciprocal_form(p):
+    """The sampled-data discretisation's former copy: packed reciprocals, a * (1/b)."""
+    from hasctl.plant import layout as L
+    A = np.zeros((8, 8))
+    B = np.zeros((8, 3))
+    A[0, 1] = 1.0
+    A[1, 0] = -p[L.P_KS] * p[L.P_INV_MJ]
+    A[1, 1] = -p[L.P_BJ] * p[L.P_INV_MJ]
+    A[1, 2] = p[L.P_AREA] * p[L.P_INV_MJ]
+    A[1, 6] = p[L.P_KS] * p[L.P_INV_MJ]
+    A[2, 1] = -p[L.P_G4EV] * p[L.P_AREA]
+    A[2, 2] = -p[L.P_G4EV] * (p[L.P_KSC] + p[L.P_KAC])
+    B[2, 0] = p[L.P_G4EV] * p[L.P_KSQ]
+    A[3, 4] = 1.0
+    A[4, 3] = -p[L.P_KMS] * p[L.P_INV_NF] * p[L.P_INV_JN]
+    A[4, 4] = -p[L.P_BM] * p[L.P_NKIN] * p[L.P_INV_JN]
+    A[4, 5] = p[L.P_KT] * p[L.P_INV_JN]
+    A[4, 6] = p[L.P_KMS] * p[L.P_INV_NF] * p[L.P_INV_JN]
+    A[5, 4] = -p[L.P_KE] * p[L.P_NKIN] * p[L.P_INV_L]
+    A[5, 5] = -p[L.P_R] * p[L.P_INV_L]
+    B[5, 1] = p[L.P_INV_L]
+    A[6, 7] = 1.0
+    A[7, 0] = p[L.P_KS] * p[L.P_INV_MC]
+    A[7, 3] = p[L.P_KMS] * p[L.P_INV_MC]
+    A[7, 6] = -(p[L.P_KS] + p[L.P_KMS] + p[L.P_KAERO]) * p[L.P_INV_MC]
+    B[7, 2] = -p[L.P_INV_MC]
+    return A, B
 
 
 def _reference(params, options, sha=True, ema=True, surface="free", kq=None, ksc=None):
@@ -63,7 +93,7 @@ def test_table5_bit_identical_to_the_hand_written_matrices(cfg):
 @pytest.mark.parametrize("seed", range(5))
 @pytest.mark.parametrize("cfg", CONFIGS)
 def test_other_parameter_sets_agree_to_rounding(seed, cfg):
-    """Packed reciprocals (a * (1/b)) against divisions (a / b): one rounding apart."""
+    """Any parameter set: the same expressions, so the same bits."""
     rng = np.random.default_rng(seed)
     p = TABLE5.replace(**{
         "sha__piston_mass": TABLE5.sha.piston_mass * rng.uniform(0.7, 1.3),
@@ -75,8 +105,7 @@ def test_other_parameter_sets_agree_to_rounding(seed, cfg):
     opt = PlantOptions(efficiency="physical") if seed % 2 else PlantOptions()
     A, B, _, _ = linear_matrices(p, opt, **cfg)
     Ar, Br = _reference(p, opt, **cfg)
-    np.testing.assert_allclose(A, Ar, rtol=1e-15, atol=0.0)
-    np.testing.assert_allclose(B, Br, rtol=1e-15, atol=0.0)
+    assert np.array_equal(A, Ar) and np.array_equal(B, Br)
     assert not np.allclose(A, _reference(TABLE5, opt, **cfg)[0], rtol=1e-6, atol=0.0)
 
 
@@ -88,3 +117,21 @@ def test_orifice_operating_point_enters_the_valve_rows():
     Ar, Br = _reference(TABLE5, opt, kq=kq, ksc=kc)
     np.testing.assert_allclose(A, Ar, rtol=1e-15, atol=0.0)
     np.testing.assert_allclose(B, Br, rtol=1e-15, atol=0.0)
+
+
+def test_discretisation_users_agree_with_the_former_reciprocal_form():
+    """The exact discretisation used the reciprocal form: Table 5 (the golden master's
+    runs) is bit-identical, other sets agree to 1e-15 relative (one rounding)."""
+    A, B = plant_matrices(pack_parameters(TABLE5))
+    Ar, Br = _reciprocal_form(pack_parameters(TABLE5))
+    assert np.array_equal(A, Ar) and np.array_equal(B, Br)
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        p = TABLE5.replace(sha__piston_mass=TABLE5.sha.piston_mass * rng.uniform(0.5, 2.0),
+                           ema__inductance=TABLE5.ema.inductance * rng.uniform(0.5, 2.0),
+                           ema__rotor_inertia=TABLE5.ema.rotor_inertia * rng.uniform(0.5, 2.0),
+                           surface__inertia=TABLE5.surface.inertia * rng.uniform(0.5, 2.0))
+        A, B = plant_matrices(pack_parameters(p))
+        Ar, Br = _reciprocal_form(pack_parameters(p))
+        np.testing.assert_allclose(A, Ar, rtol=1e-15, atol=0.0)
+        np.testing.assert_allclose(B, Br, rtol=1e-15, atol=0.0)

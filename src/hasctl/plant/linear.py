@@ -22,11 +22,7 @@ from .layout import (
     P_BJ,
     P_BM,
     P_G4EV,
-    P_INV_JN,
-    P_INV_L,
-    P_INV_MC,
-    P_INV_MJ,
-    P_INV_NF,
+    P_JN,
     P_KAC,
     P_KAERO,
     P_KE,
@@ -36,6 +32,10 @@ from .layout import (
     P_KSQ,
     P_KSV,
     P_KT,
+    P_L,
+    P_MC,
+    P_MJ,
+    P_NFORCE,
     P_NKIN,
     P_R,
     STATE_NAMES,
@@ -100,10 +100,10 @@ def plant_matrices(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(A, B)`` of the linear-valve plant from the packed vector; ``B`` columns
     ``[x_sv [m], u_m [V], F_air [N]]``.
 
-    The one home of the plant matrices (Eq. 4-15 linearised): the same expressions
-    as :func:`hasctl.plant.rhs.plant_rhs` (with its packed reciprocals), so
-    ``A x + B u`` equals the right-hand side to rounding when no limit acts (checked
-    in the tests). The sampled-data discretisation
+    The one home of the plant matrices (Eq. 4-15 linearised), written with divisions
+    (the right-hand side :func:`hasctl.plant.rhs.plant_rhs` multiplies by the packed
+    reciprocals instead), so ``A x + B u`` equals the right-hand side to rounding
+    when no limit acts (checked in the tests). The sampled-data discretisation
     (:mod:`hasctl.simulation.discrete`), :func:`linear_matrices` (and through it the
     linear model and the degraded modes) all build on it. Rows in the state layout
     of :mod:`hasctl.plant.layout` [SI/s].
@@ -115,27 +115,33 @@ def plant_matrices(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     A = np.zeros((8, 8))
     B = np.zeros((8, 3))
+    # SHA (Eq. 8-10)
     A[0, 1] = 1.0
-    A[1, 0] = -p[P_KS] * p[P_INV_MJ]
-    A[1, 1] = -p[P_BJ] * p[P_INV_MJ]
-    A[1, 2] = p[P_AREA] * p[P_INV_MJ]
-    A[1, 6] = p[P_KS] * p[P_INV_MJ]
-    A[2, 1] = -p[P_G4EV] * p[P_AREA]
-    A[2, 2] = -p[P_G4EV] * (p[P_KSC] + p[P_KAC])
-    B[2, 0] = p[P_G4EV] * p[P_KSQ]
+    A[1, 0] = -p[P_KS] / p[P_MJ]
+    A[1, 1] = -p[P_BJ] / p[P_MJ]
+    A[1, 2] = p[P_AREA] / p[P_MJ]
+    A[1, 6] = p[P_KS] / p[P_MJ]
+    g = p[P_G4EV]
+    A[2, 1] = -g * p[P_AREA]
+    A[2, 2] = -g * (p[P_KSC] + p[P_KAC])  # k_ce at the operating point
+    B[2, 0] = g * p[P_KSQ]
+    # EMA (Eq. 12-15)
+    jn = p[P_JN]
     A[3, 4] = 1.0
-    A[4, 3] = -p[P_KMS] * p[P_INV_NF] * p[P_INV_JN]
-    A[4, 4] = -p[P_BM] * p[P_NKIN] * p[P_INV_JN]
-    A[4, 5] = p[P_KT] * p[P_INV_JN]
-    A[4, 6] = p[P_KMS] * p[P_INV_NF] * p[P_INV_JN]
-    A[5, 4] = -p[P_KE] * p[P_NKIN] * p[P_INV_L]
-    A[5, 5] = -p[P_R] * p[P_INV_L]
-    B[5, 1] = p[P_INV_L]
+    A[4, 3] = -p[P_KMS] / (p[P_NFORCE] * jn)
+    A[4, 4] = -p[P_BM] * p[P_NKIN] / jn
+    A[4, 5] = p[P_KT] / jn
+    A[4, 6] = p[P_KMS] / (p[P_NFORCE] * jn)
+    A[5, 4] = -p[P_KE] * p[P_NKIN] / p[P_L]
+    A[5, 5] = -p[P_R] / p[P_L]
+    B[5, 1] = 1.0 / p[P_L]
+    # surface (Eq. 4-7)
+    mc = p[P_MC]
     A[6, 7] = 1.0
-    A[7, 0] = p[P_KS] * p[P_INV_MC]
-    A[7, 3] = p[P_KMS] * p[P_INV_MC]
-    A[7, 6] = -(p[P_KS] + p[P_KMS] + p[P_KAERO]) * p[P_INV_MC]
-    B[7, 2] = -p[P_INV_MC]
+    A[7, 0] = p[P_KS] / mc
+    A[7, 3] = p[P_KMS] / mc
+    A[7, 6] = -(p[P_KS] + p[P_KMS] + p[P_KAERO]) / mc
+    B[7, 2] = -1.0 / mc
     return A, B
 
 
