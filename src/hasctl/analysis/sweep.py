@@ -183,10 +183,8 @@ def discrete_pid_response(g: PIDGains, w: ArrayLike, dt: float) -> np.ndarray:
     -------
     ndarray of complex
     """
-    from ..controllers.kernels.pid import tustin_coefficients
-    a, b = tustin_coefficients(g.omega_d, dt)
-    z = np.exp(1j * np.asarray(w, dtype=float) * dt)
-    return g.kp + g.ki * dt / (z - 1.0) + g.kd * b * (z - 1.0) / (z - a)
+    from ..controllers.gains import discrete_pid_response as response
+    return response(g.kp, g.ki, g.kd, g.omega_d, dt, w)
 
 
 def _plant_responses(w, params, options, dt, outputs=("x_s", "x_m", "x_c")):
@@ -702,11 +700,12 @@ def discrete_closed_loop_poles(gains: GainSet, params: HASParameters = TABLE5,
     -----
     Plant ``x' = A_d x + B_d u`` (zero-order hold), ``y = (x_s, x_m)``; each PID with
     states ``(I, d_{k-1}, e_{k-1})``: ``u = k_p e + I + k_d (a d_{k-1} + b (e - e_{k-1}))``,
-    ``I' = I + k_i T e``, ``e = -y`` (zero reference).
+    ``I' = I + k_i T e``, ``e = -y`` (zero reference)
+    (:func:`~hasctl.controllers.gains.discrete_pid_matrices`, ``gained_integral=True``).
     """
     import control
 
-    from ..controllers.kernels.pid import tustin_coefficients
+    from ..controllers.gains import discrete_pid_matrices
     from ..plant import Plant
     from ..plant.options import PlantOptions
     options = PlantOptions() if options is None else options
@@ -719,14 +718,13 @@ def discrete_closed_loop_poles(gains: GainSet, params: HASParameters = TABLE5,
     n = Ad.shape[0]
     Ac, Bc, Cc, Dc = np.zeros((6, 6)), np.zeros((6, 2)), np.zeros((2, 6)), np.zeros((2, 2))
     for j, g in enumerate((gains.sha, gains.ema)):
-        a, b = tustin_coefficients(g.omega_d, dt)
+        a, b, c, d = discrete_pid_matrices(g.kp, g.ki, g.kd, g.omega_d, dt,
+                                           gained_integral=True)
         i = 3 * j
-        Ac[i, i] = 1.0
-        Bc[i, j] = g.ki * dt
-        Ac[i + 1, i + 1], Ac[i + 1, i + 2], Bc[i + 1, j] = a, -b, b
-        Bc[i + 2, j] = 1.0
-        Cc[j, i], Cc[j, i + 1], Cc[j, i + 2] = 1.0, g.kd * a, -g.kd * b
-        Dc[j, j] = g.kp + g.kd * b
+        Ac[i:i + 3, i:i + 3] = a
+        Bc[i:i + 3, j] = b[:, 0]
+        Cc[j, i:i + 3] = c[0]
+        Dc[j, j] = d[0, 0]
     A = np.zeros((n + 6, n + 6))
     A[:n, :n] = Ad - Bd @ Dc @ Cy
     A[:n, n:] = Bd @ Cc

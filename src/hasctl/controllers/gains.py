@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 __all__ = ["PIDGains", "GainSet", "HAND_TUNED", "load_gains", "gains_from_dict", "gain_unit",
-           "with_file_source", "pid_matrices", "discrete_pid_matrices",
+           "with_file_source", "pid_matrices", "discrete_pid_matrices", "discrete_pid_response",
            "COMMAND_UNITS"]
 
 COMMAND_UNITS = {"sha": "A", "ema": "V"}
@@ -229,7 +229,8 @@ def pid_matrices(kp: float, ki: float, kd: float, omega_d: float
             np.array([[ki, -kd * wd * wd]]), np.array([[kp + kd * wd]]))
 
 
-def discrete_pid_matrices(kp: float, ki: float, kd: float, omega_d: float, dt: float
+def discrete_pid_matrices(kp: float, ki: float, kd: float, omega_d: float, dt: float, *,
+                          gained_integral: bool = False
                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Discrete state-space matrices of the PID exactly as the compiled kernel runs it.
 
@@ -246,6 +247,10 @@ def discrete_pid_matrices(kp: float, ki: float, kd: float, omega_d: float, dt: f
         Derivative-filter corner [rad/s].
     dt : float
         Sample period [s].
+    gained_integral : bool
+        The kernel's own realisation instead: states ``I_k = ki S_k`` [u] (the integral
+        term with its gain, as the kernel stores it), ``d_{k-1}``, ``e_{k-1}`` (the same
+        transfer function; the discrete margins' closed-loop poles use it).
 
     Returns
     -------
@@ -259,9 +264,44 @@ def discrete_pid_matrices(kp: float, ki: float, kd: float, omega_d: float, dt: f
 
     from .kernels.pid import tustin_coefficients
     a, b = tustin_coefficients(omega_d, dt)
+    if gained_integral:
+        return (np.array([[1.0, 0.0, 0.0], [0.0, a, -b], [0.0, 0.0, 0.0]]),
+                np.array([[ki * dt], [b], [1.0]]),
+                np.array([[1.0, kd * a, -kd * b]]), np.array([[kp + kd * b]]))
     return (np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, -b, a]]),
             np.array([[dt], [1.0], [b]]),
             np.array([[ki, -kd * b, kd * a]]), np.array([[kp + kd * b]]))
+
+
+def discrete_pid_response(kp: float, ki: float, kd: float, omega_d: float, dt: float,
+                          w: ArrayLike) -> np.ndarray:
+    """``C(e^{j w dt})`` of the PID as the kernel runs it (:func:`discrete_pid_matrices`).
+
+    ``C(z) = kp + ki dt/(z - 1) + kd b (z - 1)/(z - a)`` with the Tustin coefficients
+    ``(a, b)`` of :func:`~hasctl.controllers.kernels.pid.tustin_coefficients`.
+
+    Parameters
+    ----------
+    kp, ki, kd : float
+        Gains [u/e], [u/(e s)], [u s/e].
+    omega_d : float
+        Derivative-filter corner [rad/s].
+    dt : float
+        Sample period [s].
+    w : array_like
+        Frequencies [rad/s].
+
+    Returns
+    -------
+    ndarray of complex
+        [u/e].
+    """
+    import numpy as np
+
+    from .kernels.pid import tustin_coefficients
+    a, b = tustin_coefficients(omega_d, dt)
+    z = np.exp(1j * np.asarray(w, dtype=float) * dt)
+    return kp + ki * dt / (z - 1.0) + kd * b * (z - 1.0) / (z - a)
 
 
 HAND_TUNED = GainSet(name="hand-tuned",
