@@ -25,13 +25,10 @@ Method (docs/frequency_response.md, 'Validation against the nonlinear loop'):
 - **Closed loop** (``loop = "command"``): a command sine of amplitude ``A`` [rad] and the
   estimate ``T(j omega) = Theta_c,1 / Theta_ref,1``.
 
-The linear prediction is the loop as implemented: the plant discretised with a zero-order
-hold at the loop rate (``control.c2d``, method ``"zoh"``) and each PID as the kernel
-computes it, ``C(z) = k_p + k_i T/(z - 1) + k_d b (z - 1)/(z - a)`` (forward-Euler
-integral updated after the output, Tustin derivative filter ``(a, b)``,
-:func:`hasctl.controllers.kernels.pid.tustin_coefficients`), no extra computation delay
-(the command of sample k is computed from the measurement of sample k). The continuous
-prediction uses ``C(s)`` and ``P(s)``.
+The linear prediction (the loop as implemented: ZOH plant, each PID as the kernel
+computes it) is in :mod:`hasctl.analysis.sweep_predict`, the grid and the first-harmonic
+estimation in :mod:`hasctl.analysis.sweep_estimate`; this module runs the sine stream,
+records and validates it, and re-exports both modules' names.
 """
 
 from __future__ import annotations
@@ -45,6 +42,27 @@ import numpy as np
 
 from ..errors import ParameterError, check_real
 from ..parameters import TABLE5
+from .sweep_estimate import (
+    F_MIN_HZ,
+    MIN_LOG_PER_PERIOD,
+    NYQUIST_FRACTION,
+    first_harmonic_ratio,
+    frequency_grid,
+    harmonics,
+    sampled_margins,
+    snap_frequency,
+)
+from .sweep_predict import (  # noqa: F401  (_plant_responses: tests)
+    _controllers,
+    _plant_responses,
+    command_response_linear,
+    discrete_closed_loop_poles,
+    discrete_margins,
+    discrete_pid_response,
+    loop_response,
+    nyquist_grid,
+    strategy_loop_response,
+)
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -53,11 +71,10 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
     from ..controllers.design import DesignModel
-    from ..controllers.gains import GainSet, PIDGains
+    from ..controllers.gains import GainSet
     from ..controllers.strategies import Strategy
     from ..parameters import HASParameters
     from ..plant.options import PlantOptions
-    from .margins import LoopMargins
 
 __all__ = ["F_MIN_HZ", "NYQUIST_FRACTION", "SETTLE_TIME_S", "AVERAGE_PERIODS",
            "MIN_LOG_PER_PERIOD", "LOOPS", "snap_frequency", "frequency_grid", "harmonics",
@@ -68,11 +85,6 @@ __all__ = ["F_MIN_HZ", "NYQUIST_FRACTION", "SETTLE_TIME_S", "AVERAGE_PERIODS",
            "sampled_margins", "sweep_record", "validation_study",
            "discrete_closed_loop_poles", "closed_loop_figures"]
 
-F_MIN_HZ = 0.1
-"""Lowest default frequency [Hz]."""
-NYQUIST_FRACTION = 0.2
-"""Highest default frequency as a fraction of the Nyquist frequency [-] (1 kHz at 10 kHz):
-above it the discrete and continuous loops part by more than the phase of half a sample."""
 SETTLE_TIME_S = 6.0
 """Settling before the analysed periods [s], and never less than three periods: the
 slowest closed-loop pole of the pid loops (-0.94 rad/s) leaves exp(-5.6) = 4e-3 of the
@@ -81,279 +93,8 @@ later ones; what is left is reported per point as the settling residue (measured
 <= 7e-5 with the stored gains)."""
 AVERAGE_PERIODS = 2
 """Periods analysed per frequency [-]."""
-MIN_LOG_PER_PERIOD = 128
-"""Logged samples per period at least [-] (the log decimation is chosen for it)."""
 LOOPS = {"sha": ("u_sv", "A"), "ema": ("u_m", "V"), "command": (None, "rad")}
 """Break point -> (injected channel, unit of the amplitude)."""
-
-
-def snap_frequency(f_hz: float, sample_rate: float) -> tuple[float, int, int]:
-    """The nearest frequency with a whole number of samples per period.
-
-    Parameters
-    ----------
-    f_hz : float
-        Wanted frequency [Hz] (below the Nyquist frequency).
-    sample_rate : float
-        Loop rate [Hz].
-
-    Returns
-    -------
-    (float, int, int)
-        ``f = f_s / N_p`` [Hz], ``N_p`` [samples per period], the log decimation ``d``
-        [-] (``N_p = d m``; ``m >= MIN_LOG_PER_PERIOD`` logged samples per period when
-        ``N_p`` allows, every sample logged (``d = 1``) above ``f_s / 128``).
-    """
-    n = sample_rate / f_hz
-    d = max(1, int(n // MIN_LOG_PER_PERIOD))
-    m = max(2, int(round(n / d)))           # d = 1 above f_s / 128: every sample logged
-    n_p = d * m
-    return sample_rate / n_p, n_p, d
-
-
-def frequency_grid(sample_rate: float, n: int = 24, f_min: float = F_MIN_HZ,
-                   fraction: float = NYQUIST_FRACTION) -> np.ndarray:
-    """The default log grid, snapped (:func:`snap_frequency`) [Hz].
-
-    Parameters
-    ----------
-    sample_rate : float
-        Loop rate [Hz].
-    n : int
-        Points before snapping.
-    f_min : float
-        Lowest frequency [Hz].
-    fraction : float
-        Highest frequency as a fraction of the Nyquist frequency [-].
-
-    Returns
-    -------
-    ndarray
-        Distinct snapped frequencies [Hz], ascending.
-    """
-    f = np.geomspace(f_min, fraction * 0.5 * sample_rate, n)
-    return np.unique([snap_frequency(x, sample_rate)[0] for x in f])
-
-
-def harmonics(x: ArrayLike, samples_per_period: int, periods: int, n_harm: int = 10) -> np.ndarray:
-    """Fourier coefficients of the harmonics 1..n_harm over whole periods.
-
-    Parameters
-    ----------
-    x : array_like
-        Record of ``samples_per_period * periods`` samples (any unit).
-    samples_per_period : int
-        Samples per period of the fundamental [-].
-    periods : int
-        Whole periods in the record [-].
-    n_harm : int
-        Harmonics to return [-].
-
-    Returns
-    -------
-    ndarray of complex, shape (n_harm,)
-        ``X_h`` such that ``x_k = sum_h Re(X_h exp(j 2 pi h k / N_p))`` for a record made
-        of those harmonics (``X_1`` is the amplitude and phase of the fundamental; a sine
-        ``A sin(theta)`` has ``X_1 = -j A``).
-    """
-    x = np.asarray(x, dtype=float)
-    n = samples_per_period * periods
-    if x.size != n:
-        raise ParameterError(f"record has {x.size} samples; allowed {n} "
-                             f"({periods} periods of {samples_per_period})")
-    spec = np.fft.rfft(x) * (2.0 / n)
-    idx = periods * np.arange(1, n_harm + 1)
-    idx = idx[idx < spec.size]
-    return spec[idx]
-
-
-def discrete_pid_response(g: PIDGains, w: ArrayLike, dt: float) -> np.ndarray:
-    """``C(e^{j w T})`` of the PID as the kernel implements it [A/m or V/m].
-
-    Parameters
-    ----------
-    g : PIDGains
-        Gains (kp, ki, kd, omega_d [rad/s]).
-    w : array_like
-        Frequencies [rad/s].
-    dt : float
-        Sample period [s].
-
-    Returns
-    -------
-    ndarray of complex
-    """
-    from ..controllers.gains import discrete_pid_response as response
-    return response(g.kp, g.ki, g.kd, g.omega_d, dt, w)
-
-
-def _plant_responses(w, params, options, dt, outputs=("x_s", "x_m", "x_c")):
-    """``P(jw)`` or ``P_d(e^{jwT})`` from (u_sv, u_m) to ``outputs``: shape (len(w), n_o, 2)."""
-    import control
-
-    from ..plant import Plant
-    P = Plant(params, options).linear()
-    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
-    outs = [list(P.output_labels).index(o) for o in outputs]
-    A = np.asarray(P.A, dtype=float)
-    B = np.asarray(P.B, dtype=float)[:, ins]
-    C = np.asarray(P.C, dtype=float)[outs]
-    D = np.asarray(P.D, dtype=float)[np.ix_(outs, ins)]
-    if dt is not None:
-        Pd = control.c2d(control.ss(A, B, C, D), dt, method="zoh")
-        A, B, C, D = (np.asarray(m, dtype=float) for m in (Pd.A, Pd.B, Pd.C, Pd.D))
-        zs = np.exp(1j * np.asarray(w, dtype=float) * dt)
-    else:
-        zs = 1j * np.asarray(w, dtype=float)
-    eye = np.eye(A.shape[0])
-    return np.array([C @ np.linalg.solve(z * eye - A, B) + D for z in zs])
-
-
-def _controllers(gains, w, dt):
-    if dt is None:
-        return gains.sha.freqresp(w), gains.ema.freqresp(w)
-    return discrete_pid_response(gains.sha, w, dt), discrete_pid_response(gains.ema, w, dt)
-
-
-def loop_response(loop: str, w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,
-                  options: PlantOptions | None = None, dt: float | None = None) -> np.ndarray:
-    """The loop broken at one plant input with the other loop closed, ``L = C P_eff``.
-
-    Parameters
-    ----------
-    loop : {"sha", "ema"}
-        Break point (``u_sv`` [A] or ``u_m`` [V]).
-    w : array_like
-        Frequencies [rad/s].
-    gains : GainSet
-        PID gains.
-    params : HASParameters
-        Plant parameters (SI).
-    options : PlantOptions, optional
-        Plant options (default ``PlantOptions()``).
-    dt : float, optional
-        Sample period [s]: the discrete-time loop as implemented; None: continuous.
-
-    Returns
-    -------
-    ndarray of complex
-        ``L`` [-] (negative-feedback convention, ``S = 1/(1 + L)``).
-    """
-    from ..plant.options import PlantOptions
-    options = PlantOptions() if options is None else options
-    if loop not in ("sha", "ema"):
-        raise ParameterError(f"loop = {loop!r} is not allowed; allowed: 'sha', 'ema'")
-    P = _plant_responses(w, params, options, dt, ("x_s", "x_m"))
-    cs, cm = _controllers(gains, w, dt)
-    i, o = (0, 1) if loop == "sha" else (1, 0)
-    c_own, c_other = (cs, cm) if loop == "sha" else (cm, cs)
-    p_ii, p_io, p_oi, p_oo = P[:, i, i], P[:, i, o], P[:, o, i], P[:, o, o]
-    # the other loop closed with zero reference: u_o = -C_o x_o
-    eff = p_ii - p_io * c_other * p_oi / (1.0 + p_oo * c_other)
-    return c_own * eff
-
-
-def strategy_loop_response(loop: str, w: ArrayLike, strategy: Strategy,
-                           params: HASParameters = TABLE5, options: PlantOptions | None = None,
-                           dt: float | None = None) -> np.ndarray:
-    """The loop of a fixed-gain strategy broken at one plant input, force loops included.
-
-    The frozen loop of :func:`hasctl.analysis.frozen.frozen_loop` (the other position
-    loop and, when on, both force loops closed); for a ``pid`` strategy the same response
-    as :func:`loop_response`, which assembles it independently from transfer functions.
-
-    Parameters
-    ----------
-    loop : {"sha", "ema"}
-        Break point.
-    w : array_like
-        Frequencies [rad/s].
-    strategy : Strategy
-        A strategy that does not schedule (``strategy.fuzzy`` False).
-    params : HASParameters
-        Plant (SI).
-    options : PlantOptions, optional
-        Plant options.
-    dt : float, optional
-        Sample period [s] (the discrete-time loop as implemented); None: continuous.
-
-    Returns
-    -------
-    ndarray of complex
-        ``L`` [-] (negative-feedback convention).
-    """
-    from ..plant import Plant
-    from ..plant.options import PlantOptions
-    from .frozen import frozen_gains, frozen_loop, loop_frequency_function
-    if strategy.fuzzy:
-        raise ParameterError(f"strategy {strategy.name!r} schedules its gains: it has no "
-                             "single loop; allowed a fixed-gain strategy")
-    lin = Plant(params, PlantOptions() if options is None else options).linear()
-    A, b, c, d, _ = frozen_loop(lin, params, frozen_gains(strategy), loop, dt)
-    return loop_frequency_function(A, b, c, d, dt)(np.asarray(w, dtype=float))
-
-
-def command_response_linear(w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,
-                            options: PlantOptions | None = None, dt: float | None = None
-                           ) -> np.ndarray:
-    """``theta_c / theta_ref`` of the pid loops (both fed the same reference) [-].
-
-    Parameters
-    ----------
-    w : array_like
-        Frequencies [rad/s].
-    gains : GainSet
-        PID gains.
-    params : HASParameters
-        Plant parameters (SI).
-    options : PlantOptions, optional
-        Plant options.
-    dt : float, optional
-        Sample period [s] (discrete loop as implemented); None: continuous.
-
-    Returns
-    -------
-    ndarray of complex
-    """
-    from ..plant.options import PlantOptions
-    options = PlantOptions() if options is None else options
-    P = _plant_responses(w, params, options, dt)
-    cs, cm = _controllers(gains, w, dt)
-    out = np.empty(len(cs), dtype=complex)
-    for k in range(len(cs)):
-        Cd = np.diag([cs[k], cm[k]])
-        Pa = P[k, :2, :]
-        # x_a = Pa C (r 1 - x_a) -> x_a = (I + Pa C)^-1 Pa C 1 r; x_c = Pc C (r 1 - x_a)
-        xa = np.linalg.solve(np.eye(2) + Pa @ Cd, Pa @ Cd @ np.ones(2))
-        out[k] = P[k, 2, :] @ Cd @ (np.ones(2) - xa)
-    return out
-
-
-def first_harmonic_ratio(num: ArrayLike, den: ArrayLike, samples_per_period: int, periods: int
-                        ) -> tuple[complex, complex]:
-    """``N_1 / D_1`` of two records over whole periods, and ``D_1``.
-
-    The two-signal estimate: with ``num = -c`` and ``den = c + d`` (controller output
-    ``c``, injection ``d``) it is ``L = -C_1 / U_1``; with ``num = x_c``, ``den = x_r`` the
-    command response.
-
-    Parameters
-    ----------
-    num, den : array_like
-        Records of ``samples_per_period * periods`` samples [any units].
-    samples_per_period : int
-        Samples per period [-].
-    periods : int
-        Whole periods [-].
-
-    Returns
-    -------
-    (complex, complex)
-        The ratio [num unit / den unit] and ``D_1`` [den unit].
-    """
-    hn = harmonics(num, samples_per_period, periods, 1)[0]
-    hd = harmonics(den, samples_per_period, periods, 1)[0]
-    return hn / hd, hd
 
 
 @dataclass
@@ -620,157 +361,6 @@ nonlinearity, measured at 1e-3 dB and 3e-4 deg (tests/test_sweep.py)."""
 VALIDATION_AMPLITUDE = {"sha": 0.005, "ema": 0.5}
 """Small injection amplitudes of the validation [A], [V]: no limit acts (checked per
 point)."""
-
-
-def nyquist_grid(dt: float, n: int) -> np.ndarray:
-    """Log grid from 0.01 rad/s to just below the Nyquist frequency ``pi/dt`` [rad/s].
-
-    Parameters
-    ----------
-    dt : float
-        Sample period [s].
-    n : int
-        Points [-].
-
-    Returns
-    -------
-    ndarray
-    """
-    from .frozen import MARGIN_GRID_NYQUIST_FRACTION
-    return np.geomspace(1e-2, MARGIN_GRID_NYQUIST_FRACTION * np.pi / dt, n)
-
-
-def discrete_margins(loop: str, gains: GainSet, params: HASParameters = TABLE5,
-                     options: PlantOptions | None = None, dt: float = 1e-4, quick: bool = False
-                    ) -> LoopMargins:
-    """Margins of the discrete-time loop as implemented (module docstring).
-
-    Parameters
-    ----------
-    loop : {"sha", "ema"}
-        Break point.
-    gains : GainSet
-        PID gains.
-    params : HASParameters
-        Plant (SI).
-    options : PlantOptions, optional
-        Plant options.
-    dt : float
-        Sample period [s]; the search grid stops below the Nyquist frequency ``pi/dt``
-        (the discrete response repeats beyond it).
-    quick : bool
-        Coarser grid.
-
-    Returns
-    -------
-    LoopMargins
-        GM [dB], PM [deg], crossovers [rad/s], delay margin [s], Ms [-].
-    """
-    from .margins import N_FULL, N_QUICK, margins_from_response
-    w = nyquist_grid(dt, N_QUICK if quick else N_FULL)
-    z = discrete_closed_loop_poles(gains, params, options, dt)
-    return margins_from_response(
-        lambda x: loop_response(loop, x, gains, params, options, dt=dt), w,
-        name=f"{loop} (discrete, dt = {dt:g} s)", poles=np.log(z.astype(complex)) / dt,
-        gains=getattr(gains, loop).to_dict())
-
-
-def discrete_closed_loop_poles(gains: GainSet, params: HASParameters = TABLE5,
-                               options: PlantOptions | None = None, dt: float = 1e-4) -> np.ndarray:
-    """Poles ``z`` of the discrete-time loop as implemented, both PIDs closed.
-
-    Parameters
-    ----------
-    gains : GainSet
-        PID gains.
-    params : HASParameters
-        Plant (SI).
-    options : PlantOptions, optional
-        Plant options.
-    dt : float
-        Sample period [s].
-
-    Returns
-    -------
-    ndarray of complex
-        Eigenvalues of the closed loop's transition matrix [-] (stable: ``|z| < 1``;
-        ``log(z)/dt`` is the equivalent continuous pole [rad/s]).
-
-    Notes
-    -----
-    Plant ``x' = A_d x + B_d u`` (zero-order hold), ``y = (x_s, x_m)``; each PID with
-    states ``(I, d_{k-1}, e_{k-1})``: ``u = k_p e + I + k_d (a d_{k-1} + b (e - e_{k-1}))``,
-    ``I' = I + k_i T e``, ``e = -y`` (zero reference)
-    (:func:`~hasctl.controllers.gains.discrete_pid_matrices`, ``gained_integral=True``).
-    """
-    import control
-
-    from ..controllers.gains import discrete_pid_matrices
-    from ..plant import Plant
-    from ..plant.options import PlantOptions
-    options = PlantOptions() if options is None else options
-    P = Plant(params, options).linear()
-    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
-    outs = [list(P.output_labels).index(o) for o in ("x_s", "x_m")]
-    Pd = control.c2d(control.ss(np.asarray(P.A), np.asarray(P.B)[:, ins],
-                                np.asarray(P.C)[outs], np.zeros((2, 2))), dt, method="zoh")
-    Ad, Bd, Cy = (np.asarray(m, dtype=float) for m in (Pd.A, Pd.B, Pd.C))
-    n = Ad.shape[0]
-    Ac, Bc, Cc, Dc = np.zeros((6, 6)), np.zeros((6, 2)), np.zeros((2, 6)), np.zeros((2, 2))
-    for j, g in enumerate((gains.sha, gains.ema)):
-        a, b, c, d = discrete_pid_matrices(g.kp, g.ki, g.kd, g.omega_d, dt,
-                                           gained_integral=True)
-        i = 3 * j
-        Ac[i:i + 3, i:i + 3] = a
-        Bc[i:i + 3, j] = b[:, 0]
-        Cc[j, i:i + 3] = c[0]
-        Dc[j, j] = d[0, 0]
-    A = np.zeros((n + 6, n + 6))
-    A[:n, :n] = Ad - Bd @ Dc @ Cy
-    A[:n, n:] = Bd @ Cc
-    A[n:, :n] = -Bc @ Cy
-    A[n:, n:] = Ac
-    return np.linalg.eigvals(A)
-
-
-def sampled_margins(w: ArrayLike, L: ArrayLike) -> dict:
-    """Gain and phase margins read off a sampled response (the estimate's grid) by
-    interpolation between grid points.
-
-    Parameters
-    ----------
-    w : array_like
-        Frequencies [rad/s], ascending.
-    L : array_like of complex
-        Loop response [-].
-
-    Returns
-    -------
-    dict
-        ``gain_margin_db`` (at the first -180 deg crossing; None without one),
-        ``phase_margin_deg`` (at the first |L| = 1 crossing; None without one),
-        ``gain_crossover_rad_s``, ``phase_crossover_rad_s``.
-    """
-    w = np.asarray(w, dtype=float)
-    L = np.asarray(L, dtype=complex)
-    lw = np.log(w)
-    mag = np.log(np.abs(L))
-    ph = np.unwrap(np.angle(L))
-    out: dict[str, float | None] = {"gain_margin_db": None, "phase_margin_deg": None,
-                                    "gain_crossover_rad_s": None,
-           "phase_crossover_rad_s": None}
-    for i in range(len(w) - 1):
-        if out["phase_margin_deg"] is None and mag[i] >= 0.0 > mag[i + 1]:
-            s = mag[i] / (mag[i] - mag[i + 1])
-            out["gain_crossover_rad_s"] = float(np.exp(lw[i] + s * (lw[i + 1] - lw[i])))
-            out["phase_margin_deg"] = float(180.0 + np.degrees(ph[i] + s * (ph[i + 1] - ph[i])))
-        a, b = ph[i] + np.pi, ph[i + 1] + np.pi
-        if out["gain_margin_db"] is None and a >= 0.0 > b:
-            s = a / (a - b)
-            out["phase_crossover_rad_s"] = float(np.exp(lw[i] + s * (lw[i + 1] - lw[i])))
-            out["gain_margin_db"] = float(-20.0 / np.log(10.0)
-                                          * (mag[i] + s * (mag[i + 1] - mag[i])))
-    return out
 
 
 def sweep_record(sw: Sweep, linear: ArrayLike | None = None) -> dict:

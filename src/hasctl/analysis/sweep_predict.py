@@ -1,0 +1,305 @@
+"""The sine-stream sweep's linear prediction: the loop as implemented, and its margins.
+
+The prediction is the loop as implemented: the plant discretised with a zero-order
+hold at the loop rate (:func:`hasctl.analysis.loop.zoh`) and each PID as the kernel
+computes it, ``C(z) = k_p + k_i T/(z - 1) + k_d b (z - 1)/(z - a)``
+(:func:`hasctl.controllers.gains.discrete_pid_response`: forward-Euler integral updated
+after the output, Tustin derivative filter), no extra computation delay (the command of
+sample k is computed from the measurement of sample k). The continuous prediction uses
+``C(s)`` and ``P(s)``. :func:`loop_response` assembles the pid loop from transfer
+functions, independently of the state-space assembler :func:`hasctl.analysis.loop.frozen_loop`
+that :func:`strategy_loop_response` reads (the tests compare the two). Re-exported by
+:mod:`hasctl.analysis.sweep`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..parameters import TABLE5
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..controllers.gains import GainSet, PIDGains
+    from ..controllers.strategies import Strategy
+    from ..parameters import HASParameters
+    from ..plant.options import PlantOptions
+    from .margins import LoopMargins
+
+__all__ = ["discrete_pid_response", "loop_response", "strategy_loop_response",
+           "command_response_linear", "nyquist_grid", "discrete_margins",
+           "discrete_closed_loop_poles"]
+
+
+def discrete_pid_response(g: PIDGains, w: ArrayLike, dt: float) -> np.ndarray:
+    """``C(e^{j w T})`` of the PID as the kernel implements it [A/m or V/m].
+
+    Parameters
+    ----------
+    g : PIDGains
+        Gains (kp, ki, kd, omega_d [rad/s]).
+    w : array_like
+        Frequencies [rad/s].
+    dt : float
+        Sample period [s].
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    from ..controllers.gains import discrete_pid_response as response
+    return response(g.kp, g.ki, g.kd, g.omega_d, dt, w)
+
+
+def _plant_responses(w, params, options, dt, outputs=("x_s", "x_m", "x_c")):
+    """``P(jw)`` or ``P_d(e^{jwT})`` from (u_sv, u_m) to ``outputs``: shape (len(w), n_o, 2)."""
+    from ..plant import Plant
+    from .loop import zoh
+    P = Plant(params, options).linear()
+    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
+    outs = [list(P.output_labels).index(o) for o in outputs]
+    A = np.asarray(P.A, dtype=float)
+    B = np.asarray(P.B, dtype=float)[:, ins]
+    C = np.asarray(P.C, dtype=float)[outs]
+    D = np.asarray(P.D, dtype=float)[np.ix_(outs, ins)]
+    if dt is not None:
+        A, B, C, D = zoh(A, B, C, D, dt)
+        zs = np.exp(1j * np.asarray(w, dtype=float) * dt)
+    else:
+        zs = 1j * np.asarray(w, dtype=float)
+    eye = np.eye(A.shape[0])
+    return np.array([C @ np.linalg.solve(z * eye - A, B) + D for z in zs])
+
+
+def _controllers(gains, w, dt):
+    if dt is None:
+        return gains.sha.freqresp(w), gains.ema.freqresp(w)
+    return discrete_pid_response(gains.sha, w, dt), discrete_pid_response(gains.ema, w, dt)
+
+
+def loop_response(loop: str, w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,
+                  options: PlantOptions | None = None, dt: float | None = None) -> np.ndarray:
+    """The loop broken at one plant input with the other loop closed, ``L = C P_eff``.
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Break point (``u_sv`` [A] or ``u_m`` [V]).
+    w : array_like
+        Frequencies [rad/s].
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant parameters (SI).
+    options : PlantOptions, optional
+        Plant options (default ``PlantOptions()``).
+    dt : float, optional
+        Sample period [s]: the discrete-time loop as implemented; None: continuous.
+
+    Returns
+    -------
+    ndarray of complex
+        ``L`` [-] (negative-feedback convention, ``S = 1/(1 + L)``).
+    """
+    from ..plant.options import PlantOptions
+    options = PlantOptions() if options is None else options
+    if loop not in ("sha", "ema"):
+        raise ParameterError(f"loop = {loop!r} is not allowed; allowed: 'sha', 'ema'")
+    P = _plant_responses(w, params, options, dt, ("x_s", "x_m"))
+    cs, cm = _controllers(gains, w, dt)
+    i, o = (0, 1) if loop == "sha" else (1, 0)
+    c_own, c_other = (cs, cm) if loop == "sha" else (cm, cs)
+    p_ii, p_io, p_oi, p_oo = P[:, i, i], P[:, i, o], P[:, o, i], P[:, o, o]
+    # the other loop closed with zero reference: u_o = -C_o x_o
+    eff = p_ii - p_io * c_other * p_oi / (1.0 + p_oo * c_other)
+    return c_own * eff
+
+
+def strategy_loop_response(loop: str, w: ArrayLike, strategy: Strategy,
+                           params: HASParameters = TABLE5, options: PlantOptions | None = None,
+                           dt: float | None = None) -> np.ndarray:
+    """The loop of a fixed-gain strategy broken at one plant input, force loops included.
+
+    The frozen loop of :func:`hasctl.analysis.frozen.frozen_loop` (the other position
+    loop and, when on, both force loops closed); for a ``pid`` strategy the same response
+    as :func:`loop_response`, which assembles it independently from transfer functions.
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Break point.
+    w : array_like
+        Frequencies [rad/s].
+    strategy : Strategy
+        A strategy that does not schedule (``strategy.fuzzy`` False).
+    params : HASParameters
+        Plant (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float, optional
+        Sample period [s] (the discrete-time loop as implemented); None: continuous.
+
+    Returns
+    -------
+    ndarray of complex
+        ``L`` [-] (negative-feedback convention).
+    """
+    from ..plant import Plant
+    from ..plant.options import PlantOptions
+    from .frozen import frozen_gains
+    from .loop import frozen_loop, loop_frequency_function
+    if strategy.fuzzy:
+        raise ParameterError(f"strategy {strategy.name!r} schedules its gains: it has no "
+                             "single loop; allowed a fixed-gain strategy")
+    lin = Plant(params, PlantOptions() if options is None else options).linear()
+    A, b, c, d, _ = frozen_loop(lin, params, frozen_gains(strategy), loop, dt)
+    return loop_frequency_function(A, b, c, d, dt)(np.asarray(w, dtype=float))
+
+
+def command_response_linear(w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,
+                            options: PlantOptions | None = None, dt: float | None = None
+                           ) -> np.ndarray:
+    """``theta_c / theta_ref`` of the pid loops (both fed the same reference) [-].
+
+    Parameters
+    ----------
+    w : array_like
+        Frequencies [rad/s].
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant parameters (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float, optional
+        Sample period [s] (discrete loop as implemented); None: continuous.
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    from ..plant.options import PlantOptions
+    options = PlantOptions() if options is None else options
+    P = _plant_responses(w, params, options, dt)
+    cs, cm = _controllers(gains, w, dt)
+    out = np.empty(len(cs), dtype=complex)
+    for k in range(len(cs)):
+        Cd = np.diag([cs[k], cm[k]])
+        Pa = P[k, :2, :]
+        # x_a = Pa C (r 1 - x_a) -> x_a = (I + Pa C)^-1 Pa C 1 r; x_c = Pc C (r 1 - x_a)
+        xa = np.linalg.solve(np.eye(2) + Pa @ Cd, Pa @ Cd @ np.ones(2))
+        out[k] = P[k, 2, :] @ Cd @ (np.ones(2) - xa)
+    return out
+
+
+def nyquist_grid(dt: float, n: int) -> np.ndarray:
+    """Log grid from 0.01 rad/s to just below the Nyquist frequency ``pi/dt`` [rad/s].
+
+    Parameters
+    ----------
+    dt : float
+        Sample period [s].
+    n : int
+        Points [-].
+
+    Returns
+    -------
+    ndarray
+    """
+    from .loop import MARGIN_GRID_NYQUIST_FRACTION
+    return np.geomspace(1e-2, MARGIN_GRID_NYQUIST_FRACTION * np.pi / dt, n)
+
+
+def discrete_margins(loop: str, gains: GainSet, params: HASParameters = TABLE5,
+                     options: PlantOptions | None = None, dt: float = 1e-4, quick: bool = False
+                    ) -> LoopMargins:
+    """Margins of the discrete-time loop as implemented (module docstring).
+
+    Parameters
+    ----------
+    loop : {"sha", "ema"}
+        Break point.
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float
+        Sample period [s]; the search grid stops below the Nyquist frequency ``pi/dt``
+        (the discrete response repeats beyond it).
+    quick : bool
+        Coarser grid.
+
+    Returns
+    -------
+    LoopMargins
+        GM [dB], PM [deg], crossovers [rad/s], delay margin [s], Ms [-].
+    """
+    from .margins import N_FULL, N_QUICK, margins_from_response
+    w = nyquist_grid(dt, N_QUICK if quick else N_FULL)
+    z = discrete_closed_loop_poles(gains, params, options, dt)
+    return margins_from_response(
+        lambda x: loop_response(loop, x, gains, params, options, dt=dt), w,
+        name=f"{loop} (discrete, dt = {dt:g} s)", poles=np.log(z.astype(complex)) / dt,
+        gains=getattr(gains, loop).to_dict())
+
+
+def discrete_closed_loop_poles(gains: GainSet, params: HASParameters = TABLE5,
+                               options: PlantOptions | None = None, dt: float = 1e-4) -> np.ndarray:
+    """Poles ``z`` of the discrete-time loop as implemented, both PIDs closed.
+
+    Parameters
+    ----------
+    gains : GainSet
+        PID gains.
+    params : HASParameters
+        Plant (SI).
+    options : PlantOptions, optional
+        Plant options.
+    dt : float
+        Sample period [s].
+
+    Returns
+    -------
+    ndarray of complex
+        Eigenvalues of the closed loop's transition matrix [-] (stable: ``|z| < 1``;
+        ``log(z)/dt`` is the equivalent continuous pole [rad/s]).
+
+    Notes
+    -----
+    Plant ``x' = A_d x + B_d u`` (zero-order hold), ``y = (x_s, x_m)``; each PID with
+    states ``(I, d_{k-1}, e_{k-1})``: ``u = k_p e + I + k_d (a d_{k-1} + b (e - e_{k-1}))``,
+    ``I' = I + k_i T e``, ``e = -y`` (zero reference)
+    (:func:`~hasctl.controllers.gains.discrete_pid_matrices`, ``gained_integral=True``).
+    """
+    from ..controllers.gains import discrete_pid_matrices
+    from ..plant import Plant
+    from ..plant.options import PlantOptions
+    from .loop import zoh
+    options = PlantOptions() if options is None else options
+    P = Plant(params, options).linear()
+    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
+    outs = [list(P.output_labels).index(o) for o in ("x_s", "x_m")]
+    Ad, Bd, Cy, _Dy = zoh(np.asarray(P.A), np.asarray(P.B)[:, ins], np.asarray(P.C)[outs],
+                          np.zeros((2, 2)), dt)
+    n = Ad.shape[0]
+    Ac, Bc, Cc, Dc = np.zeros((6, 6)), np.zeros((6, 2)), np.zeros((2, 6)), np.zeros((2, 2))
+    for j, g in enumerate((gains.sha, gains.ema)):
+        a, b, c, d = discrete_pid_matrices(g.kp, g.ki, g.kd, g.omega_d, dt,
+                                           gained_integral=True)
+        i = 3 * j
+        Ac[i:i + 3, i:i + 3] = a
+        Bc[i:i + 3, j] = b[:, 0]
+        Cc[j, i:i + 3] = c[0]
+        Dc[j, j] = d[0, 0]
+    A = np.zeros((n + 6, n + 6))
+    A[:n, :n] = Ad - Bd @ Dc @ Cy
+    A[:n, n:] = Bd @ Cc
+    A[n:, :n] = -Bc @ Cy
+    A[n:, n:] = Ac
+    return np.linalg.eigvals(A)
