@@ -504,11 +504,8 @@ def python_control_margins(sys: control.StateSpace, output: str | int = "L") -> 
 
     Parameters
     ----------
-    sys : control.StateSpace
-        Continuous-time broken-loop model, e.g. :func:`~hasctl.analysis.interconnect.broken_loop`
-        (first input: loop-breaking point [A or V]).
-    output : str or int
-        Output carrying the loop transfer ``L`` [-].
+    sys, output : control.StateSpace, str or int
+        The broken loop and its output ``L`` [-], as :func:`scaled_loop_tf` takes them.
 
     Returns
     -------

@@ -167,16 +167,9 @@ def command_response_linear(w: ArrayLike, gains: GainSet, params: HASParameters 
 
     Parameters
     ----------
-    w : array_like
-        Frequencies [rad/s].
-    gains : GainSet
-        PID gains.
-    params : HASParameters
-        Plant parameters (SI).
-    options : PlantOptions, optional
-        Plant options.
-    dt : float, optional
-        Sample period [s] (discrete loop as implemented); None: continuous.
+    w, gains, params, options, dt
+        Frequencies [rad/s], PID gains, plant (SI), plant options, sample period [s]
+        (discrete loop as implemented; None: continuous), as :func:`loop_response`.
 
     Returns
     -------

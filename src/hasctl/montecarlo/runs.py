@@ -178,10 +178,8 @@ def run_point(spec: StudySpec, k: int) -> list[dict]:
 
     Parameters
     ----------
-    spec : StudySpec
-        The study.
-    k : int
-        Run index (>= 0).
+    spec, k : StudySpec, int
+        The study and the run index (>= 0), as :func:`run_inputs`.
 
     Returns
     -------

@@ -17,30 +17,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .layout import (
-    P_AREA,
-    P_BJ,
-    P_BM,
-    P_G4EV,
-    P_JN,
-    P_KAC,
-    P_KAERO,
-    P_KE,
-    P_KMS,
-    P_KS,
-    P_KSC,
-    P_KSQ,
-    P_KSV,
-    P_KT,
-    P_L,
-    P_MC,
-    P_MJ,
-    P_NFORCE,
-    P_NKIN,
-    P_R,
-    STATE_NAMES,
-    pack_parameters,
-)
+from . import layout as lay
+from .layout import STATE_NAMES, pack_parameters
 
 if TYPE_CHECKING:
     from ..parameters import HASParameters, SHAParameters
@@ -117,30 +95,30 @@ def plant_matrices(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     B = np.zeros((8, 3))
     # SHA (Eq. 8-10)
     A[0, 1] = 1.0
-    A[1, 0] = -p[P_KS] / p[P_MJ]
-    A[1, 1] = -p[P_BJ] / p[P_MJ]
-    A[1, 2] = p[P_AREA] / p[P_MJ]
-    A[1, 6] = p[P_KS] / p[P_MJ]
-    g = p[P_G4EV]
-    A[2, 1] = -g * p[P_AREA]
-    A[2, 2] = -g * (p[P_KSC] + p[P_KAC])  # k_ce at the operating point
-    B[2, 0] = g * p[P_KSQ]
+    A[1, 0] = -p[lay.P_KS] / p[lay.P_MJ]
+    A[1, 1] = -p[lay.P_BJ] / p[lay.P_MJ]
+    A[1, 2] = p[lay.P_AREA] / p[lay.P_MJ]
+    A[1, 6] = p[lay.P_KS] / p[lay.P_MJ]
+    g = p[lay.P_G4EV]
+    A[2, 1] = -g * p[lay.P_AREA]
+    A[2, 2] = -g * (p[lay.P_KSC] + p[lay.P_KAC])  # k_ce at the operating point
+    B[2, 0] = g * p[lay.P_KSQ]
     # EMA (Eq. 12-15)
-    jn = p[P_JN]
+    jn = p[lay.P_JN]
     A[3, 4] = 1.0
-    A[4, 3] = -p[P_KMS] / (p[P_NFORCE] * jn)
-    A[4, 4] = -p[P_BM] * p[P_NKIN] / jn
-    A[4, 5] = p[P_KT] / jn
-    A[4, 6] = p[P_KMS] / (p[P_NFORCE] * jn)
-    A[5, 4] = -p[P_KE] * p[P_NKIN] / p[P_L]
-    A[5, 5] = -p[P_R] / p[P_L]
-    B[5, 1] = 1.0 / p[P_L]
+    A[4, 3] = -p[lay.P_KMS] / (p[lay.P_NFORCE] * jn)
+    A[4, 4] = -p[lay.P_BM] * p[lay.P_NKIN] / jn
+    A[4, 5] = p[lay.P_KT] / jn
+    A[4, 6] = p[lay.P_KMS] / (p[lay.P_NFORCE] * jn)
+    A[5, 4] = -p[lay.P_KE] * p[lay.P_NKIN] / p[lay.P_L]
+    A[5, 5] = -p[lay.P_R] / p[lay.P_L]
+    B[5, 1] = 1.0 / p[lay.P_L]
     # surface (Eq. 4-7)
-    mc = p[P_MC]
+    mc = p[lay.P_MC]
     A[6, 7] = 1.0
-    A[7, 0] = p[P_KS] / mc
-    A[7, 3] = p[P_KMS] / mc
-    A[7, 6] = -(p[P_KS] + p[P_KMS] + p[P_KAERO]) / mc
+    A[7, 0] = p[lay.P_KS] / mc
+    A[7, 3] = p[lay.P_KMS] / mc
+    A[7, 6] = -(p[lay.P_KS] + p[lay.P_KMS] + p[lay.P_KAERO]) / mc
     B[7, 2] = -1.0 / mc
     return A, B
 
@@ -175,16 +153,16 @@ def linear_matrices(params: HASParameters, options: PlantOptions, *, sha: bool =
     """
     p = pack_parameters(params, options)
     if flow_gain is not None:
-        p[P_KSQ] = flow_gain
+        p[lay.P_KSQ] = flow_gain
     if flow_pressure is not None:
-        p[P_KSC] = flow_pressure
+        p[lay.P_KSC] = flow_pressure
     # a detached actuator has no spring on the surface (Eq. 4)
     if not sha:
-        p[P_KS] = 0.0
+        p[lay.P_KS] = 0.0
     if not ema:
-        p[P_KMS] = 0.0
+        p[lay.P_KMS] = 0.0
     A, B = plant_matrices(p)
-    B[:, 0] *= p[P_KSV]  # spool position x_sv = k_sv u_sv: the input is the valve current
+    B[:, 0] *= p[lay.P_KSV]  # spool position x_sv = k_sv u_sv: the input is the valve current
     free = surface == "free"
     keep = ([0, 1, 2] if sha else []) + ([3, 4, 5] if ema else []) + ([6, 7] if free else [])
     inputs = (["u_sv"] if sha else []) + (["u_m"] if ema else []) + (["F_air"] if free else [])
