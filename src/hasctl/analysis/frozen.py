@@ -43,6 +43,7 @@ from .interconnect import is_stable
 from .loop import (  # noqa: F401  (the assembler's names stay importable from here)
     _MEASURED,
     MARGIN_GRID_NYQUIST_FRACTION,
+    FrozenGains,
     _controller,
     _lti_block,
     _measurement_row,
@@ -62,7 +63,6 @@ if TYPE_CHECKING:
 
     import control
 
-    from ..controllers.lti import LoopControllers
     from ..controllers.strategies import Strategy
     from ..parameters import HASParameters
     from ..plant.options import PlantOptions
@@ -75,47 +75,6 @@ __all__ = ["FrozenGains", "frozen_gains", "frozen_loop", "frozen_margins",
            "loop_frequency_function", "margin_grid", "equivalent_poles"]
 
 _LOOPS = ("sha", "ema")
-
-
-@dataclass(frozen=True)
-class FrozenGains:
-    """Frozen gains of a strategy's feedback controller.
-
-    Attributes
-    ----------
-    gains : GainSet or LoopControllers
-        Position PIDs [A/m, V/m, ...] with their derivative corners [rad/s], or a loop's
-        own LTI block in place of its PID (:class:`hasctl.controllers.lti.LoopControllers`).
-    force : tuple or None
-        ``((kp, ki, kd) SHA [A/N, A/(N s), A s/N], (kp, ki, kd) EMA [V/N, ...],
-        omega_f [rad/s])`` when the force loops are on, else ``None``.
-    label : str
-        Which point of the envelope this is.
-    force_controllers : tuple or None
-        ``(SHA, EMA)``: an actuator's own LTI force controller
-        (:class:`hasctl.controllers.lti.LTIController` of loop ``"sha_force"`` or
-        ``"ema_force"``) in place of its force PID, or None for the PID (whose gains
-        ``force`` still gives); None (default): both force PIDs. Needs ``force``.
-    """
-
-    gains: GainSet | LoopControllers
-    force: tuple | None = None
-    label: str = ""
-    force_controllers: tuple | None = None
-
-    def __post_init__(self):
-        fc = self.force_controllers
-        if fc is None:
-            return
-        from ..errors import ParameterError
-        if self.force is None:
-            raise ParameterError("FrozenGains.force_controllers needs the force loops on "
-                                 "(force = the force PID gains); allowed: None without them")
-        if len(fc) != 2 or any(c is not None and getattr(c, "loop", None) != loop
-                               for c, loop in zip(fc, ("sha_force", "ema_force"),
-                                                  strict=False)):
-            raise ParameterError("FrozenGains.force_controllers must be (SHA, EMA): an "
-                                 "LTIController of loop 'sha_force', 'ema_force' or None each")
 
 
 def frozen_gains(strategy: Strategy) -> FrozenGains:

@@ -39,6 +39,7 @@ from ..controllers.gains import GainSet, PIDGains
 from ..controllers.tuned import DEFAULT_GAINS
 from ..errors import ParameterError, shorten
 from ..plant import Plant
+from .loop import FrozenGains, frozen_loop
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -301,8 +302,10 @@ def broken_loop_direct(lin: control.StateSpace, gains: GainSet | LoopControllers
                        ) -> control.StateSpace:
     """Same as ``broken_loop(..., other="closed")`` by direct matrix assembly (fast path).
 
-    Used for sweeps (gain envelope, sensitivity), where ``control.interconnect``
-    costs more than the analysis; the tests check it against :func:`broken_loop`.
+    Used for sweeps (gain envelope, sensitivity, tuning), where ``control.interconnect``
+    costs more than the analysis; a thin call of the one loop assembler
+    :func:`hasctl.analysis.loop.frozen_loop` (the tests check it against
+    :func:`broken_loop`).
 
     Parameters
     ----------
@@ -327,40 +330,14 @@ def broken_loop_direct(lin: control.StateSpace, gains: GainSet | LoopControllers
     ``u_other = c_other``; the output ``L = -c_loop``.
     """
     _check(loop)
-    A = np.asarray(lin.A, dtype=float)
-    Bp = np.asarray(lin.B, dtype=float)
-    n = A.shape[0]
-    labels = list(lin.state_labels)
-    ins = list(lin.input_labels)
-    ks = {"sha": labels.index("x_s"), "ema": labels.index("x_m")}
-    bu = {"sha": Bp[:, ins.index("u_sv")], "ema": Bp[:, ins.index("u_m")]}
-    pid = {k: pid_ss(getattr(gains, k)) for k in LOOPS}
     for k in LOOPS:
-        if pid[k].ninputs != 1:
-            raise ParameterError(f"broken_loop_direct: the {k} controller has {pid[k].ninputs} "
+        ctrl = pid_ss(getattr(gains, k))
+        if ctrl.ninputs != 1:
+            raise ParameterError(f"broken_loop_direct: the {k} controller has {ctrl.ninputs} "
                                  "inputs; allowed: error only (use broken_loop)")
-    nk = {k: pid[k].nstates for k in LOOPS}
-    N = n + nk["sha"] + nk["ema"]
-    Af = np.zeros((N, N))
-    Af[:n, :n] = A
-    off = {"sha": n, "ema": n + nk["sha"]}
-    for k in LOOPS:
-        P = pid[k]
-        o, m = off[k], nk[k]
-        Af[o:o + m, o:o + m] = np.asarray(P.A)
-        Af[o:o + m, ks[k]] -= np.asarray(P.B)[:, 0]
-    other = "ema" if loop == "sha" else "sha"
-    Po, oo, mo = pid[other], off[other], nk[other]
-    Af[:n, oo:oo + mo] += np.outer(bu[other], np.asarray(Po.C)[0])
-    Af[:n, ks[other]] -= bu[other] * float(np.asarray(Po.D)[0, 0])
-    Bf = np.zeros((N, 1))
-    Bf[:n, 0] = bu[loop]
-    Pl, ol, ml = pid[loop], off[loop], nk[loop]
-    cL = np.zeros(N)
-    cL[ol:ol + ml] = -np.asarray(Pl.C)[0]
-    cL[ks[loop]] = float(np.asarray(Pl.D)[0, 0])
-    cx = np.zeros(N)
-    cx[ks[loop]] = 1.0
+    A, b, c, _d, _A_cl = frozen_loop(lin, None, FrozenGains(gains, None, "direct"), loop)
+    cx = np.zeros(A.shape[0])
+    cx[list(lin.state_labels).index(_SIG[loop][0])] = 1.0
     x, u = _SIG[loop][0], _SIG[loop][1]
-    return control.ss(Af, Bf, np.vstack([cx, cL]), np.zeros((2, 1)), inputs=[u],
+    return control.ss(A, b[:, None], np.vstack([cx, c]), np.zeros((2, 1)), inputs=[u],
                       outputs=[x, "L"], name=f"{loop}_broken_direct")

@@ -20,6 +20,7 @@ test), the frequency function of an assembled loop and the margin grid.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -32,14 +33,56 @@ if TYPE_CHECKING:
     import control
     from numpy.typing import ArrayLike
 
+    from ..controllers.gains import GainSet
+    from ..controllers.lti import LoopControllers
     from ..parameters import HASParameters
-    from .frozen import FrozenGains
 
-__all__ = ["frozen_loop", "zoh", "neutral_controller_modes", "plant_visible_poles",
+__all__ = ["FrozenGains", "frozen_loop", "zoh", "neutral_controller_modes", "plant_visible_poles",
            "equivalent_poles", "loop_frequency_function", "margin_grid",
            "MARGIN_GRID_NYQUIST_FRACTION"]
 
 _LOOPS = ("sha", "ema")
+
+
+@dataclass(frozen=True)
+class FrozenGains:
+    """Frozen gains of a strategy's feedback controller.
+
+    Attributes
+    ----------
+    gains : GainSet or LoopControllers
+        Position PIDs [A/m, V/m, ...] with their derivative corners [rad/s], or a loop's
+        own LTI block in place of its PID (:class:`hasctl.controllers.lti.LoopControllers`).
+    force : tuple or None
+        ``((kp, ki, kd) SHA [A/N, A/(N s), A s/N], (kp, ki, kd) EMA [V/N, ...],
+        omega_f [rad/s])`` when the force loops are on, else ``None``.
+    label : str
+        Which point of the envelope this is.
+    force_controllers : tuple or None
+        ``(SHA, EMA)``: an actuator's own LTI force controller
+        (:class:`hasctl.controllers.lti.LTIController` of loop ``"sha_force"`` or
+        ``"ema_force"``) in place of its force PID, or None for the PID (whose gains
+        ``force`` still gives); None (default): both force PIDs. Needs ``force``.
+    """
+
+    gains: GainSet | LoopControllers
+    force: tuple | None = None
+    label: str = ""
+    force_controllers: tuple | None = None
+
+    def __post_init__(self):
+        fc = self.force_controllers
+        if fc is None:
+            return
+        from ..errors import ParameterError
+        if self.force is None:
+            raise ParameterError("FrozenGains.force_controllers needs the force loops on "
+                                 "(force = the force PID gains); allowed: None without them")
+        if len(fc) != 2 or any(c is not None and getattr(c, "loop", None) != loop
+                               for c, loop in zip(fc, ("sha_force", "ema_force"),
+                                                  strict=False)):
+            raise ParameterError("FrozenGains.force_controllers must be (SHA, EMA): an "
+                                 "LTIController of loop 'sha_force', 'ema_force' or None each")
 
 
 def zoh(A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, dt: float
@@ -184,15 +227,21 @@ def _plant(lin, params, dt: float | None = None):
     Cy[5, labels.index("v_m")] = 1.0
     Cy[0, ixs] = 1.0
     Cy[1, ixm] = 1.0
-    Cy[2, ixs], Cy[2, ixc] = params.sha.connection_stiffness, -params.sha.connection_stiffness
-    Cy[3, ixm], Cy[3, ixc] = params.ema.connection_stiffness, -params.ema.connection_stiffness
+    if params is None:      # the plant's own force outputs k (x_a - x_c)
+        outs = list(lin.output_labels)
+        C = np.asarray(lin.C, dtype=float)
+        Cy[2], Cy[3] = C[outs.index("F_s")], C[outs.index("F_m")]
+    else:
+        k_s, k_ms = params.sha.connection_stiffness, params.ema.connection_stiffness
+        Cy[2, ixs], Cy[2, ixc] = k_s, -k_s
+        Cy[3, ixm], Cy[3, ixc] = k_ms, -k_ms
     Bu = B[:, [ins.index("u_sv"), ins.index("u_m")]]
     if dt is not None:
         A, Bu, _c, _d = zoh(A, Bu, Cy, np.zeros((len(_MEASURED), 2)), dt)
     return A, Bu, Cy
 
 
-def frozen_loop(lin: control.StateSpace, params: HASParameters, fg: FrozenGains,
+def frozen_loop(lin: control.StateSpace, params: HASParameters | None, fg: FrozenGains,
                 loop: str = "sha", dt: float | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
     """The loop broken at one plant input with everything else closed.
@@ -201,8 +250,9 @@ def frozen_loop(lin: control.StateSpace, params: HASParameters, fg: FrozenGains,
     ----------
     lin : control.StateSpace
         Coupled linear plant (:meth:`hasctl.plant.Plant.linear`; SI units).
-    params : HASParameters
-        Its parameters (the connection stiffnesses give the measured forces [N]).
+    params : HASParameters or None
+        Its parameters (the connection stiffnesses give the measured forces [N]); None:
+        the plant's own outputs ``F_s``, ``F_m`` give them.
     fg : FrozenGains
         The frozen controller.
     loop : {"sha", "ema"}
