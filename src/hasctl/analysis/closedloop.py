@@ -100,15 +100,10 @@ def gang_of_four(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loo
 
     Parameters
     ----------
-    plant : Plant, optional
-        Default ``Plant()`` (Table 5).
-    gains : GainSet
-        PID gains.
-    loop : {"sha", "ema"}
-        Loop broken at its plant input.
-    other : {"closed", "detached", "passive"}
-        Other loop closed (loop at a time), other actuator detached, or attached
-        and passive (EMA free-wheeling / SHA in damping mode).
+    plant, gains, loop, other
+        Plant (default ``Plant()``, Table 5), PID gains, the loop broken at its plant
+        input and the state of the other loop, as
+        :func:`hasctl.analysis.margins.loop_margins` takes them.
     w : array_like, optional
         Frequencies [rad/s] (default 1e-3 .. 1e5, 1500 points).
 
@@ -301,10 +296,8 @@ def command_response(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS,
 
     Parameters
     ----------
-    plant : Plant, optional
-        Default ``Plant()``.
-    gains : GainSet
-        PID gains.
+    plant, gains : Plant, GainSet
+        Plant (default ``Plant()``) and PID gains.
     w : array_like, optional
         Frequencies [rad/s] (default 1e-2 .. 1e4, 1500 points).
     t_final : float

@@ -248,14 +248,9 @@ def discrete_closed_loop_poles(gains: GainSet, params: HASParameters = TABLE5,
 
     Parameters
     ----------
-    gains : GainSet
-        PID gains.
-    params : HASParameters
-        Plant (SI).
-    options : PlantOptions, optional
-        Plant options.
-    dt : float
-        Sample period [s].
+    gains, params, options, dt
+        PID gains, plant (SI), plant options and sample period [s], as
+        :func:`discrete_margins` takes them.
 
     Returns
     -------
