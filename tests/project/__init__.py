@@ -1,1 +1,2 @@
-"""Tests of the repository as a whole: docs, scripts, README, hygiene, typing, the golden master (not a package module)."""
+"""Tests of the repository as a whole (not one module): docs, scripts, README, hygiene,
+typing, the import graph, the golden master."""

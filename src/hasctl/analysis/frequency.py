@@ -19,6 +19,17 @@ import scipy.linalg
 
 from ..errors import ParameterError, shorten, suggest
 
+# The margin search grid (one home: the margins, the frozen-loop margins and the sweep read
+# it from here)
+W_MIN, W_MAX = 1e-4, 1e6
+"""Frequency range [rad/s] searched for crossings (covers the 0.2 rad/s slow mode
+and the 2.3e3 rad/s piston mode with margin on both sides)."""
+
+N_FULL, N_QUICK = 4000, 1500
+"""Grid points (full, quick); crossings are refined with brentq, so the grid only has to
+resolve the narrowest resonance (surface mode, relative half-width ~ zeta = 0.05)."""
+
+
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable
 

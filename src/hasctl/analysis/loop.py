@@ -468,8 +468,7 @@ def margin_grid(dt: float | None, quick: bool = True) -> np.ndarray:
     -------
     ndarray
     """
-    from .frequency import log_grid
-    from .margins import N_FULL, N_QUICK, W_MAX, W_MIN
+    from .frequency import N_FULL, N_QUICK, W_MAX, W_MIN, log_grid
     top = W_MAX if dt is None else MARGIN_GRID_NYQUIST_FRACTION * math.pi / dt
     return log_grid(W_MIN, top, N_QUICK if quick else N_FULL)
 

@@ -35,7 +35,7 @@ from scipy.optimize import brentq, minimize_scalar
 from ..controllers.gains import GainSet
 from ..controllers.tuned import DEFAULT_GAINS
 from ..plant import Plant, ss_to_tf
-from .frequency import log_grid, response_function
+from .frequency import N_FULL, N_QUICK, W_MAX, W_MIN, log_grid, response_function
 from .interconnect import broken_loop, loop_label
 from .realisation import realisation_check
 
@@ -48,15 +48,6 @@ if TYPE_CHECKING:
 __all__ = ["LoopMargins", "margins_from_response", "loop_margins", "python_control_margins",
            "closed_loop_from_broken", "disk_margin_from_sensitivity", "json_float",
            "scaled_loop_tf"]
-
-W_MIN, W_MAX = 1e-4, 1e6
-"""Frequency range [rad/s] searched for crossings (covers the 0.2 rad/s slow mode
-and the 2.3e3 rad/s piston mode with margin on both sides)."""
-
-N_FULL, N_QUICK = 4000, 1500
-"""Grid points (full, quick); crossings are refined with brentq, so the grid only has to
-resolve the narrowest resonance (surface mode, relative half-width ~ zeta = 0.05)."""
-
 
 def json_float(v: float | None) -> float | None:
     """``float(v)`` or None for inf/nan (JSON has no infinity).
