@@ -95,8 +95,11 @@ def test_plant_modes():
     parse(text)
     modes = p.modes()
     w = modes[0].natural_frequency
-    # the first mode's row: [rad/s], the same in Hz (w / 2 pi), damping
-    assert [f"{w:.6g}", f"{w / (2 * math.pi):.6g}", f"{modes[0].damping:.6g}"] in rows_of(text)
+    # the first mode's row: [rad/s], the same in Hz (w / 2 pi), damping (the rigid mode's
+    # NaN damping is spelled n/a, as every missing value of the package's tables)
+    z = modes[0].damping
+    assert [f"{w:.6g}", f"{w / (2 * math.pi):.6g}",
+            "n/a" if math.isnan(z) else f"{z:.6g}"] in rows_of(text)
 
 
 def test_strategy_gains_with_units():

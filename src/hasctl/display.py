@@ -13,6 +13,8 @@ import html
 import math
 from typing import TYPE_CHECKING
 
+from .output import fmt
+
 if TYPE_CHECKING:
     from collections.abc import Iterable, Sequence
 
@@ -29,13 +31,10 @@ __all__ = ["table", "parameters_html", "plant_html", "strategy_html", "result_ht
 
 
 def _text(v) -> str:
-    """A value as escaped text (floats with 6 significant digits, None as n/a)."""
-    if v is None:
-        return "n/a"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        return f"{v:.6g}" if math.isfinite(v) or math.isnan(v) else ("inf" if v > 0 else "-inf")
+    """A value as escaped text (numbers through the one formatter :func:`hasctl.output.fmt`:
+    floats with 6 significant digits, None and NaN as n/a, booleans yes/no)."""
+    if v is None or isinstance(v, (bool, float)):
+        return fmt(v, ".6g")
     if isinstance(v, (tuple, list)):
         return "[" + ", ".join(_text(x) for x in v) + "]"
     return html.escape(str(v))

@@ -111,7 +111,7 @@ def prepare(args: argparse.Namespace) -> FuzzyScheduler:
         if rng is not None:
             _check_range(flag, rng, sched.limits()[which])
     if args.out:
-        from ..report.figures import check_figure_path
+        from ..output import check_figure_path
         check_figure_path(args.out, "--out")
     return sched
 
@@ -138,8 +138,8 @@ def run(args: argparse.Namespace) -> int:
     surf = sched.surface(args.grid, e_range=args.e_range or e_lim,
                          de_range=args.de_range or de_lim)
     if args.out:
-        from ..report.figures import save_figure
-        save_figure(surf.plot(kind=args.kind).figure, args.out, dpi=120)
+        from ..output import save_figure
+        save_figure(surf.plot(kind=args.kind).figure, args.out)
     if args.json:
         print(json.dumps(surf.to_dict()))
     elif args.out:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ..output import fmt
 from ..study.fair import FAIR, STEP_ONLY
 from ..study.paper import SIX_METRICS
 
@@ -70,13 +71,7 @@ def metric_label(metric: str, scenario: str) -> str:
 
 
 def _f(v, spec=".3g"):
-    if v is None:
-        return "n/a"
-    if isinstance(v, float) and v != v:
-        return "nan (missing)"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    return format(v, spec)
+    return fmt(v, spec)     # the one formatter (None, NaN: n/a; booleans: yes/no)
 
 
 def protocol_lines() -> list[str]:

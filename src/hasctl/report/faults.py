@@ -10,8 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..output import fmt as _fmt
+from ..output import save_figure
 from ..study.faults import STRATEGIES, steady_fight_reduction, strategy_summary
-from .figures import save_figure
 
 if TYPE_CHECKING:
     from ..study.faults import FaultStudy
@@ -28,10 +29,6 @@ FAULT_COLUMNS = (("fault_transient_deviation_mrad", "deviation [mrad]", ".2f"),
 """(metric, column title, format) of the per-fault table."""
 
 _COLOURS = {"pid": "tab:blue", "classical": "tab:orange", "intelligent": "tab:green"}
-
-
-def _fmt(v, spec):
-    return "n/a" if v is None else format(v, spec)
 
 
 def _action(ev: dict) -> str:
@@ -270,15 +267,9 @@ def render_fault_report(study: FaultStudy, folder: str | Path, small: FaultStudy
     """
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     tmp = Path(folder)
-    figs = {}
-    for kind, ser in study.series.items():
-        fig = _figure(kind, ser, study.table[kind])
-        name = f"fault_{kind}.png"
-        save_figure(fig, tmp / name, dpi=90)
-        plt.close(fig)
-        figs[kind] = name
+    figs = {kind: save_figure(_figure(kind, ser, study.table[kind]), tmp / f"fault_{kind}.png")
+            for kind, ser in study.series.items()}
     (tmp / "faults.md").write_text("\n".join(fault_lines(study, figs, small)) + "\n",
                                    encoding="utf-8")
     return figs

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ..output import check_figure_path, save_figure  # noqa: F401  (their one home)
+
 if TYPE_CHECKING:
     from pathlib import Path
 
@@ -15,76 +17,6 @@ if TYPE_CHECKING:
 __all__ = ["PAPER_FIGURES", "comparison_figure", "write_paper_figures", "check_figure_path",
            "save_figure"]
 
-
-def check_figure_path(path: str | Path, what: str = "--out") -> str:
-    """Refuse a figure file matplotlib cannot write, before any work.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        The figure file; its extension selects the format.
-    what : str
-        The option that named it, for the message.
-
-    Returns
-    -------
-    str
-        The format (the extension, lower case).
-
-    Raises
-    ------
-    ParameterError
-        No extension, an unsupported one, or a path that is a folder.
-    """
-    from pathlib import Path
-
-    from matplotlib.backend_bases import FigureCanvasBase
-
-    from ..errors import ParameterError
-    from ..fs import check_file_target
-    check_file_target(path, what)
-    fmt = Path(path).suffix.lower().lstrip(".")
-    allowed = sorted(FigureCanvasBase.get_supported_filetypes())
-    if fmt not in allowed:
-        raise ParameterError(f"{what} {path}: figure format {fmt or '(none)'!r} is not "
-                             f"supported; allowed extensions: {', '.join(allowed)}")
-    return fmt
-
-
-def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> None:
-    """Write a figure atomically (a temporary file in the same folder, then a rename).
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure (closed afterwards).
-    path : str or pathlib.Path
-        Target file; the extension selects the format (:func:`check_figure_path`).
-    dpi : int
-        Resolution [dots per inch] of raster formats.
-    """
-    import os
-    import tempfile
-    from pathlib import Path
-
-    import matplotlib.pyplot as plt
-
-    from ..fs import new_file_mode
-    p = Path(path)
-    fmt = check_figure_path(p)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=f".{fmt}", dir=p.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, format=fmt)
-        os.chmod(tmp, new_file_mode())
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    finally:
-        plt.close(fig)
 
 PAPER_FIGURES = (
     # (file stem, paper figure, scenario, quantity, title)
@@ -185,7 +117,7 @@ def comparison_figure(runs: dict, quantity: str, title: str = "") -> Figure:
     return fig
 
 
-def write_paper_figures(runs: dict, out_dir: Path, dpi: int = 100) -> dict:
+def write_paper_figures(runs: dict, out_dir: Path, dpi: int | None = None) -> dict:
     """Write the six comparison PNGs of :data:`PAPER_FIGURES`.
 
     Parameters
@@ -194,20 +126,18 @@ def write_paper_figures(runs: dict, out_dir: Path, dpi: int = 100) -> dict:
         scenario -> ``{"pid", "classical", "intelligent"}`` -> SimulationResult.
     out_dir : pathlib.Path
         Folder.
-    dpi : int
-        Resolution [dots per inch].
+    dpi : int, optional
+        Resolution [dots per inch]; default the one policy,
+        :data:`hasctl.output.FIGURE_DPI`.
 
     Returns
     -------
     dict
         stem -> file name.
     """
-    import matplotlib.pyplot as plt
+    from ..output import FIGURE_DPI
     files = {}
     for stem, num, sc, qty, title in PAPER_FIGURES:
         fig = comparison_figure(runs[sc], qty, f"{title} (cf. paper Fig. {num})")
-        name = f"{stem}.png"
-        fig.savefig(out_dir / name, dpi=dpi)
-        plt.close(fig)
-        files[stem] = name
+        files[stem] = save_figure(fig, out_dir / f"{stem}.png", dpi or FIGURE_DPI)
     return files

@@ -10,7 +10,6 @@ publishes its files into it (:func:`hasctl.fs.output_folder`). ``hasctl frequenc
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -21,27 +20,22 @@ from ..analysis.requirements import DEFAULT_REQUIREMENTS, Requirements
 from ..analysis.sensitivity import METRIC_LABELS, METRICS
 from ..controllers.gains import GainSet
 from ..controllers.tuned import DEFAULT_GAINS
-from ..fs import output_folder
+from ..output import fmt, publish, save_figure, write_json
 from ..parameters import TABLE5, HASParameters
 
 __all__ = ["render_frequency_report", "write_frequency_report", "RESULT_KEYS"]
 
 
 def _fmt(v, spec=".4g"):
-    if v is None:
-        return "inf"
-    if isinstance(v, float) and math.isnan(v):
-        return "-"
-    return format(v, spec)
+    """A margin, crossover, bandwidth or time of this report as text (:func:`fmt`); a None
+    here means unbounded (no crossing: an infinite margin), spelled as the infinity."""
+    return fmt(math.inf if v is None else v, spec)
 
 
 def _save(fig, out: Path, name: str) -> str:
-    import matplotlib.pyplot as plt
     for ax in fig.axes:  # minor log ticks cost half the rendering time; not needed here
         ax.minorticks_off()
-    fig.savefig(out / name, dpi=90)
-    plt.close(fig)
-    return name
+    return save_figure(fig, out / name)
 
 
 def _loops_section(la, lines):
@@ -352,7 +346,7 @@ def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
     dict
         The content of ``results.json`` (:func:`render_frequency_report`).
     """
-    with output_folder(out_dir, "frequency") as tmp:
+    with publish(out_dir, "frequency") as tmp:
         study = linear_study(params, gains, quick=quick, requirements=requirements)
         results = render_frequency_report(study, tmp)
         if broadband:
@@ -366,6 +360,5 @@ def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
                           encoding="utf-8")
             results["broadband"] = bb
             results["meta"]["figures"]["broadband"] = fig
-        (tmp / "results.json").write_text(json.dumps(results, indent=2, allow_nan=False),
-                                          encoding="utf-8")
+        write_json(tmp / "results.json", results, indent=2)
     return results

@@ -7,10 +7,11 @@
 
 from __future__ import annotations
 
-import json
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from ..output import fmt as _fmt
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -18,10 +19,6 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["sweep_figure", "validation_lines", "sweep_lines", "write_sweep"]
-
-
-def _fmt(v, spec=".3g"):
-    return "n/a" if v is None else format(v, spec)
 
 
 def sweep_figure(records: list, title: str = "") -> Figure:
@@ -171,9 +168,9 @@ def sweep_lines(records: list, fig: str, note: str) -> list:
         if "closed_loop" in r:
             ce, cl = r["closed_loop"]["estimate"], r["closed_loop"]["linear"]
             L += ["", f"Closed loop on this grid: estimate bandwidth "
-                  f"{_fmt(ce['bandwidth_3db_rad_s'])} rad/s, peak {ce['peak_db']:.2f} dB; "
+                  f"{_fmt(ce['bandwidth_3db_rad_s'], '.3g')} rad/s, peak {ce['peak_db']:.2f} dB; "
                   "linear " + ("n/a" if cl is None else
-                               f"{_fmt(cl['bandwidth_3db_rad_s'])} rad/s, peak "
+                               f"{_fmt(cl['bandwidth_3db_rad_s'], '.3g')} rad/s, peak "
                                f"{cl['peak_db']:.2f} dB") + "."]
         if "margins" in r:
             me, ml = r["margins"]["estimate"], r["margins"].get("linear")
@@ -202,15 +199,11 @@ def write_sweep(out: str | Path, results: dict, records: list, note: str) -> Non
     """
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from ..fs import output_folder
-    from .figures import save_figure
-    with output_folder(out, "sweep") as tmp:
-        fig = sweep_figure(records, "sine-stream estimate against the linear prediction")
-        save_figure(fig, tmp / "sweep.png", dpi=100)
-        plt.close(fig)
+    from ..output import publish, save_figure, write_json
+    with publish(out, "sweep") as tmp:
+        save_figure(sweep_figure(records, "sine-stream estimate against the linear "
+                                 "prediction"), tmp / "sweep.png")
         (tmp / "README.md").write_text("\n".join(sweep_lines(records, "sweep.png", note))
                                        + "\n", encoding="utf-8")
-        (tmp / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False),
-                                          encoding="utf-8")
+        write_json(tmp / "results.json", results)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..controllers.tuned import WEIGHTS
+from ..output import fmt
 from ..study.comparison import ABLATION, LOAD_FACTORS
 from ..study.paper import SIX_METRICS, evaluate_claims
 from ..tuning.problems import INTELLIGENT_SPACE, PID_FACTOR
@@ -58,7 +59,7 @@ EXPLANATIONS = {
 
 
 def _f(v, spec=".3g"):
-    return "n/a" if v is None else format(v, spec)
+    return fmt(v, spec)     # the one formatter, at this text's default precision
 
 
 def claims_table(claims: list[dict]) -> list[str]:

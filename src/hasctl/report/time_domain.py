@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..output import save_figure
 from ..study.comparison import ABLATION
 from .figures import write_paper_figures
 from .text import time_domain_lines
@@ -67,9 +68,7 @@ def _convergence_figure(curves, tmp):
     ax.set_title("Tuning convergence, default weight", fontsize="medium")
     legend_outside(ax)
     fig.tight_layout()
-    fig.savefig(tmp / "tuning_convergence.png", dpi=100)
-    plt.close(fig)
-    return "tuning_convergence.png"
+    return save_figure(fig, tmp / "tuning_convergence.png")
 
 
 def _extra_figures(comp, tmp):
@@ -91,6 +90,4 @@ def _extra_figures(comp, tmp):
     fig.suptitle("Ablation: each row adds one component to the previous one",
                  fontsize="medium")
     fig.tight_layout()
-    fig.savefig(tmp / "ablation.png", dpi=100)
-    plt.close(fig)
-    return {"ablation": "ablation.png"}
+    return {"ablation": save_figure(fig, tmp / "ablation.png")}

@@ -4,15 +4,13 @@ Everything is computed first (:mod:`hasctl.analysis.linear_study`,
 :mod:`hasctl.study`), then the two renderers (:mod:`.frequency`,
 :mod:`.time_domain`) and the README, ``results.json`` and ``manifest.json``
 writers fill a staging folder inside the locked target, whose files are moved into
-place only when complete (:func:`hasctl.fs.output_folder`): an interrupted or failed
+place only when complete (:func:`hasctl.output.publish`): an interrupted or failed
 run leaves the previous report untouched, and files the report does not own (a
 user's notes, a Monte Carlo study in a sub-folder) are kept.
 """
 
 from __future__ import annotations
 
-import json
-import math
 import platform
 import subprocess
 import sys
@@ -24,7 +22,8 @@ from typing import TYPE_CHECKING, Any
 from ..analysis.linear_study import linear_study
 from ..controllers.tuned import WEIGHTS
 from ..errors import ParameterError, shorten
-from ..fs import DEFAULT_REPORT_FOLDER, output_folder
+from ..fs import DEFAULT_REPORT_FOLDER
+from ..output import clean_json, publish, write_json
 from ..parameters import TABLE5
 from ..study.comparison import ABLATION, LOAD_FACTORS, comparison_strategies, run_comparison
 from ..study.paper import SIX_METRICS
@@ -66,41 +65,6 @@ class StageProgress:
         if self.stream is not False:
             self.stream.write(line + "\n")
             self.stream.flush()
-
-
-def clean_json(obj: object, path: str = "", bad: list | None = None) -> object:
-    """JSON-ready copy: non-finite floats -> None, their paths appended to ``bad``.
-
-    Parameters
-    ----------
-    obj : object
-        dicts, lists, tuples, numbers, strings, None.
-    path : str
-        Path of ``obj`` (for ``bad``).
-    bad : list, optional
-        Collects the paths of the replaced values.
-
-    Returns
-    -------
-    object
-    """
-    bad = [] if bad is None else bad
-    if isinstance(obj, dict):
-        return {str(k): clean_json(v, f"{path}.{k}" if path else str(k), bad)
-                for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [clean_json(v, f"{path}[{i}]", bad) for i, v in enumerate(obj)]
-    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
-        return obj
-    if isinstance(obj, int):
-        return int(obj)
-    if isinstance(obj, float) or hasattr(obj, "__float__"):
-        v = float(obj)
-        if not math.isfinite(v):
-            bad.append(path)
-            return None
-        return v
-    return str(obj)
 
 
 def _git_revision():
@@ -227,7 +191,7 @@ def write_report(out: str | Path = DEFAULT_REPORT_FOLDER, params: HASParameters 
 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ParameterError(f"workers = {shorten(workers)}; allowed an integer >= 1")
-    with output_folder(out, "report") as tmp:
+    with publish(out, "report") as tmp:
         strategies = comparison_strategies()
         fresh = None
         if retune:
@@ -339,9 +303,7 @@ def write_report(out: str | Path = DEFAULT_REPORT_FOLDER, params: HASParameters 
             "\n".join(readme_lines(model, results, comp, claims, tuning, figs, quick)) + "\n",
             encoding="utf-8")
         hook("markdown")
-        (tmp / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False),
-                                          encoding="utf-8")
-        (tmp / "manifest.json").write_text(json.dumps(man, indent=1, allow_nan=False),
-                                           encoding="utf-8")
+        write_json(tmp / "results.json", results)
+        write_json(tmp / "manifest.json", man)
         say(f"done: {Path(out)}")
     return results
