@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["legend_outside", "legend_below", "wrapped_phase_deg", "visible_points",
-           "control_plot"]
+           "control_plot", "figure_grid"]
 
 
 def legend_outside(ax: Any, **kwargs: Any) -> Any:
@@ -149,3 +149,31 @@ def control_plot(fig: Any, axes: Any = None) -> Any:
     for idx, a in np.ndenumerate(ax):
         lines[idx] = list(a.get_lines())
     return control.ControlPlot(lines, ax, fig)
+
+
+def figure_grid(rows: int, cols: int, figsize: tuple, pyplot: bool = False) -> tuple:
+    """A figure and its axes grid (always 2-D): through pyplot (to show it) or a bare Agg
+    figure (to save it; the caller's matplotlib backend is left alone).
+
+    Parameters
+    ----------
+    rows, cols : int
+        Panels.
+    figsize : tuple of float
+        Figure size (width, height) [inch].
+    pyplot : bool
+        Create it through pyplot.
+
+    Returns
+    -------
+    (figure, axes) : tuple
+        ``axes[i, j]`` is the panel in row i, column j.
+    """
+    if pyplot:
+        import matplotlib.pyplot as plt
+        return plt.subplots(rows, cols, figsize=figsize, squeeze=False)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(rows, cols, squeeze=False)

@@ -108,35 +108,18 @@ def run(args: argparse.Namespace) -> int:
     int
         Exit status (0).
     """
-    import json
     import time
 
-    from ..fs import output_folder
-    from ..montecarlo.runs import engine_metrics
-    from ..montecarlo.sobol import SimulationModel, saltelli_runs, sobol_study
+    from ..montecarlo.sobol import saltelli_runs, sensitivity_study
     kw = prepare(args)
-    unc = kw["uncertainty"]
-    d = len(unc.random)
-    per = saltelli_runs(kw["n"], d)
-    print(f"sensitivity (Sobol'): N = {kw['n']}, D = {d} parameters: N (D + 2) = {per} runs "
-          f"per strategy, {per * len(kw['strategies'])} in all "
-          f"({', '.join(kw['strategies'])} on '{kw['scenario'].name}')", flush=True)
-    metrics = engine_metrics(kw["scenario"], kw["strategies"])
+    per = saltelli_runs(kw["n"], len(kw["uncertainty"].random))
+    print(f"sensitivity (Sobol'): N = {kw['n']}, D = {len(kw['uncertainty'].random)} "
+          f"parameters: N (D + 2) = {per} runs per strategy, {per * len(kw['strategies'])} "
+          f"in all ({', '.join(kw['strategies'])} on '{kw['scenario'].name}')", flush=True)
     t0 = time.perf_counter()
-    doc = {"method": "sobol", "n": kw["n"], "seed": kw["seed"], "runs_per_strategy": per,
-           "scenario": kw["scenario"].name, "uncertainty": unc.source, "strategies": {}}
-    with output_folder(kw["out"], "sensitivity", last=("sobol.json",)) as stage:
-        for s in kw["strategies"]:
-            model = SimulationModel(kw["scenario"], s, unc, metrics)
-            r = sobol_study(model, unc, kw["n"], seed=kw["seed"], workers=kw["workers"])
-            doc["strategies"][s] = r.to_dict()
-            state = (f"{len(r.failed)} failed runs: indices not computed" if r.failed
-                     else "indices computed")
-            print(f"  {s}: {r.runs} runs, {state}", flush=True)
-        from ..montecarlo.sobol import write_sobol_outputs
-        write_sobol_outputs(stage, doc)
-        (stage / "sobol.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n",
-                                          encoding="utf-8")
+    sensitivity_study(kw["out"], kw["scenario"], kw["strategies"], kw["uncertainty"], kw["n"],
+                      seed=kw["seed"], workers=kw["workers"],
+                      progress=lambda line: print(line, flush=True))
     print(f"done in {time.perf_counter() - t0:.1f} s; wrote {kw['out'] / 'sobol.json'}, "
           "README.md, fig_sobol.png")
     return 0

@@ -3,17 +3,22 @@
 Figures: ``fig_hist.png`` (histogram of each headline metric per strategy),
 ``fig_cdf.png`` (empirical distribution functions), ``fig_scatter.png`` (each headline
 metric against its dominant parameter: the one with the largest absolute rank correlation,
-over the first strategy's runs). Each file is written atomically.
+over the first strategy's runs). Each file is written atomically (the one figure saver,
+:func:`hasctl.output.save_figure`). The renderer of the study: it reads the statistics
+(:mod:`.stats`) and the stored folder (:mod:`.store`) and is imported by nothing of them.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .._plotting import figure_grid
+from ..output import fmt, save_figure
+from .stats import HEADLINE
+from .store import read_runs
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -37,19 +42,6 @@ def _legend(ax):
         ax.text(0.5, 0.5, "no finite values", transform=ax.transAxes, ha="center")
 
 
-def _subplots(rows, cols, figsize, pyplot):
-    """A figure and its axes grid: through pyplot (for display) or a bare Agg figure (for
-    files; the caller's matplotlib backend is left alone)."""
-    if pyplot:
-        import matplotlib.pyplot as plt
-        return plt.subplots(rows, cols, figsize=figsize, squeeze=False)
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=figsize)
-    FigureCanvasAgg(fig)
-    return fig, fig.subplots(rows, cols, squeeze=False)
-
-
 def histogram_figure(data: dict, spec: StudySpec, metric: str | None = None, pyplot: bool = True
                     ) -> Figure:
     """Histograms of metrics per strategy.
@@ -57,7 +49,7 @@ def histogram_figure(data: dict, spec: StudySpec, metric: str | None = None, pyp
     Parameters
     ----------
     data : dict
-        Columns of ``runs.csv`` (:func:`hasctl.montecarlo.study.read_runs`).
+        Columns of ``runs.csv`` (:func:`hasctl.montecarlo.store.read_runs`).
     spec : StudySpec
         The study.
     metric : str, optional
@@ -70,11 +62,10 @@ def histogram_figure(data: dict, spec: StudySpec, metric: str | None = None, pyp
     matplotlib.figure.Figure
     """
     from ..errors import check_choice
-    from .stats import HEADLINE
     if metric is not None:
         check_choice("metric", metric, spec.metrics)
     ms = [metric] if metric else [m for m in HEADLINE if m in spec.metrics]
-    fig, axes = _subplots(len(ms), 1, (7, 2.4 * len(ms)), pyplot)
+    fig, axes = figure_grid(len(ms), 1, (7, 2.4 * len(ms)), pyplot)
     for ax, m in zip(axes[:, 0], ms, strict=True):
         for s in spec.strategies:
             x = _ok(data, s, m)
@@ -88,9 +79,8 @@ def histogram_figure(data: dict, spec: StudySpec, metric: str | None = None, pyp
 
 
 def _cdf_figure(data, spec):
-    from .stats import HEADLINE
     ms = [m for m in HEADLINE if m in spec.metrics]
-    fig, axes = _subplots(len(ms), 1, (7, 2.4 * len(ms)), False)
+    fig, axes = figure_grid(len(ms), 1, (7, 2.4 * len(ms)), False)
     for ax, m in zip(axes[:, 0], ms, strict=True):
         for s in spec.strategies:
             x = np.sort(_ok(data, s, m))
@@ -137,9 +127,8 @@ def dominant_parameter(data: dict, spec: StudySpec, strategy: str, metric: str) 
 
 
 def _scatter_figure(data, spec):
-    from .stats import HEADLINE
     ms = [m for m in HEADLINE if m in spec.metrics]
-    fig, axes = _subplots(len(ms), 1, (7, 2.4 * len(ms)), False)
+    fig, axes = figure_grid(len(ms), 1, (7, 2.4 * len(ms)), False)
     st = np.asarray(data["strategy"])
     ok_all = np.asarray(data["status"]) == "ok"
     for ax, m in zip(axes[:, 0], ms, strict=True):
@@ -158,25 +147,8 @@ def _scatter_figure(data, spec):
     return fig
 
 
-def _save(fig, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=90, format="png")
-        from ..fs import new_file_mode
-        os.chmod(tmp, new_file_mode())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
-def _v(x, fmt=".4g"):
-    return "n/a" if x is None else format(x, fmt)
-
-
-def _ci(c, fmt=".4g"):
-    return f"[{_v(c[0], fmt)}, {_v(c[1], fmt)}]"
+def _ci(c, spec=".4g"):
+    return f"[{fmt(c[0], spec)}, {fmt(c[1], spec)}]"
 
 
 def write_readme(out: str | Path, spec: StudySpec, n: int, doc: dict) -> None:
@@ -194,13 +166,11 @@ def write_readme(out: str | Path, spec: StudySpec, n: int, doc: dict) -> None:
         The summary (:func:`hasctl.montecarlo.stats.summarise`; metric units, e.g. [kN]).
     """
     from ..fs import atomic_write_text
-    from .stats import HEADLINE
-    from .study import read_runs
     out = Path(out)
     data = read_runs(out, spec)
-    _save(histogram_figure(data, spec, pyplot=False), out / "fig_hist.png")
-    _save(_cdf_figure(data, spec), out / "fig_cdf.png")
-    _save(_scatter_figure(data, spec), out / "fig_scatter.png")
+    save_figure(histogram_figure(data, spec, pyplot=False), out / "fig_hist.png")
+    save_figure(_cdf_figure(data, spec), out / "fig_cdf.png")
+    save_figure(_scatter_figure(data, spec), out / "fig_scatter.png")
     L = [f"# Monte Carlo study: {n} sampled plants x {len(spec.strategies)} strategies", "",
          f"Scenario `{spec.scenario.name}`, strategies {', '.join(spec.strategies)}, study "
          f"seed {spec.seed}, sensors `{spec.noise}`, uncertainty `{spec.uncertainty.source}` "
@@ -219,37 +189,37 @@ def write_readme(out: str | Path, spec: StudySpec, n: int, doc: dict) -> None:
             if d["n"] == 0:
                 L.append(f"| {s} | 0 | | | | | | |")
                 continue
-            L.append(f"| {s} | {d['n']} | {_v(d['mean']['value'])} {_ci(d['mean']['ci'])} | "
-                     f"{_v(d['std']['value'])} | {_v(d['p50']['value'])} | "
-                     f"{_v(d['p95']['value'])} {_ci(d['p95']['ci'])} | "
-                     f"{_v(d['p99']['value'])} | {_v(d['max']['value'])} |")
+            L.append(f"| {s} | {d['n']} | {fmt(d['mean']['value'])} {_ci(d['mean']['ci'])} | "
+                     f"{fmt(d['std']['value'])} | {fmt(d['p50']['value'])} | "
+                     f"{fmt(d['p95']['value'])} {_ci(d['p95']['ci'])} | "
+                     f"{fmt(d['p99']['value'])} | {fmt(d['max']['value'])} |")
         L.append("")
     L += ["## Exceedance", "", "| strategy | metric | threshold | P(exceed) [95 % Wilson] |",
           "|---|---|---|---|"]
     for s, ms in doc["exceedance"].items():
         for m, e in ms.items():
             L.append(f"| {s} | {m} | {e['threshold']:g} {e['unit']} | {e['k']}/{e['n']} = "
-                     f"{_v(e['p'], '.3g')} {_ci(e['ci'], '.3g')} |")
+                     f"{fmt(e['p'], '.3g')} {_ci(e['ci'], '.3g')} |")
     L.append("")
     if doc["linear"]:
         L += ["## Linear robust stability (same samples)", "",
               "| strategy | P(GM < 6 dB) | P(PM < 45 deg) | P(unstable) | min GM [dB] | "
               "min PM [deg] |", "|---|---|---|---|---|---|"]
         for s, d in doc["linear"].items():
-            L.append(f"| {s} | {_v(d['gm_below_6_db']['p'], '.3g')} "
+            L.append(f"| {s} | {fmt(d['gm_below_6_db']['p'], '.3g')} "
                      f"{_ci(d['gm_below_6_db']['ci'], '.3g')} | "
-                     f"{_v(d['pm_below_45_deg']['p'], '.3g')} "
+                     f"{fmt(d['pm_below_45_deg']['p'], '.3g')} "
                      f"{_ci(d['pm_below_45_deg']['ci'], '.3g')} | "
-                     f"{_v(d['unstable']['p'], '.3g')} | {_v(d['min_gm_db'])} | "
-                     f"{_v(d['min_pm_deg'])} |")
+                     f"{fmt(d['unstable']['p'], '.3g')} | {fmt(d['min_gm_db'])} | "
+                     f"{fmt(d['min_pm_deg'])} |")
         L.append("")
     if doc["paired"]:
         L += ["## Paired differences (common random numbers)", "",
               "| pair | metric | mean difference [95 % CI] | P(a < b) |", "|---|---|---|---|"]
         for pair, ms in doc["paired"].items():
             for m, d in ms.items():
-                L.append(f"| {pair} | {m} | {_v(d['mean'])} {_ci(d['ci'])} | "
-                         f"{_v(d['p_a_below_b'], '.3g')} |")
+                L.append(f"| {pair} | {m} | {fmt(d['mean'])} {_ci(d['ci'])} | "
+                         f"{fmt(d['p_a_below_b'], '.3g')} |")
         L.append("")
     L += ["## Failed runs", ""]
     for s, d in doc["failed"].items():

@@ -34,7 +34,7 @@ if TYPE_CHECKING:
     from .uncertainty import Uncertainty
 
 __all__ = ["sobol_study", "SimulationModel", "saltelli_runs", "SobolResult",
-           "write_sobol_outputs"]
+           "write_sobol_outputs", "sensitivity_study"]
 
 
 def saltelli_runs(n: int, dim: int) -> int:
@@ -219,7 +219,8 @@ def write_sobol_outputs(folder: Path, doc: dict) -> None:
     doc : dict
         The content of ``sobol.json`` (indices [-] per strategy and metric).
     """
-    from .readme import _subplots
+    from .._plotting import figure_grid
+    from ..output import save_figure
     from .stats import HEADLINE
     strategies = list(doc["strategies"])
     ms = [m for m in HEADLINE if any((doc["strategies"][s]["indices"] or {}).get(m)
@@ -248,7 +249,7 @@ def write_sobol_outputs(folder: Path, doc: dict) -> None:
     L += ["![Sobol' indices](fig_sobol.png)", ""]
     (folder / "README.md").write_text("\n".join(L), encoding="utf-8")
     rows = max(1, len(ms))
-    fig, axes = _subplots(rows, len(strategies), (4.5 * len(strategies), 2.8 * rows), False)
+    fig, axes = figure_grid(rows, len(strategies), (4.5 * len(strategies), 2.8 * rows), False)
     for j, s in enumerate(strategies):
         r = doc["strategies"][s]
         for i in range(rows):
@@ -268,4 +269,57 @@ def write_sobol_outputs(folder: Path, doc: dict) -> None:
             ax.set_title(f"{s}: {ms[i]}", fontsize=8)
             ax.legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(folder / "fig_sobol.png", dpi=80)
+    save_figure(fig, folder / "fig_sobol.png")
+
+
+def sensitivity_study(out: str | Path, scenario: Scenario, strategies: list | tuple,
+                      uncertainty: Uncertainty, n: int, seed: int = 0, workers: int = 1,
+                      progress: Callable[[str], Any] | None = None) -> dict:
+    """The Sobol' indices of every strategy, published into ``out`` (``hasctl sensitivity``).
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Output folder: ``sobol.json`` (this function's result), ``README.md`` and
+        ``fig_sobol.png``, published all or nothing (:func:`hasctl.output.publish`).
+    scenario : Scenario
+        The case (times [s]; ideal sensors).
+    strategies : list of str
+        Strategy names, each one :class:`SimulationModel`.
+    uncertainty : Uncertainty
+        The drawn parameters (D of them) and their distributions (SI units).
+    n : int
+        SALib's base sample N, a power of two (``N (D + 2)`` runs per strategy).
+    seed : int
+        Seed of the Sobol' sequence.
+    workers : int
+        Local worker processes.
+    progress : callable, optional
+        ``progress(message)`` after each strategy (default: silent).
+
+    Returns
+    -------
+    dict
+        The content of ``sobol.json``: ``method``, ``n``, ``seed``, ``runs_per_strategy``,
+        ``scenario``, ``uncertainty`` and ``strategies`` (name -> :meth:`SobolResult.to_dict`,
+        indices [-]).
+    """
+    from ..output import publish, write_json
+    from .runs import engine_metrics
+    say = progress or (lambda _message: None)
+    metrics = engine_metrics(scenario, strategies)
+    doc: dict = {"method": "sobol", "n": n, "seed": seed,
+                 "runs_per_strategy": saltelli_runs(n, len(uncertainty.random)),
+                 "scenario": scenario.name, "uncertainty": uncertainty.source,
+                 "strategies": {}}
+    with publish(out, "sensitivity", last=("sobol.json",)) as stage:
+        for s in strategies:
+            model = SimulationModel(scenario, s, uncertainty, metrics)
+            r = sobol_study(model, uncertainty, n, seed=seed, workers=workers)
+            doc["strategies"][s] = r.to_dict()
+            state = (f"{len(r.failed)} failed runs: indices not computed" if r.failed
+                     else "indices computed")
+            say(f"  {s}: {r.runs} runs, {state}")
+        write_sobol_outputs(stage, doc)
+        write_json(stage / "sobol.json", doc)
+    return doc

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..analysis.requirements import DEFAULT_REQUIREMENTS as REQ
+from ..output import clean_json
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -165,10 +166,6 @@ def bootstrap_ci(x: np.ndarray, rng: np.random.Generator, stat: str = "mean", b:
     return [float(np.quantile(out, a)), float(np.quantile(out, 1 - a))]
 
 
-def _num(v):
-    return None if v is None or not math.isfinite(v) else float(v)
-
-
 def _metric_stats(x, rng) -> dict:
     n = x.size
     d: dict[str, Any] = {"n": int(n)}
@@ -203,7 +200,7 @@ def summarise(out: str | Path, spec: StudySpec, n: int) -> dict:
         ([kN], [mrad], ...), probabilities [-].
     """
     from .runs import LINEAR_COLUMNS, STATUS_OK
-    from .study import read_runs
+    from .store import read_runs
     data = read_runs(out, spec)
     idx = np.asarray(data["index"])
     strat = np.asarray(data["strategy"])
@@ -287,8 +284,8 @@ def summarise(out: str | Path, spec: StudySpec, n: int) -> dict:
                 "gm_below_6_db": _prop(int(np.sum(gm < REQ.gain_margin_db)), nn),
                 "pm_below_45_deg": _prop(int(np.sum(pm < REQ.phase_margin_deg)), nn),
                 "unstable": _prop(int(np.sum(unst)), nn),
-                "min_gm_db": _num(float(np.min(gm))) if nn else None,
-                "min_pm_deg": _num(float(np.min(pm))) if nn else None}
+                "min_gm_db": float(np.min(gm)) if nn else None,
+                "min_pm_deg": float(np.min(pm)) if nn else None}
         assert set(LINEAR_COLUMNS) <= set(data)
     doc["failed"] = {}
     msg = np.asarray(data["message"])
@@ -301,7 +298,7 @@ def summarise(out: str | Path, spec: StudySpec, n: int) -> dict:
                 for i, st, mm in zip(idx[sel], status[sel], msg[sel], strict=True)]
         runs.sort(key=lambda r: r["index"])
         doc["failed"][s] = {"count": int(sel.sum()), "by_status": counts, "runs": runs[:50]}
-    return _clean(doc)
+    return clean_json(doc)  # type: ignore[return-value]
 
 
 def _prop(k, n):
@@ -312,17 +309,3 @@ def _by_index(data, m, per):
     x = np.asarray(data[m], dtype=float)[per["ok"]]
     ii = np.asarray(data["index"])[per["ok"]]
     return dict(zip(ii.tolist(), x.tolist(), strict=True))
-
-
-def _clean(v):
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, np.floating):
-        return _clean(float(v))
-    if isinstance(v, np.integer):
-        return int(v)
-    return v
