@@ -41,7 +41,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from .._toml import read_toml
 from ..controllers.strategies import STRATEGIES, get_strategy, load_strategy, strategy_from_dict
@@ -473,42 +473,15 @@ def run(args: argparse.Namespace) -> int:
         print("strategies: " + ", ".join(STRATEGIES))
         return 0
     sc, st, params, opts, le, design = prepare(args)
-    import contextlib
-
-    from ..fs import output_folder
-    from ..simulation.engine import simulate
-    from ..simulation.export import write as write_series
+    from ..output import fmt
+    from ..report.run_folder import simulate_run
     from ..study.paper import PAPER_METRICS
-    folder: contextlib.AbstractContextManager[Any] = (
-        output_folder(args.out, "simulate") if args.out else contextlib.nullcontext())
-    with folder as out:
-        res = simulate(sc, st, params, opts, log_every=le, design=design)
-        met = res.to_dict(series=False)
-        fmet = _fault_metrics(res, sc, st, params, opts) if sc.fault is not None else None
-        if args.out:
-            (out / "metrics.json").write_text(json.dumps(met, indent=2) + "\n",
-                                              encoding="utf-8")
-            fmt = getattr(args, "format", None) or "csv"
-            write_series(res.series(), out / f"timeseries.{fmt}", fmt)
-            (out / "scenario.toml").write_text(sc.to_toml(), encoding="utf-8")
-            (out / "strategy.toml").write_text(st.to_toml(), encoding="utf-8")
-            import matplotlib
-            matplotlib.use("Agg")
-            fig = res.plot().figure
-            fig.savefig(out / "figure.png", dpi=110)
-            import matplotlib.pyplot as plt
-            plt.close(fig)
+    series_format = getattr(args, "format", None) or "csv"
+    run1 = simulate_run(sc, st, params, opts, log_every=le, design=design,
+                        out=args.out or None, fmt=series_format)
+    res, met, fmet = run1.result, run1.document, run1.fault_metrics
     if args.json:
-        doc = {**met["provenance"], "metrics": met["metrics"]}
-        if fmet is not None:
-            # the fault metrics join the run's metrics (and stay listed apart, so a reader
-            # sees which ones come from the paired healthy run)
-            doc["metrics"] = {**met["metrics"], **fmet}
-            doc["fault"] = sc.fault.to_dict()
-            doc["fault_metrics"] = fmet
-        if "events" in met:
-            doc["events"] = met["events"]
-        print(json.dumps(doc, indent=2))
+        print(json.dumps(run1.to_json(), indent=2))
         return 0
     print(res.provenance_line())
     print(f"{sc.duration:g} s at {sc.sample_rate:g} Hz, loop wall time "
@@ -516,28 +489,17 @@ def run(args: argparse.Namespace) -> int:
     paper = PAPER_METRICS.get(st.name, {}) if sc.name == "step" else {}
     for k, v in met["metrics"].items():
         ref = f"   (paper: {paper[k]:g})" if k in paper else ""
-        print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}{ref}")
+        print(f"  {k:42s} {fmt(v, '.6g')}{ref}")
     if fmet is not None:
         print(f"fault {sc.fault.label()} (metrics against the healthy run; delays from the "
               "onset):")
         for k, v in fmet.items():
-            print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}")
+            print(f"  {k:42s} {fmt(v, '.6g')}")
     if "events" in met:
         ev = met["events"]
         print("monitors: " + ", ".join(f"{k} = {'n/a' if v is None else v}"
                                        for k, v in ev.items()))
     if args.out:
-        fmt = getattr(args, "format", None) or "csv"
-        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.{fmt}, figure.png, "
-              "scenario.toml, strategy.toml")
+        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.{series_format}, "
+              "figure.png, scenario.toml, strategy.toml")
     return 0
-
-
-def _fault_metrics(res, sc, st, params, opts) -> dict:
-    """The fault metrics of a faulted run against its healthy twin (both at every sample)."""
-    from ..analysis.fault_metrics import fault_metrics, healthy_scenario
-    from ..simulation.engine import simulate
-    faulted = res if res.log_every == 1 else simulate(sc, st, params, opts, log_every=1,
-                                                      design=res.design)
-    healthy = simulate(healthy_scenario(sc), st, params, opts, log_every=1, design=res.design)
-    return fault_metrics(faulted, healthy)
