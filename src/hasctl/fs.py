@@ -10,8 +10,7 @@
   so a user's notes and other commands' outputs and sub-folders are kept. A
   failed or interrupted run (Ctrl-C or SIGTERM) publishes nothing and removes its
   staging folder.
-- :func:`atomic_directory` publishes a whole directory in one rename (used for
-  folders a command owns entirely).
+- :func:`atomic_directory` is a deprecated name of :func:`output_folder`.
 """
 
 from __future__ import annotations
@@ -232,58 +231,26 @@ def _publish(stage: Path, final: Path, command: str, last) -> None:
 
 @contextlib.contextmanager
 def atomic_directory(path: str | Path) -> Iterator[Path]:
-    """Context manager that yields a temporary directory and renames it to ``path`` on success.
+    """Deprecated: :func:`output_folder` (the one folder publisher) under another name.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        Final directory. Its parent is created if missing.
+        The output folder.
 
     Yields
     ------
     pathlib.Path
-        A fresh, empty temporary directory beside ``path`` (same file system,
-        so the final rename is atomic). Write every file into it.
-
-    Notes
-    -----
-    On normal exit: if ``path`` exists it is first renamed to a hidden backup
-    beside it, the temporary directory is renamed to ``path``, then the backup
-    is removed (the only non-atomic instant is between the two renames, and
-    a failure there restores the backup). On an exception the temporary
-    directory is removed, ``path`` is left untouched and the exception
-    propagates. ``path`` must not be an existing regular file.
-
-    Examples
-    --------
-    >>> with atomic_directory("out/report") as tmp:          # doctest: +SKIP
-    ...     (tmp / "results.json").write_text("{}")
+        The staging folder (:func:`output_folder` with the command name ``"directory"``):
+        its files are published when the block ends normally, nothing on an exception.
+        Unlike the former whole-folder rename, files this writer did not write are kept.
     """
-    final = Path(path)
-    if final.exists() and not final.is_dir():
-        raise NotADirectoryError(f"{final} exists and is not a directory")
-    parent = final.parent if str(final.parent) else Path(".")
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-", dir=parent))
-    try:
-        yield tmp
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    backup = None
-    if final.exists():
-        backup = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=parent))
-        os.rmdir(backup)
-        os.replace(final, backup)
-    try:
-        os.replace(tmp, final)
-    except BaseException:
-        if backup is not None:
-            os.replace(backup, final)
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    if backup is not None:
-        shutil.rmtree(backup, ignore_errors=True)
+    import warnings
+    warnings.warn("hasctl.fs.atomic_directory is deprecated; use hasctl.output.publish "
+                  "(hasctl.fs.output_folder), the one folder publisher", DeprecationWarning,
+                  stacklevel=3)
+    with output_folder(path, "directory") as stage:
+        yield stage
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:

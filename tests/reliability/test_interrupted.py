@@ -1,5 +1,5 @@
 """Interrupted work loses nothing (the generic layers that exist: PSO checkpoint/resume
-and the frequency report's atomic directory writer). Counts in ``TRIED["interruption
+and the one folder publisher, hasctl.output.publish). Counts in ``TRIED["interruption
 cases"]``."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hasctl.cli import main
-from hasctl.fs import atomic_directory
+from hasctl.output import publish
 from hasctl.report import frequency as report_mod
 from hasctl.tuning.pso import pso_minimize
 
@@ -95,26 +95,23 @@ def test_cli_frequency_interrupted_exits_130_and_keeps_the_previous_report(
     TRIED["interruption cases"] += 1
 
 
-def test_atomic_directory_failure_between_renames_restores_the_previous(tmp_path, monkeypatch):
-    """The one non-atomic instant: the old directory moved aside, the new one not yet in
-    place. A failure there (e.g. the second rename) restores the previous directory."""
+def test_publish_failure_at_the_first_move_keeps_the_previous(tmp_path, monkeypatch):
+    """The one folder publisher (hasctl.output.publish) moves the staged files into place
+    only after all are written; a failure at the first move (e.g. a full disk) publishes
+    nothing, and the staging folder and the lock are removed."""
     import os
 
     from hasctl import fs as io_mod
     out = tmp_path / "report"
     before = _previous_report(out)
     real = os.replace
-    calls = []
 
     def flaky(src, dst):
-        calls.append((src, dst))
-        if len(calls) == 2:  # second rename: temp -> final
-            raise OSError("disk full")
-        return real(src, dst)
+        raise OSError("disk full")
 
     monkeypatch.setattr(io_mod.os, "replace", flaky)
     with pytest.raises(OSError, match="disk full"):
-        with atomic_directory(out) as tmp:
+        with publish(out, "report") as tmp:
             (tmp / "results.json").write_text("{}")
     monkeypatch.setattr(io_mod.os, "replace", real)
     _assert_intact(out, before)
