@@ -1,4 +1,21 @@
-"""Subcommands of the ``hasctl`` command line, one module each (see :mod:`hasctl.cli`)."""
+"""Subcommands of the ``hasctl`` command line, one module each (see :mod:`hasctl.cli`).
+
+Every subcommand module has the same three functions (the protocol :mod:`hasctl.cli`
+calls; documented here once):
+
+``register(sub)``
+    Add the subcommand's parser to ``sub`` (the ``hasctl`` subparsers,
+    ``argparse._SubParsersAction``) with ``func=run`` and ``prepare=prepare`` as defaults.
+``prepare(args)``
+    Check every input of the parsed ``args`` (``argparse.Namespace``: files, values,
+    output paths) before any long work, raising a one-line
+    :class:`~hasctl.errors.ParameterError`; returns what ``run`` needs (the module's
+    docstring says what). ``hasctl --validate-only`` stops after it.
+``run(args)``
+    Parse, call the library, print: returns the exit status (0 on success).
+
+The option groups several subcommands share are defined here once (``add_*_option``).
+"""
 
 from __future__ import annotations
 
@@ -11,7 +28,8 @@ if TYPE_CHECKING:
     from ..controllers.gains import GainSet
     from ..parameters import HASParameters
 
-__all__ = ["add_params_option", "params_from_args", "gains_from_arg", "add_dask_options",
+__all__ = ["add_params_option", "add_study_options", "add_uncertainty_option",
+           "add_local_workers_option", "params_from_args", "gains_from_arg", "add_dask_options",
            "check_dask_options"]
 
 
@@ -26,6 +44,49 @@ def add_params_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE",
                         help="TOML parameter file ([sha], [ema], [surface]; SI units) "
                              "overriding Table 5")
+
+
+def add_study_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--scenario NAME|FILE`` and ``--strategy A,B,C`` of a study (``montecarlo``,
+    ``sensitivity``; read by :func:`study_spec`).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    parser.add_argument("--scenario", metavar="NAME|FILE", default=None,
+                        help="scenario name or TOML file (default: step)")
+    parser.add_argument("--strategy", metavar="A,B,C", default=None,
+                        help="comma-separated strategy names (default: "
+                             "pid,classical,intelligent)")
+
+
+def add_uncertainty_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--uncertainty FILE`` (the parameter tolerances of a study, :func:`study_spec`).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    parser.add_argument("--uncertainty", metavar="FILE", default=None,
+                        help="uncertainty TOML (default: the packaged "
+                             "uncertainty_default.toml)")
+
+
+def add_local_workers_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--workers N`` defaulting to the CPUs available (checked by
+    :func:`hasctl.simulation.workers.local_workers`).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="local worker processes (default: the CPUs available; "
+                             "1 = serial)")
 
 
 def add_dask_options(parser: argparse.ArgumentParser, what: str) -> None:

@@ -9,19 +9,11 @@ from . import add_params_option, gains_from_arg, params_from_args
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``frequency`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        Subparsers of the ``hasctl`` parser (from ``add_subparsers``); the new parser
-        gets ``--params``, ``--out``, ``--gains`` and ``--quick`` and :func:`run` as
-        its ``func`` default.
-    """
+    """Register the ``frequency`` subcommand."""
     p = sub.add_parser(
         "frequency", help="write the frequency-response report (margins, Bode, sensitivity)",
         description="Linear analyses of the PID position loops on the coupled plant: "
@@ -47,43 +39,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def prepare(args: argparse.Namespace) -> tuple:
-    """Check every input of ``hasctl frequency`` before any work.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    tuple
-        ``(params, gains)``: the parameter set (SI) and the gain set [A/m, V/m, ...].
-    """
+    """Check every input of ``hasctl frequency`` before any work. Returns ``(params,
+    gains)``: the parameter set (SI) and the gain set [A/m, V/m, ...]."""
     from ..fs import check_folder_target
     check_folder_target(args.out)
     return params_from_args(args), gains_from_arg(args.gains)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``hasctl frequency``.
-
-    Writes the report with :func:`hasctl.report.frequency.write_frequency_report` and
-    prints the gain and phase margins, peak sensitivity and requirement verdict of
-    the SHA and EMA loops.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments: ``params`` (parameter file or None), ``out`` (output
-        directory), ``gains`` (a gain-set name, a gain TOML file, or None for the
-        stored PSO-tuned gains) and
-        ``quick`` (coarse grids).
-
-    Returns
-    -------
-    int
-        Exit status, 0.
-    """
+    """Execute ``hasctl frequency``. Writes the report with
+    :func:`hasctl.report.frequency.write_frequency_report` and prints the gain and phase
+    margins, peak sensitivity and requirement verdict of the SHA and EMA loops."""
     from ..report.frequency import write_frequency_report
     params, gains = prepare(args)
     print(f"gains: {gains.name} ({gains.source})")

@@ -13,19 +13,13 @@ if TYPE_CHECKING:
 
     from ..controllers.fuzzy.scheduler import FuzzyScheduler
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 _MAX_GRID = 1001
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``fuzzy`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers object.
-    """
+    """Register the ``fuzzy`` subcommand."""
     p = sub.add_parser(
         "fuzzy", help="control surfaces and rule firing of the fuzzy schedulers",
         description="Print or write the control surface of every output of the position "
@@ -81,25 +75,10 @@ def _check_range(flag: str, rng, limits) -> None:
 
 
 def prepare(args: argparse.Namespace) -> FuzzyScheduler:
-    """Check every input of ``hasctl fuzzy`` before any work.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    FuzzyScheduler
-        The scheduler selected.
-
-    Raises
-    ------
-    ParameterError
-        Non-finite ``--at`` values, a grid outside [2, 1001], an empty or non-finite
-        range, an output file that is a folder or has a figure format matplotlib cannot
-        write.
-    """
+    """Check every input of ``hasctl fuzzy`` before any work. Returns the scheduler
+    selected. Refuses (ParameterError): non-finite ``--at`` values, a grid outside [2,
+    1001], an empty or non-finite range, an output file that is a folder or has a figure
+    format matplotlib cannot write."""
     from ..controllers.fuzzy import SCHEDULERS
     sched = SCHEDULERS[args.scheduler]
     if args.at is not None:
@@ -117,18 +96,7 @@ def prepare(args: argparse.Namespace) -> FuzzyScheduler:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``hasctl fuzzy``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    int
-        Exit status.
-    """
+    """Execute ``hasctl fuzzy``."""
     sched = prepare(args)
     if args.at is not None:
         firing = sched.firing(args.at[0], args.at[1])

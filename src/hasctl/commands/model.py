@@ -12,17 +12,11 @@ from . import add_params_option, params_from_args
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``model`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers object.
-    """
+    """Register the ``model`` subcommand."""
     p = sub.add_parser("model", help="print the parameter set and the linear model summary",
                        description="Print the parameter set (SI units) and the linear "
                                    "model summary: open-loop poles, natural frequencies, "
@@ -66,35 +60,13 @@ def _text(summary: dict) -> str:
 
 
 def prepare(args: argparse.Namespace) -> tuple:
-    """Check every input of ``hasctl model``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    tuple
-        ``(params, options)``.
-    """
+    """Check every input of ``hasctl model``. Returns ``(params, options)``."""
     return params_from_args(args), PlantOptions(valve_law=args.valve_law,
                                                 efficiency=args.efficiency)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``hasctl model``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    int
-        Exit status.
-    """
+    """Execute ``hasctl model``."""
     from ..plant.summary import model_summary
     params, options = prepare(args)
     summary = model_summary(params, options)

@@ -12,24 +12,24 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from . import add_dask_options, check_dask_options
+from . import (
+    add_dask_options,
+    add_local_workers_option,
+    add_study_options,
+    add_uncertainty_option,
+    check_dask_options,
+)
 
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 _DEFINITION = ("n", "scenario", "strategy", "seed", "uncertainty", "noise", "no_linear")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``montecarlo`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``montecarlo`` subcommand."""
     p = sub.add_parser(
         "montecarlo", help="Monte Carlo study over the parameter uncertainty",
         description="Sample the plant parameters from an uncertainty file, simulate every "
@@ -38,20 +38,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "OUT/README.md (docs/montecarlo.md).")
     p.add_argument("--n", type=int, default=None, metavar="N",
                    help="sampled plants (required unless --resume)")
-    p.add_argument("--scenario", metavar="NAME|FILE", default=None,
-                   help="scenario name or TOML file (default: step)")
-    p.add_argument("--strategy", metavar="A,B,C", default=None,
-                   help="comma-separated strategy names (default: pid,classical,intelligent)")
+    add_study_options(p)
     p.add_argument("--seed", type=int, default=None, help="study seed (default 0)")
-    p.add_argument("--uncertainty", metavar="FILE", default=None,
-                   help="uncertainty TOML (default: the packaged uncertainty_default.toml)")
+    add_uncertainty_option(p)
     p.add_argument("--noise", choices=("ideal", "typical"), default=None,
                    help="sensor model (default ideal; typical: LVDT/load-cell noise, a seed "
                         "per run)")
     p.add_argument("--no-linear", action="store_true",
                    help="skip the linear margins of each sampled plant")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local worker processes (default: the CPUs available; 1 = serial)")
+    add_local_workers_option(p)
     p.add_argument("--chunk", type=int, default=None, metavar="RUNS",
                    help="runs per task (default: about 8 tasks per worker, at most 16)")
     add_dask_options(p, "the runs")
@@ -62,23 +57,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def prepare(args: argparse.Namespace) -> dict:
-    """Check every input of ``hasctl montecarlo`` before any run.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    dict
-        Keyword arguments of :func:`hasctl.montecarlo.monte_carlo`.
-
-    Raises
-    ------
-    ParameterError
-        Any invalid input (one line, naming the value and what is allowed).
-    """
+    """Check every input of ``hasctl montecarlo`` before any run. Returns keyword
+    arguments of :func:`hasctl.montecarlo.monte_carlo`. Refuses (ParameterError): any
+    invalid input (one line, naming the value and what is allowed)."""
 
     from ..errors import ParameterError, check_int
     from ..fs import check_folder_target
@@ -120,18 +101,7 @@ def _workers(kw, args):
 
 
 def run(args: argparse.Namespace) -> int:
-    """Entry point of ``hasctl montecarlo``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    int
-        Exit status (0).
-    """
+    """Entry point of ``hasctl montecarlo``."""
     import time
 
     from ..montecarlo import monte_carlo

@@ -18,17 +18,11 @@ from . import add_params_option, params_from_args
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``report`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``report`` subcommand."""
     p = sub.add_parser(
         "report", help="write the full report (model, linear analyses, the fair comparison "
                        "of pid, classical and intelligent)",
@@ -53,19 +47,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def prepare(args: argparse.Namespace) -> tuple:
-    """Check every input of ``hasctl report`` before any work.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    tuple
-        ``(params, workers)``: the parameter set (SI) and the worker count, capped at the
-        CPUs available to this process (with a warning).
-    """
+    """Check every input of ``hasctl report`` before any work. Returns ``(params,
+    workers)``: the parameter set (SI) and the worker count, capped at the CPUs
+    available to this process (with a warning)."""
     from ..fs import check_folder_target
     from ..simulation.workers import local_workers
     check_folder_target(args.out)
@@ -73,18 +57,7 @@ def prepare(args: argparse.Namespace) -> tuple:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``hasctl report``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    int
-        Exit status (0 on success).
-    """
+    """Run ``hasctl report``."""
     from ..report import write_report
     params, workers = prepare(args)
     res = write_report(args.out, params, quick=args.quick, retune=args.retune,

@@ -10,20 +10,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from . import add_local_workers_option, add_study_options, add_uncertainty_option
+
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``sensitivity`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``sensitivity`` subcommand."""
     p = sub.add_parser(
         "sensitivity", help="Sobol' indices of the metrics over the parameter uncertainty",
         description="First-order and total Sobol' indices (SALib) of every metric over the "
@@ -33,38 +29,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the estimator (sobol: Saltelli design, SALib)")
     p.add_argument("--n", type=int, default=None, metavar="N",
                    help="SALib's base sample, a power of two (N (D + 2) runs per strategy)")
-    p.add_argument("--scenario", metavar="NAME|FILE", default=None,
-                   help="scenario name or TOML file (default: step)")
-    p.add_argument("--strategy", metavar="A,B,C", default=None,
-                   help="comma-separated strategy names (default: pid,classical,intelligent)")
-    p.add_argument("--uncertainty", metavar="FILE", default=None,
-                   help="uncertainty TOML (default: the packaged uncertainty_default.toml)")
+    add_study_options(p)
+    add_uncertainty_option(p)
     p.add_argument("--seed", type=int, default=None, help="seed of the Sobol' sequence "
                                                           "(default 0)")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local worker processes (default: the CPUs available; 1 = serial)")
+    add_local_workers_option(p)
     p.add_argument("--out", metavar="DIR", default="sens", help="output folder (default sens/)")
     p.set_defaults(func=run, prepare=prepare)
 
 
 def prepare(args: argparse.Namespace) -> dict:
-    """Check every input of ``hasctl sensitivity`` before any run.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    dict
-        ``scenario``, ``strategies``, ``uncertainty``, ``n``, ``seed``, ``workers``, ``out``.
-
-    Raises
-    ------
-    ParameterError
-        Any invalid input (one line).
-    """
+    """Check every input of ``hasctl sensitivity`` before any run. Returns ``scenario``,
+    ``strategies``, ``uncertainty``, ``n``, ``seed``, ``workers``, ``out``. Refuses
+    (ParameterError): any invalid input (one line)."""
     import importlib.util
     import math
 
@@ -96,18 +73,7 @@ def prepare(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Entry point of ``hasctl sensitivity``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    int
-        Exit status (0).
-    """
+    """Entry point of ``hasctl sensitivity``."""
     import time
 
     from ..montecarlo.sobol import saltelli_runs, sensitivity_study

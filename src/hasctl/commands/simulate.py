@@ -55,7 +55,7 @@ from . import add_params_option
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run", "run_config", "log_every_for_rate", "CONFIG_KEYS",
+__all__ = ["run_config", "log_every_for_rate", "CONFIG_KEYS",
            "DESIGN_KEYS"]
 
 CONFIG_KEYS = {
@@ -87,13 +87,7 @@ _CONFIG_KEYS = tuple(CONFIG_KEYS)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``simulate`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``simulate`` subcommand."""
     p = sub.add_parser(
         "simulate", help="simulate a scenario with a control strategy",
         description="Simulate the nonlinear plant with a sampled-data controller; print the "
@@ -281,24 +275,10 @@ def _options(opts, where) -> PlantOptions:
 
 
 def prepare(args: argparse.Namespace) -> tuple:
-    """Check every input of ``hasctl simulate`` before the run (files, values, output folder).
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    tuple
-        ``(scenario, strategy, params, options, log_every, design)`` as from
-        :func:`run_config`.
-
-    Raises
-    ------
-    ParameterError
-        Any invalid input, named with its value and what is allowed.
-    """
+    """Check every input of ``hasctl simulate`` before the run (files, values, output
+    folder). Returns ``(scenario, strategy, params, options, log_every, design)`` as
+    from :func:`run_config`. Refuses (ParameterError): any invalid input, named with its
+    value and what is allowed."""
     if args.log_every is not None and (isinstance(args.log_every, bool)
                                        or args.log_every < 1):
         raise ParameterError(f"log_every = {args.log_every} (--log-every) must be an integer "
@@ -456,18 +436,7 @@ def _precheck(strategy, params, options, force: bool, sample_rate: float) -> Non
 
 
 def run(args: argparse.Namespace) -> int:
-    """Entry point of ``hasctl simulate``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    int
-        Exit status (0).
-    """
+    """Entry point of ``hasctl simulate``."""
     if args.list:
         print("scenarios: " + ", ".join(SCENARIOS))
         print("strategies: " + ", ".join(STRATEGIES))

@@ -22,7 +22,7 @@ from . import add_dask_options, add_params_option, check_dask_options, params_fr
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 _COMMAND_AMPLITUDE = 1.0
 """Default command amplitude of ``--closed`` [mrad]; the loop breaks default to the
@@ -30,13 +30,7 @@ validation's small amplitudes (:data:`hasctl.analysis.sweep.VALIDATION_AMPLITUDE
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``sweep`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``sweep`` subcommand."""
     p = sub.add_parser(
         "sweep", help="sine-stream frequency-response estimate of the nonlinear loop",
         description="Inject a sine at a break point of the nonlinear sampled-data loop, "
@@ -93,19 +87,9 @@ def _floats(text: str, flag: str, unit: str) -> list:
 
 
 def prepare(args: argparse.Namespace) -> tuple:
-    """Check every input of ``hasctl sweep`` before any work.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    tuple
-        ``(loop, amplitudes, strategy, frequencies [Hz] or None, params, workers)``;
-        amplitudes in the injected unit ([A], [V], or [rad] for the command response).
-    """
+    """Check every input of ``hasctl sweep`` before any work. Returns ``(loop,
+    amplitudes, strategy, frequencies [Hz] or None, params, workers)``; amplitudes in
+    the injected unit ([A], [V], or [rad] for the command response)."""
     from ..controllers.strategies import get_strategy
     from ..errors import ParameterError, check_real
     from ..fs import check_folder_target
@@ -157,18 +141,7 @@ def _record(loop, sw, strategy, params) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``hasctl sweep``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    int
-        Exit status (0).
-    """
+    """Run ``hasctl sweep``."""
     from ..analysis.sweep import AVERAGE_PERIODS, SETTLE_TIME_S, frequency_grid, sine_stream
     from ..report.sweep import write_sweep
     loop, amps, strategy, freqs, params, workers = prepare(args)

@@ -36,17 +36,11 @@ from . import add_params_option, params_from_args
 if TYPE_CHECKING:
     from ..simulation.scenarios import Scenario
 
-__all__ = ["register", "prepare", "run", "output_path"]
+__all__ = ["output_path"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``tune`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``tune`` subcommand."""
     d = DEFAULT_SETTINGS
     p = sub.add_parser(
         "tune", help="PSO-tune pid, classical or intelligent (fair-comparison protocol)",
@@ -164,27 +158,13 @@ def _refuse_installed_data(folder: Path, flag: str) -> None:
 
 
 def prepare(args: argparse.Namespace) -> tuple:
-    """Check every input of ``hasctl tune`` before any work.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    tuple
-        ``(settings, scenarios, params, workers)``: the budget, the tuning scenarios, the
-        plant parameters (SI) and the local worker count (capped at the CPUs available,
-        with a warning).
-
-    Raises
-    ------
-    ParameterError
-        Invalid budget or seed, ``--all`` with ``--out``/``--checkpoint``, ``--resume``
-        without ``--checkpoint``, an output or checkpoint path that is a folder, an output
-        in the data folder of an installed (not source-checkout) package.
-    """
+    """Check every input of ``hasctl tune`` before any work. Returns ``(settings,
+    scenarios, params, workers)``: the budget, the tuning scenarios, the plant
+    parameters (SI) and the local worker count (capped at the CPUs available, with a
+    warning). Refuses (ParameterError): invalid budget or seed, ``--all`` with
+    ``--out``/``--checkpoint``, ``--resume`` without ``--checkpoint``, an output or
+    checkpoint path that is a folder, an output in the data folder of an installed (not
+    source-checkout) package."""
     from ..errors import ParameterError
     from ..fs import check_file_target, check_folder_target
     from ..simulation.workers import local_workers
@@ -223,18 +203,7 @@ def prepare(args: argparse.Namespace) -> tuple:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``hasctl tune``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments.
-
-    Returns
-    -------
-    int
-        Exit status (0 on success).
-    """
+    """Run ``hasctl tune``."""
     from ..controllers.tuned import data_path
     settings, scenario, params, workers = prepare(args)
     if args.all:
