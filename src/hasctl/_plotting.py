@@ -30,11 +30,7 @@ def legend_outside(ax: Any, **kwargs: Any) -> Any:
     matplotlib.legend.Legend or None
         None if nothing is labelled.
     """
-    if not ax.get_legend_handles_labels()[0]:
-        return None
-    kwargs.setdefault("fontsize", "small")
-    return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
-                     **kwargs)
+    return _legend(ax, kwargs, loc="upper left", bbox_to_anchor=(1.02, 1.0))
 
 
 def legend_below(ax: Any, ncol: int = 3, **kwargs: Any) -> Any:
@@ -54,11 +50,16 @@ def legend_below(ax: Any, ncol: int = 3, **kwargs: Any) -> Any:
     matplotlib.legend.Legend or None
         None if nothing is labelled.
     """
+    return _legend(ax, kwargs, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=ncol)
+
+
+def _legend(ax: Any, kwargs: dict, **placement: Any) -> Any:
+    """The legend of ``ax`` at ``placement`` (small font unless ``kwargs`` says), or None
+    if nothing is labelled."""
     if not ax.get_legend_handles_labels()[0]:
         return None
     kwargs.setdefault("fontsize", "small")
-    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), borderaxespad=0.0,
-                     ncol=ncol, **kwargs)
+    return ax.legend(borderaxespad=0.0, **placement, **kwargs)
 
 
 def wrapped_phase_deg(w: ArrayLike, response: ArrayLike

@@ -167,7 +167,7 @@ def check_figure_path(path: str | Path, what: str = "--out") -> str:
 
 
 def save_figure(fig: Figure, path: str | Path, dpi: int = FIGURE_DPI) -> str:
-    """Write a figure atomically (a temporary file beside it, then a rename) and close it.
+    """Write a figure atomically (:func:`hasctl.fs.atomic_open`) and close it.
 
     The package's one figure saver, at its one resolution :data:`FIGURE_DPI` (100 dots
     per inch): the resolution changes the bytes of a PNG, never a number of a result.
@@ -186,26 +186,14 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = FIGURE_DPI) -> str:
     str
         The file's name (``path``'s last part), as a report links it.
     """
-    import os
-    import tempfile
-
     import matplotlib.pyplot as plt
 
-    from .fs import new_file_mode
+    from .fs import atomic_open
     p = Path(path)
     try:
         kind = check_figure_path(p)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=f".{kind}", dir=p.parent)
-        os.close(fd)
-        try:
-            fig.savefig(tmp, dpi=dpi, format=kind)
-            os.chmod(tmp, new_file_mode())
-            os.replace(tmp, p)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        with atomic_open(p, "wb") as f:
+            fig.savefig(f, dpi=dpi, format=kind)
     finally:
         plt.close(fig)
     return p.name

@@ -227,36 +227,20 @@ class SimulationResult:
     def to_npz(self, path: str | Path) -> Path:
         """Write the signals to a NumPy ``.npz`` file, atomically (exact float64;
         layout in :mod:`hasctl.simulation.export`; read back with
-        :func:`~hasctl.simulation.export.load_result`).
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Output file.
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        from .export import write_npz
-        return write_npz(self.series(), path)
+        :func:`~hasctl.simulation.export.load_result`). Returns ``path``
+        (str or pathlib.Path) as a pathlib.Path."""
+        return self._export(path, "npz")
 
     def to_mat(self, path: str | Path) -> Path:
         """Write the signals to a MATLAB ``.mat`` file, atomically: one column vector per
         signal named as in :data:`SIGNALS` (``t``, ``theta_c``, ...), a struct ``units``
-        and a struct ``meta`` (layout in :mod:`hasctl.simulation.export`).
+        and a struct ``meta`` (layout in :mod:`hasctl.simulation.export`). Returns ``path``
+        (str or pathlib.Path) as a pathlib.Path."""
+        return self._export(path, "mat")
 
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Output file.
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        from .export import write_mat
-        return write_mat(self.series(), path)
+    def _export(self, path: str | Path, fmt: str) -> Path:
+        from .export import write
+        return write(self.series(), path, fmt)
 
     def _repr_html_(self) -> str:
         from ..display import result_html
@@ -369,19 +353,9 @@ class SimulationResult:
         ``theta_c [mrad]``), one row per sample; written atomically
         (:mod:`hasctl.simulation.export`). What was run (:meth:`provenance`) is not in the
         file: ``hasctl simulate --out`` writes it to ``metrics.json`` beside it, and the
-        ``.npz`` / ``.mat`` exports keep it in their ``meta``.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Output file.
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        from .export import write_csv
-        return write_csv(self.series(), path)
+        ``.npz`` / ``.mat`` exports keep it in their ``meta``. Returns ``path``
+        (str or pathlib.Path) as a pathlib.Path."""
+        return self._export(path, "csv")
 
     def provenance(self) -> dict:
         """What was run, by name: scenario, strategy, gain set (with its source file),
