@@ -10,20 +10,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from . import add_local_workers_option, add_study_options, add_uncertainty_option
+
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run"]
+__all__: list[str] = []   # the protocol register/prepare/run: hasctl.commands
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``sensitivity`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``sensitivity`` subcommand."""
     p = sub.add_parser(
         "sensitivity", help="Sobol' indices of the metrics over the parameter uncertainty",
         description="First-order and total Sobol' indices (SALib) of every metric over the "
@@ -33,38 +29,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the estimator (sobol: Saltelli design, SALib)")
     p.add_argument("--n", type=int, default=None, metavar="N",
                    help="SALib's base sample, a power of two (N (D + 2) runs per strategy)")
-    p.add_argument("--scenario", metavar="NAME|FILE", default=None,
-                   help="scenario name or TOML file (default: step)")
-    p.add_argument("--strategy", metavar="A,B,C", default=None,
-                   help="comma-separated strategy names (default: pid,classical,intelligent)")
-    p.add_argument("--uncertainty", metavar="FILE", default=None,
-                   help="uncertainty TOML (default: the packaged uncertainty_default.toml)")
+    add_study_options(p)
+    add_uncertainty_option(p)
     p.add_argument("--seed", type=int, default=None, help="seed of the Sobol' sequence "
                                                           "(default 0)")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local worker processes (default: the CPUs available; 1 = serial)")
+    add_local_workers_option(p)
     p.add_argument("--out", metavar="DIR", default="sens", help="output folder (default sens/)")
     p.set_defaults(func=run, prepare=prepare)
 
 
 def prepare(args: argparse.Namespace) -> dict:
-    """Check every input of ``hasctl sensitivity`` before any run.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    dict
-        ``scenario``, ``strategies``, ``uncertainty``, ``n``, ``seed``, ``workers``, ``out``.
-
-    Raises
-    ------
-    ParameterError
-        Any invalid input (one line).
-    """
+    """Check every input of ``hasctl sensitivity`` before any run. Returns ``scenario``,
+    ``strategies``, ``uncertainty``, ``n``, ``seed``, ``workers``, ``out``. Refuses
+    (ParameterError): any invalid input (one line)."""
     import importlib.util
     import math
 
@@ -96,47 +73,19 @@ def prepare(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Entry point of ``hasctl sensitivity``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    int
-        Exit status (0).
-    """
-    import json
+    """Entry point of ``hasctl sensitivity``."""
     import time
 
-    from ..fs import output_folder
-    from ..montecarlo.runs import engine_metrics
-    from ..montecarlo.sobol import SimulationModel, saltelli_runs, sobol_study
+    from ..montecarlo.sobol import saltelli_runs, sensitivity_study
     kw = prepare(args)
-    unc = kw["uncertainty"]
-    d = len(unc.random)
-    per = saltelli_runs(kw["n"], d)
-    print(f"sensitivity (Sobol'): N = {kw['n']}, D = {d} parameters: N (D + 2) = {per} runs "
-          f"per strategy, {per * len(kw['strategies'])} in all "
-          f"({', '.join(kw['strategies'])} on '{kw['scenario'].name}')", flush=True)
-    metrics = engine_metrics(kw["scenario"], kw["strategies"])
+    per = saltelli_runs(kw["n"], len(kw["uncertainty"].random))
+    print(f"sensitivity (Sobol'): N = {kw['n']}, D = {len(kw['uncertainty'].random)} "
+          f"parameters: N (D + 2) = {per} runs per strategy, {per * len(kw['strategies'])} "
+          f"in all ({', '.join(kw['strategies'])} on '{kw['scenario'].name}')", flush=True)
     t0 = time.perf_counter()
-    doc = {"method": "sobol", "n": kw["n"], "seed": kw["seed"], "runs_per_strategy": per,
-           "scenario": kw["scenario"].name, "uncertainty": unc.source, "strategies": {}}
-    with output_folder(kw["out"], "sensitivity", last=("sobol.json",)) as stage:
-        for s in kw["strategies"]:
-            model = SimulationModel(kw["scenario"], s, unc, metrics)
-            r = sobol_study(model, unc, kw["n"], seed=kw["seed"], workers=kw["workers"])
-            doc["strategies"][s] = r.to_dict()
-            state = (f"{len(r.failed)} failed runs: indices not computed" if r.failed
-                     else "indices computed")
-            print(f"  {s}: {r.runs} runs, {state}", flush=True)
-        from ..montecarlo.sobol import write_sobol_outputs
-        write_sobol_outputs(stage, doc)
-        (stage / "sobol.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n",
-                                          encoding="utf-8")
+    sensitivity_study(kw["out"], kw["scenario"], kw["strategies"], kw["uncertainty"], kw["n"],
+                      seed=kw["seed"], workers=kw["workers"],
+                      progress=lambda line: print(line, flush=True))
     print(f"done in {time.perf_counter() - t0:.1f} s; wrote {kw['out'] / 'sobol.json'}, "
           "README.md, fig_sobol.png")
     return 0

@@ -41,7 +41,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from .._toml import read_toml
 from ..controllers.strategies import STRATEGIES, get_strategy, load_strategy, strategy_from_dict
@@ -55,7 +55,7 @@ from . import add_params_option
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["register", "prepare", "run", "run_config", "log_every_for_rate", "CONFIG_KEYS",
+__all__ = ["run_config", "log_every_for_rate", "CONFIG_KEYS",
            "DESIGN_KEYS"]
 
 CONFIG_KEYS = {
@@ -87,13 +87,7 @@ _CONFIG_KEYS = tuple(CONFIG_KEYS)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``simulate`` subcommand.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The ``hasctl`` subparsers.
-    """
+    """Register the ``simulate`` subcommand."""
     p = sub.add_parser(
         "simulate", help="simulate a scenario with a control strategy",
         description="Simulate the nonlinear plant with a sampled-data controller; print the "
@@ -281,24 +275,10 @@ def _options(opts, where) -> PlantOptions:
 
 
 def prepare(args: argparse.Namespace) -> tuple:
-    """Check every input of ``hasctl simulate`` before the run (files, values, output folder).
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    tuple
-        ``(scenario, strategy, params, options, log_every, design)`` as from
-        :func:`run_config`.
-
-    Raises
-    ------
-    ParameterError
-        Any invalid input, named with its value and what is allowed.
-    """
+    """Check every input of ``hasctl simulate`` before the run (files, values, output
+    folder). Returns ``(scenario, strategy, params, options, log_every, design)`` as
+    from :func:`run_config`. Refuses (ParameterError): any invalid input, named with its
+    value and what is allowed."""
     if args.log_every is not None and (isinstance(args.log_every, bool)
                                        or args.log_every < 1):
         raise ParameterError(f"log_every = {args.log_every} (--log-every) must be an integer "
@@ -456,59 +436,21 @@ def _precheck(strategy, params, options, force: bool, sample_rate: float) -> Non
 
 
 def run(args: argparse.Namespace) -> int:
-    """Entry point of ``hasctl simulate``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed command line.
-
-    Returns
-    -------
-    int
-        Exit status (0).
-    """
+    """Entry point of ``hasctl simulate``."""
     if args.list:
         print("scenarios: " + ", ".join(SCENARIOS))
         print("strategies: " + ", ".join(STRATEGIES))
         return 0
     sc, st, params, opts, le, design = prepare(args)
-    import contextlib
-
-    from ..fs import output_folder
-    from ..simulation.engine import simulate
-    from ..simulation.export import write as write_series
+    from ..output import fmt
+    from ..report.run_folder import simulate_run
     from ..study.paper import PAPER_METRICS
-    folder: contextlib.AbstractContextManager[Any] = (
-        output_folder(args.out, "simulate") if args.out else contextlib.nullcontext())
-    with folder as out:
-        res = simulate(sc, st, params, opts, log_every=le, design=design)
-        met = res.to_dict(series=False)
-        fmet = _fault_metrics(res, sc, st, params, opts) if sc.fault is not None else None
-        if args.out:
-            (out / "metrics.json").write_text(json.dumps(met, indent=2) + "\n",
-                                              encoding="utf-8")
-            fmt = getattr(args, "format", None) or "csv"
-            write_series(res.series(), out / f"timeseries.{fmt}", fmt)
-            (out / "scenario.toml").write_text(sc.to_toml(), encoding="utf-8")
-            (out / "strategy.toml").write_text(st.to_toml(), encoding="utf-8")
-            import matplotlib
-            matplotlib.use("Agg")
-            fig = res.plot().figure
-            fig.savefig(out / "figure.png", dpi=110)
-            import matplotlib.pyplot as plt
-            plt.close(fig)
+    series_format = getattr(args, "format", None) or "csv"
+    run1 = simulate_run(sc, st, params, opts, log_every=le, design=design,
+                        out=args.out or None, fmt=series_format)
+    res, met, fmet = run1.result, run1.document, run1.fault_metrics
     if args.json:
-        doc = {**met["provenance"], "metrics": met["metrics"]}
-        if fmet is not None:
-            # the fault metrics join the run's metrics (and stay listed apart, so a reader
-            # sees which ones come from the paired healthy run)
-            doc["metrics"] = {**met["metrics"], **fmet}
-            doc["fault"] = sc.fault.to_dict()
-            doc["fault_metrics"] = fmet
-        if "events" in met:
-            doc["events"] = met["events"]
-        print(json.dumps(doc, indent=2))
+        print(json.dumps(run1.to_json(), indent=2))
         return 0
     print(res.provenance_line())
     print(f"{sc.duration:g} s at {sc.sample_rate:g} Hz, loop wall time "
@@ -516,28 +458,17 @@ def run(args: argparse.Namespace) -> int:
     paper = PAPER_METRICS.get(st.name, {}) if sc.name == "step" else {}
     for k, v in met["metrics"].items():
         ref = f"   (paper: {paper[k]:g})" if k in paper else ""
-        print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}{ref}")
+        print(f"  {k:42s} {fmt(v, '.6g')}{ref}")
     if fmet is not None:
         print(f"fault {sc.fault.label()} (metrics against the healthy run; delays from the "
               "onset):")
         for k, v in fmet.items():
-            print(f"  {k:42s} {'n/a' if v is None else format(v, '.6g')}")
+            print(f"  {k:42s} {fmt(v, '.6g')}")
     if "events" in met:
         ev = met["events"]
         print("monitors: " + ", ".join(f"{k} = {'n/a' if v is None else v}"
                                        for k, v in ev.items()))
     if args.out:
-        fmt = getattr(args, "format", None) or "csv"
-        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.{fmt}, figure.png, "
-              "scenario.toml, strategy.toml")
+        print(f"wrote {Path(args.out) / 'metrics.json'}, timeseries.{series_format}, "
+              "figure.png, scenario.toml, strategy.toml")
     return 0
-
-
-def _fault_metrics(res, sc, st, params, opts) -> dict:
-    """The fault metrics of a faulted run against its healthy twin (both at every sample)."""
-    from ..analysis.fault_metrics import fault_metrics, healthy_scenario
-    from ..simulation.engine import simulate
-    faulted = res if res.log_every == 1 else simulate(sc, st, params, opts, log_every=1,
-                                                      design=res.design)
-    healthy = simulate(healthy_scenario(sc), st, params, opts, log_every=1, design=res.design)
-    return fault_metrics(faulted, healthy)

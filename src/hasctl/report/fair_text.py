@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..controllers.tuned import DEFAULT_WEIGHT
 from ..metric_lists import EFFORT_METRICS, HEADLINE_METRICS, LOAD_INDUCED_METRICS
+from ..output import fmt
 from ..requirement_limits import GAIN_MARGIN_DB, PHASE_MARGIN_DEG, limits_text
 from ..simulation.scenarios import SCENARIOS
 from ..study.comparison import NOISE_SEED, OUT_OF_SAMPLE
@@ -66,13 +67,7 @@ def metric_label(metric: str, scenario: str) -> str:
 
 
 def _f(v, spec=".3g"):
-    if v is None:
-        return "n/a"
-    if isinstance(v, float) and v != v:
-        return "nan (missing)"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    return format(v, spec)
+    return fmt(v, spec)     # the one formatter (None, NaN: n/a; booleans: yes/no)
 
 
 def protocol_lines() -> list[str]:

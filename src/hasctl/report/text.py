@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 from ..controllers.gains import gain_unit
 from ..controllers.tuned import WEIGHTS
+from ..output import fmt
 from ..simulation.scenarios import SCENARIOS
 from ..study.comparison import ABLATION, LOAD_FACTORS
 from ..study.paper import SIX_METRICS, evaluate_claims
@@ -78,7 +79,7 @@ EXPLANATIONS = {
 
 
 def _f(v, spec=".3g"):
-    return "n/a" if v is None else format(v, spec)
+    return fmt(v, spec)     # the one formatter, at this text's default precision
 
 
 def claims_table(claims: list[dict]) -> list[str]:
