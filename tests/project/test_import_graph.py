@@ -36,7 +36,7 @@ PACKAGE = "hasctl"
 LAYERS: dict[str, int] = {
     **dict.fromkeys(["errors", "_toml", "fs", "_jit", "_numba_cache", "_lazy", "_progress",
                      "_testhooks", "_version", "provenance", "_plotting",
-                     "requirement_limits", "metric_lists"], 0),
+                     "requirement_limits", "metric_lists", "output"], 0),
     "parameters": 1,
     "plant": 2,
     "controllers": 3,
@@ -53,13 +53,6 @@ LAYERS: dict[str, int] = {
 # Upward arrows that are allowed, each with its reason (none today).
 ALLOWED_UPWARD: frozenset[tuple[str, str]] = frozenset()
 
-# Cycles known on main whose fix is on another branch: removed when branch s23out is merged
-# (the owner of montecarlo/ breaks study <-> readme <-> stats there). A cycle is listed as
-# the sorted tuple of the modules of its strongly connected component; nothing else may
-# ever be added here.
-KNOWN_CYCLES_REMOVED_WHEN_S23OUT_IS_MERGED: frozenset[tuple[str, ...]] = frozenset({
-    ("hasctl.montecarlo.readme", "hasctl.montecarlo.stats", "hasctl.montecarlo.study"),
-})
 
 
 # --------------------------------------------------------------------------- the graph
@@ -202,8 +195,7 @@ def test_the_graph_sees_function_body_imports_and_skips_type_checking():
 
 
 def test_no_import_cycle():
-    cycles = [c for c in find_cycles(import_graph())
-              if c not in KNOWN_CYCLES_REMOVED_WHEN_S23OUT_IS_MERGED]
+    cycles = find_cycles(import_graph())
     assert cycles == [], "import cycles (modules on a cycle through each other):\n" + \
         "\n".join(" <-> ".join(c) for c in cycles)
 
