@@ -2,7 +2,7 @@
 
 ``tests/simulation/test_metrics.py`` pins the region edges of :func:`accumulate` and
 :func:`compute_metrics` on synthetic signals. This file pins the *engine's* side of the
-in-loop path (:func:`hasctl.simulation.engine._run_chunk`): that it calls
+in-loop path (:func:`hasctl.simulation.compiled_loop._run_chunk`): that it calls
 :func:`accumulate` once per sample with the sample time ``t = k dt``, the load onset
 ``t_on = load.start_time`` and the same signals it logs, across its 5000-sample chunk
 boundary, and that the per-sample counters (limits, limited fuzzy inputs, anti-windup)
@@ -62,9 +62,9 @@ def test_time_grid_is_exact():
     assert SCEN.n_samples == N and SCEN.dt == DT
 
 
-# mutation: engine._run_chunk accumulate(acc, t, ...) -> accumulate(acc, t + dt, ...) -> fails
+# mutation: compiled_loop._run_chunk accumulate(acc, t, ...) -> accumulate(acc, t + dt, ...) -> fails
 # mutation: engine.simulate k1 = min(n, k0 + _CHUNK) -> min(n - 1, k0 + _CHUNK) -> fails
-# mutation: engine._run_chunk t_on = l0 -> t_on = l0 + dt -> fails
+# mutation: compiled_loop._run_chunk t_on = l0 -> t_on = l0 + dt -> fails
 @pytest.mark.parametrize("key", ["pid", "limited", "limited_decimated"])
 def test_every_sample_reaches_the_accumulators(runs, key):
     acc = runs[key].accumulators
@@ -73,8 +73,8 @@ def test_every_sample_reaches_the_accumulators(runs, key):
     assert (acc[A_NB], acc[A_NA], acc[A_NPRE], acc[A_NALL]) == (6000.0, 2000.0, 5000.0, 8000.0)
 
 
-# mutation: engine._run_chunk accumulate(..., x[IX_XC], ...) -> x[IX_XS] -> fails
-# mutation: engine._run_chunk accumulate(acc, t + dt, ...), t_on = l0 + dt -> fail (as above)
+# mutation: compiled_loop._run_chunk accumulate(..., x[IX_XC], ...) -> x[IX_XS] -> fails
+# mutation: compiled_loop._run_chunk accumulate(acc, t + dt, ...), t_on = l0 + dt -> fail (as above)
 @pytest.mark.parametrize("key", ["pid", "limited", "stroke", "fuzzy"])
 def test_in_loop_metrics_equal_the_log_metrics(runs, key):
     """r.metrics() (accumulated in the loop) vs r.log_metrics() (numpy on the full-rate
@@ -122,7 +122,7 @@ def _log_counts(r):
     return {k: int(np.count_nonzero(v)) for k, v in c.items()}
 
 
-# mutation: engine._run_chunk counts[K_LIM0 + 1] += c1 -> += c2 -> fails
+# mutation: compiled_loop._run_chunk counts[K_LIM0 + 1] += c1 -> += c2 -> fails
 # mutation: rhs.limit_flags abs(i_m) >= im_max -> > -> fails (the limiter holds i_m at
 #   exactly 10 A, so the inclusive edge matters in a real run)
 # (rhs.limit_flags abs(u_sv) > isv_max -> >= survives here: no sample sits exactly at
@@ -147,8 +147,8 @@ def test_limit_and_anti_windup_counts_follow_the_documented_rules(runs, key):
         assert {"lim_xsv"} <= set(active) and want["lim_xsv"] > want["lim_isv"]
 
 
-# mutation: engine._run_chunk counts[K_FZ0 + q] += out[O_FZ0 + q] -> out[O_FZ0] -> fails
-# mutation: engine._run_chunk counts[K_LIM0 + 1] += c1 -> += c2 -> fails
+# mutation: compiled_loop._run_chunk counts[K_FZ0 + q] += out[O_FZ0 + q] -> out[O_FZ0] -> fails
+# mutation: compiled_loop._run_chunk counts[K_LIM0 + 1] += c1 -> += c2 -> fails
 def test_every_counter_equals_its_logged_flags(runs):
     """Counter of each name = number of logged samples with that flag set (full-rate log),
     for the limit, fuzzy-limited and anti-windup blocks alike."""

@@ -24,7 +24,7 @@ from .job import (
     fastest_mode_hz,
     prepare,
 )
-from .loop import N_WORK  # noqa: F401  (its old path)
+from .compiled_loop import N_WORK  # noqa: F401  (its old path)
 from .reference import reference_positions
 from .runner import run_job
 

@@ -22,7 +22,7 @@ computed exactly by integrating each linear piece between all breakpoints
 
 Nothing here allocates on the heap: the general centroid's work arrays live on the
 stack (:func:`_stack_array`), so the simulation loop can be compiled without numba's
-reference counting (:func:`hasctl.simulation.engine._run_chunk`).
+reference counting (:func:`hasctl.simulation.compiled_loop._run_chunk`).
 """
 
 from __future__ import annotations
