@@ -1,4 +1,4 @@
-"""The compiled sampled-data loop: sensors, controllers, zero-order hold and plant, one numba function.
+"""The compiled sampled-data loop: sensors, controllers, hold and plant in one numba function.
 
 Every controller sample the sensor layer (:func:`hasctl.plant.sensors.measure`, then
 with non-ideal sensors :func:`hasctl.plant.sensors.corrupt`: noise and quantisation)

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import ParameterError, check_real, shorten
 from ..parameters import TABLE5, HASParameters
+from .compiled_loop import N_WORK  # noqa: F401  (its old path)
 from .job import (
     DEFAULT_OPTIONS,
     MIN_SAMPLES_PER_MODE,
@@ -24,7 +25,6 @@ from .job import (
     fastest_mode_hz,
     prepare,
 )
-from .compiled_loop import N_WORK  # noqa: F401  (its old path)
 from .reference import reference_positions
 from .runner import run_job
 

@@ -40,7 +40,16 @@ from .metrics import new_accumulators
 if TYPE_CHECKING:
     from .results import SimulationResult
 
-from .compiled_loop import _CHUNK, _NO_DISC, _W_OUT, N_WORK, _fault_flags, _NoDisc, _run_chunk, _sense
+from .compiled_loop import (
+    _CHUNK,
+    _NO_DISC,
+    _W_OUT,
+    N_WORK,
+    _fault_flags,
+    _NoDisc,
+    _run_chunk,
+    _sense,
+)
 
 __all__ = ["run_job"]
 
