@@ -62,7 +62,7 @@ def test_time_grid_is_exact():
     assert SCEN.n_samples == N and SCEN.dt == DT
 
 
-# mutation: compiled_loop._run_chunk accumulate(acc, t, ...) -> accumulate(acc, t + dt, ...) -> fails
+# mutation: compiled_loop._run_chunk accumulate(acc, t, ...) -> (acc, t + dt, ...) -> fails
 # mutation: engine.simulate k1 = min(n, k0 + _CHUNK) -> min(n - 1, k0 + _CHUNK) -> fails
 # mutation: compiled_loop._run_chunk t_on = l0 -> t_on = l0 + dt -> fails
 @pytest.mark.parametrize("key", ["pid", "limited", "limited_decimated"])
