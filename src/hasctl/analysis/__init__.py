@@ -1,4 +1,17 @@
-"""Linear analyses of the PID (and feed-forward) loops: margins, responses, envelopes, sensitivity.
+"""Analyses of one model: the linear loops and the nonlinear loop's measured response.
+
+Two kinds live here, over the same loops:
+
+- **linear** (no simulation): margins, gang of four, command response, envelopes, the
+  frozen-gain robustness standard (:mod:`.frozen`, assembled by :mod:`.loop`), parameter
+  sensitivity of the margins (:mod:`.sensitivity`), feed-forward benefit, the pre-check;
+- **measured on the nonlinear loop** (they run the engine, a layer below): the sine stream
+  (:mod:`.sweep`), the broadband estimate (:mod:`.broadband`), fault, load-rejection and
+  mismatch metrics of paired runs (:mod:`.fault_metrics`, :mod:`.load_rejection`,
+  :mod:`.mismatch`), the trajectory bound and the survivors' gains.
+
+The top-level ``analyses/`` folder of the repository holds scripts that write studies
+with this package; it is not part of it.
 
 Every analysis is a function returning a result object with the data,
 ``.plot()`` (a python-control ``ControlPlot``: ``.figure``, ``.axes``, ``.lines``; matplotlib
