@@ -31,7 +31,7 @@ from hasctl.controllers.gains import GainSet
 from hasctl.controllers.strategies import get_strategy
 from hasctl.plant import Plant
 from hasctl.simulation import simulate
-from hasctl.simulation.faults import Fault
+from hasctl.simulation.fault_spec import Fault
 from hasctl.simulation.layout import COUNT_NAMES
 from hasctl.simulation.scenarios import Command, JerkLoad, Scenario
 

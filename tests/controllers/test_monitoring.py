@@ -39,7 +39,7 @@ from hasctl.parameters import FAULT_PARAMETERS
 from hasctl.plant.layout import IY_FM, IY_FS, IY_XM, IY_XS, N_MEAS
 from hasctl.plant.options import PlantOptions
 from hasctl.plant.sensor_model import SensorModel
-from hasctl.simulation.faults import Fault
+from hasctl.simulation.fault_spec import Fault
 from hasctl.simulation.scenarios import Command, JerkLoad, Scenario, get_scenario
 
 ORIFICE = PlantOptions(valve_law="orifice")

@@ -18,7 +18,7 @@ from hasctl.controllers.kernels.pid import tustin_coefficients
 from hasctl.errors import ParameterError, SimulationError
 from hasctl.plant.sensor_model import SensorModel
 from hasctl.simulation.engine import simulate
-from hasctl.simulation.faults import Fault
+from hasctl.simulation.fault_spec import Fault
 from hasctl.simulation.layout import COUNT_NAMES
 from hasctl.simulation.scenarios import Command, JerkLoad, Scenario
 

@@ -148,7 +148,7 @@ def test_sensor_offset_fight_matches_first_order_propagation(tmp_path):
     # fight F = -2 k_s k_ms b / (k_s + k_ms) (tests/simulation/test_faults.py). With k_s normal
     # (mean mu, std sigma) the first-order propagation is mean F(mu), std |F'(mu)| sigma,
     # F'(k_s) = -2 k_ms^2 b / (k_s + k_ms)^2.
-    from hasctl.simulation.faults import Fault
+    from hasctl.simulation.fault_spec import Fault
     from hasctl.simulation.scenarios import Command, Scenario
     b, mu, sig, k_ms, n = 1e-5, 1e8, 2e6, 1e8, 48
     sc = Scenario("bias", Command("step"), JerkLoad(enabled=False), duration=15.0,

@@ -35,7 +35,7 @@ PACKAGE = "hasctl"
 # Layer of each top-level part of the package: lower numbers are lower layers.
 LAYERS: dict[str, int] = {
     **dict.fromkeys(["errors", "_toml", "fs", "_jit", "_numba_cache", "_lazy", "_progress",
-                     "_testhooks", "_version", "provenance", "_plotting",
+                     "_testhooks", "_version", "provenance", "_plotting", "_deprecation",
                      "requirement_limits", "metric_lists", "output"], 0),
     "parameters": 1,
     "plant": 2,

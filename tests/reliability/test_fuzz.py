@@ -74,7 +74,7 @@ def _valid_documents() -> dict:
     from hasctl.montecarlo.uncertainty import DEFAULT_UNCERTAINTY_PATH
     from hasctl.parameters import TABLE5
     from hasctl.simulation import SCENARIOS
-    from hasctl.simulation.faults import Fault
+    from hasctl.simulation.fault_spec import Fault
     return {
         "parameters": TABLE5.to_dict(),
         # with a [fault] table, an operation and the monitor key, so that the mutations

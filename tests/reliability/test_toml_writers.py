@@ -21,7 +21,7 @@ from hasctl.controllers import STRATEGIES, load_strategy
 from hasctl.controllers.gains import GainSet, PIDGains
 from hasctl.controllers.tuned import read_intelligent_tuning, read_tuned_gains
 from hasctl.simulation import SCENARIOS, load_scenario
-from hasctl.simulation.faults import FAULT_KINDS
+from hasctl.simulation.fault_spec import FAULT_KINDS
 from hasctl.tuning import pso_minimize
 from hasctl.tuning.store import write_intelligent_tuning, write_tuned_gains
 
@@ -104,7 +104,7 @@ def test_scenario_sensors_toml_round_trips(tmp_path_factory, pos, force, q_pos, 
 @given(kind=st.sampled_from(sorted(FAULT_KINDS)), frac=st.floats(0.0, 0.999),
        size=st.floats(-1.0, 1.0), monitor=st.booleans())
 def test_scenario_fault_toml_round_trips(tmp_path_factory, kind, frac, size, monitor):
-    from hasctl.simulation.faults import Fault
+    from hasctl.simulation.fault_spec import Fault
     unit, bound = FAULT_KINDS[kind]
     base = SCENARIOS["step"]
     fault = Fault(kind, frac * base.duration, None if unit is None else size * bound, monitor)

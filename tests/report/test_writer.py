@@ -144,7 +144,7 @@ def test_fault_section(quick_report):
     from hasctl.analysis.fault_metrics import FAULT_METRICS, fault_metrics, run_fault_pair
     from hasctl.controllers import get_strategy
     from hasctl.plant import PlantOptions
-    from hasctl.simulation.faults import FAULT_KINDS
+    from hasctl.simulation.fault_spec import FAULT_KINDS
     from hasctl.study.faults import fault_scenario
     res = json.loads((quick_report / "results.json").read_text())
     md = (quick_report / "faults.md").read_text()

@@ -103,7 +103,7 @@ def _sensitivity_verdict(monkeypatch, tmp_path, sha_gm, sha_pm=60.0, stable=True
     from types import SimpleNamespace
 
     import hasctl.report.frequency as fr
-    from hasctl.analysis.sensitivity import SensitivityResult
+    from hasctl.analysis.margin_sensitivity import SensitivityResult
 
     ok = {"sha_gm_db": 20.0, "sha_pm_deg": 60.0, "sha_ms": 1.3, "ema_gm_db": 20.0,
           "ema_pm_deg": 60.0, "ema_ms": 1.3, "bandwidth_rad_s": 80.0, "stable": True}

@@ -27,9 +27,9 @@ from .feedforward_benefit import FeedforwardAnalysis, feedforward_analysis
 from .frequency import freqresp, log_grid, plant_bode
 from .interconnect import broken_loop, closed_loop, closed_loop_poles, is_stable, pid_ss
 from .linear_study import LinearStudy, linear_study
+from .margin_sensitivity import SensitivityResult, parameter_sensitivity
 from .margins import LoopMargins, loop_margins, margins_from_response, python_control_margins
 from .requirements import DEFAULT_REQUIREMENTS, Requirements, check_requirements
-from .sensitivity import SensitivityResult, parameter_sensitivity
 from .stability import LoopAnalysis, loop_analysis
 
 __all__ = [

@@ -1,7 +1,7 @@
 """Fault metrics from a paired run: the same scenario with its fault and without it.
 
 The scenario is run twice on the same plant, strategy, options and design model - once
-with its ``fault`` (:class:`hasctl.simulation.faults.Fault`), once healthy
+with its ``fault`` (:class:`hasctl.simulation.fault_spec.Fault`), once healthy
 (``fault = None``) - both logged at every sample. With ``t_f`` the fault's onset time and
 "after the onset" the samples ``t_k >= t_f`` (the fault acts from the first of them,
 docs/model.md, section 'Faults'); times are delays from ``t_f``:

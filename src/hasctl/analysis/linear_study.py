@@ -22,8 +22,8 @@ from .closedloop import CommandResponse, command_response, gang_of_four
 from .envelope import GainEnvelope, gain_envelope
 from .feedforward_benefit import FeedforwardAnalysis, feedforward_analysis
 from .frequency import PlantBode, plant_bode
+from .margin_sensitivity import SensitivityResult, parameter_sensitivity
 from .requirements import DEFAULT_REQUIREMENTS, Requirements
-from .sensitivity import SensitivityResult, parameter_sensitivity
 from .stability import LoopAnalysis, loop_analysis
 
 if TYPE_CHECKING:

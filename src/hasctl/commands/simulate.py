@@ -404,7 +404,7 @@ def _with_fault(sc, args):
     ``--no-monitor`` (module docstring); every value checked (one-line errors)."""
     import dataclasses
 
-    from ..simulation.faults import Fault
+    from ..simulation.fault_spec import Fault
     kind = getattr(args, "fault", None)
     time = getattr(args, "fault_time", None)
     size = getattr(args, "fault_size", None)

@@ -1,8 +1,8 @@
 """Fault models of the plant and of the sensor layer, as compiled functions.
 
 The equations are in docs/model.md, section 'Faults'; the scenario data (the
-:class:`~hasctl.simulation.faults.Fault` dataclass, its kinds, the TOML table) are in
-:mod:`hasctl.simulation.faults`. This module holds the one layout of the packed fault
+:class:`~hasctl.simulation.fault_spec.Fault` dataclass, its kinds, the TOML table) are in
+:mod:`hasctl.simulation.fault_spec`. This module holds the one layout of the packed fault
 vector ``fp`` that the engine's loop reads, the kind codes, and the compiled pieces:
 
 - :func:`faulted_rhs` - the right-hand side of the faulted plant (supply loss, EMA

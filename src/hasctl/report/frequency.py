@@ -16,8 +16,8 @@ from pathlib import Path
 from ..analysis.envelope import STATEMENT
 from ..analysis.feedforward_benefit import EVAL_FREQUENCIES_RAD_S
 from ..analysis.linear_study import RESULT_KEYS, LinearStudy, linear_study
+from ..analysis.margin_sensitivity import METRIC_LABELS, METRICS
 from ..analysis.requirements import DEFAULT_REQUIREMENTS, Requirements
-from ..analysis.sensitivity import METRIC_LABELS, METRICS
 from ..controllers.gains import GainSet, gain_unit
 from ..controllers.tuned import DEFAULT_GAINS
 from ..output import fmt, publish, save_figure, write_json

@@ -90,7 +90,7 @@ def fault_scenario(kind: str, monitor: bool, quick: bool = False, sizes: dict | 
     Parameters
     ----------
     kind : str
-        Fault kind (:data:`hasctl.simulation.faults.FAULT_KINDS`).
+        Fault kind (:data:`hasctl.simulation.fault_spec.FAULT_KINDS`).
     monitor : bool
         Monitors on or off.
     quick : bool
@@ -102,7 +102,7 @@ def fault_scenario(kind: str, monitor: bool, quick: bool = False, sizes: dict | 
     -------
     Scenario
     """
-    from ..simulation.faults import FAULT_KINDS, Fault
+    from ..simulation.fault_spec import FAULT_KINDS, Fault
     from ..simulation.scenarios import JerkLoad, get_scenario
     unit = FAULT_KINDS[kind][0]
     sc = get_scenario("dynamic")
@@ -134,7 +134,7 @@ def run_fault_study(strategies: dict, params: HASParameters = TABLE5, quick: boo
     quick : bool
         Short runs (:func:`fault_scenario`).
     kinds : sequence of str, optional
-        Fault kinds (default all of :data:`hasctl.simulation.faults.FAULT_KINDS`).
+        Fault kinds (default all of :data:`hasctl.simulation.fault_spec.FAULT_KINDS`).
     progress : callable, optional
         ``progress(message)`` once per fault kind.
     sizes : dict, optional
@@ -147,7 +147,7 @@ def run_fault_study(strategies: dict, params: HASParameters = TABLE5, quick: boo
     from ..analysis.fault_metrics import fault_metrics, run_fault_pair
     from ..controllers.monitoring import DEFAULT_MONITOR
     from ..plant.options import PlantOptions
-    from ..simulation.faults import FAULT_KINDS
+    from ..simulation.fault_spec import FAULT_KINDS
     options = PlantOptions(valve_law="orifice")
     kinds = tuple(FAULT_KINDS) if kinds is None else tuple(kinds)
     sizes = dict(SIZES) if sizes is None else {**SIZES, **sizes}

@@ -6,7 +6,7 @@ import math
 import pytest
 
 from hasctl.analysis import loop_margins
-from hasctl.analysis.sensitivity import parameter_sensitivity
+from hasctl.analysis.margin_sensitivity import parameter_sensitivity
 from hasctl.controllers import HAND_TUNED
 
 
@@ -46,3 +46,4 @@ def test_load_pressure_reduces_sha_margin(sens):
     m = sens.cases[("load_pressure", 0.8)]
     assert m["sha_pm_deg"] < sens.nominal["sha_pm_deg"]
     assert sens.to_dict()["all_stable"]
+

@@ -31,7 +31,7 @@ from hasctl.plant.rhs import plant_derivative
 from hasctl.plant.sensors import measure
 from hasctl.simulation import simulate
 from hasctl.simulation.engine import prepare
-from hasctl.simulation.faults import FAULT_KINDS, Fault, onset_sample
+from hasctl.simulation.fault_spec import FAULT_KINDS, Fault, onset_sample
 from hasctl.simulation.load import load_force
 from hasctl.simulation.scenarios import (
     Command,
@@ -295,3 +295,18 @@ def test_cli_fault_json(capsys):
     # same runs)
     sc = get_scenario("step").replace(fault=Fault("sha-sensor-bias", 1.0, 1e-5, False))
     assert m == fault_metrics(*run_fault_pair(sc, get_strategy("pid")))
+
+
+@pytest.mark.parametrize("old, new, name", [
+    ("hasctl.simulation.faults", "hasctl.simulation.fault_spec", "Fault"),
+    ("hasctl.analysis.sensitivity", "hasctl.analysis.margin_sensitivity",
+     "parameter_sensitivity"),
+])
+def test_renamed_module_paths_warn_and_give_the_same_objects(old, new, name):
+    import importlib
+    old_mod, new_mod = importlib.import_module(old), importlib.import_module(new)
+    with pytest.warns(DeprecationWarning, match=new.replace(".", r"\.")):
+        obj = getattr(old_mod, name)
+    assert obj is getattr(new_mod, name)
+    with pytest.raises(AttributeError):
+        old_mod.no_such_name  # noqa: B018
