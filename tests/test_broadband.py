@@ -309,6 +309,84 @@ def test_fitted_pid_ema_loop_margins_match_the_discrete_analysis():
     assert abs(m.sensitivity_peak / d.sensitivity_peak - 1) < 0.01
 
 
+# --- the closed-loop command response ---------------------------------------------------
+
+@pytest.mark.parametrize("kind", ["multisine", "chirp", "prbs"])
+def test_closed_loop_broadband_agrees_with_the_discrete_closed_loop(kind):
+    # ONE run with the signal as the pilot command (1 mrad peak), T = theta_c/theta_ref
+    # from x_c and x_r, against the sine stream's prediction (command_response_linear: the
+    # discrete-time closed loop as implemented), at most 1/10 of the default sine
+    # stream's simulated seconds. Tolerance 0.5 dB / 3 deg (the issue's); measured
+    # 1.4e-8 dB / 2e-7 deg (multisine), 2e-8 dB (chirp), 8e-8 dB (PRBS) in 1-300 rad/s:
+    # no limit acts (asserted) and the command is exact, so only the start-up transient
+    # after 2 settling periods is left (coherence 1 - 1e-10, asserted 1 - 1e-6)
+    from hasctl.analysis.broadband_closed import broadband_command
+    from hasctl.analysis.sweep import command_response_linear
+    est = broadband_command(1e-3, kind)
+    assert est.loop == "command"
+    assert est.simulated_time_s <= sine_stream_seconds(frequency_grid(1e4, 16)) / 10
+    assert est.limited_fraction == 0.0
+    band = (est.omega >= 1.0) & (est.omega <= 300.0)
+    assert band.sum() >= 40
+    db, deg = _db_deg(est.response[band], command_response_linear(est.omega[band], GAINS,
+                                                                  dt=DT))
+    assert db.max() < 0.5 and deg.max() < 3.0, (db.max(), deg.max())
+    assert np.min(est.coherence[band]) > 1 - 1e-6
+    if kind == "multisine":
+        assert est.distortion < 1e-6          # of the output x_c: linear at 1 mrad
+
+
+def test_closed_loop_multisine_agrees_with_the_sine_stream_and_under_noise():
+    # the sine stream's closed mode at the lines where its snapping keeps the frequency
+    # (0.5 dB / 3 deg; measured 1e-8 dB); with the typical sensors the estimate stays
+    # within 0.5 dB of the noiseless one from one analysed period on (measured 0.08 dB
+    # after 1, 0.03 dB after 3 periods; coherence >= 0.99996), and the coherence-based
+    # bound covers the difference (5 sigma)
+    from hasctl.analysis.broadband_closed import analyse_command, broadband_command
+    est = broadband_command(1e-3)
+    n = est.excitation.samples
+    ks = [k for k in est.excitation.lines if 2 * np.pi * k * 1e4 / n <= 300.0
+          and snap_frequency(k * 1e4 / n, 1e4)[0] == pytest.approx(k * 1e4 / n, rel=1e-12)]
+    assert len(ks) >= 4
+    sw = sine_stream("command", 1e-3, [k * 1e4 / n for k in ks], workers=1)
+    idx = [list(est.excitation.lines).index(k) for k in ks]
+    db, deg = _db_deg(est.response[idx], sw.response)
+    assert db.max() < 0.5 and deg.max() < 3.0, (db.max(), deg.max())
+    noisy = broadband_command(1e-3, sensors=SensorModel.typical(), periods=3)
+    band = (est.omega >= 1.0) & (est.omega <= 300.0)
+    for p in (1, 2, 3):
+        e = analyse_command(noisy.extra["result"], 2, p)
+        db, _ = _db_deg(e["response"][band], est.response[band])
+        assert db.max() < 0.5, (p, db.max())
+    rel = np.abs(noisy.response[band] / est.response[band] - 1)
+    assert np.all(rel < 5 * noisy.error_bound[band] + 1e-9)
+    assert np.min(noisy.coherence[band]) > 0.99
+
+
+def test_cli_sweep_closed_multisine_fit(tmp_path, capsys):
+    # hasctl sweep --closed --signal multisine --fit 10: results.json -> closed.<peak [rad]>
+    # with the loop breaks' keys and closed_loop; the order-10 fit's bandwidth and peak
+    # against the discrete closed loop on a dense grid (measured -4e-5 rad/s, 2e-5 dB)
+    from hasctl.cli import main
+    out = tmp_path / "bbc"
+    assert main(["sweep", "--closed", "--signal", "multisine", "--fit", "10",
+                 "--out", str(out)]) == 0
+    r = json.loads((out / "results.json").read_text())["closed"]["0.001"]
+    n = len(r["frequency_rad_s"])
+    assert len(r["estimate"]["magnitude_db"]) == len(r["coherence"]) == n
+    assert r["linear"] is not None and max(map(abs, r["difference"]["db"])) < 0.5
+    assert r["simulated_time_s"] == pytest.approx(5 * np.pi, rel=1e-4)
+    assert {"estimate", "linear"} <= set(r["closed_loop"]) and "margins" not in r
+    f = r["fit"]
+    assert {"num", "den", "fit_error_db", "closed_loop", "order_report"} <= set(f)
+    assert len(f["den"]) == 11 and f["stable"]
+    d = f["closed_loop_difference"]
+    assert abs(d["bandwidth_3db_rad_s"]) < 0.5 and abs(d["peak_db"]) < 0.05
+    text = capsys.readouterr().out
+    assert "peak 1 mrad: one run of 15.71 simulated s" in text
+    assert "bandwidth -3 dB" in (out / "README.md").read_text()
+
+
 # --- command line -----------------------------------------------------------------------
 
 def test_cli_sweep_multisine_fit(tmp_path, capsys):
@@ -334,7 +412,7 @@ def test_cli_sweep_multisine_fit(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--loop", "ema", "--fit", "0"], "--fit = 0 poles"),
-    (["--closed", "--signal", "prbs"], "--signal prbs with --closed"),
+    (["--closed", "--signal", "prbs", "--periods", "2000"], "--periods = 2000"),
     (["--signal", "chirp", "--periods", "1"], "--periods = 1"),
     (["--noise", "typical"], "--noise applies to a broadband signal"),
 ])

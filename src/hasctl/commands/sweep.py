@@ -119,11 +119,10 @@ def prepare(args: argparse.Namespace) -> tuple:
     else:
         from ..analysis.sweep import VALIDATION_AMPLITUDE
         amps = [_COMMAND_AMPLITUDE if loop == "command" else VALIDATION_AMPLITUDE[loop]]
-    from ..analysis.broadband import DEFAULT_PEAK
-    from ._broadband import check_options
+    from ._broadband import check_options, default_peak
     check_options(args, loop)
     if args.signal != "sine" and args.amplitude is None and args.amplitudes is None:
-        amps = [DEFAULT_PEAK[loop]]
+        amps = [default_peak(loop)]
     if loop == "command":
         amps = [a * 1e-3 for a in amps]             # mrad -> rad
     strategy = get_strategy(args.strategy)

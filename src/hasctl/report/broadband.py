@@ -49,13 +49,16 @@ def broadband_figure(records: list, sine: dict | None = None, title: str = "") -
     for i, rec in enumerate(records):
         c = f"C{i}"
         w = np.asarray(rec["frequency_rad_s"])
-        lab = f"{rec['loop']} {rec['signal']['kind']}, {rec['amplitude']:g}"
+        lab = (f"command {rec['signal']['kind']}, {rec['amplitude'] * 1e3:g} mrad"
+               if rec["loop"] == "command" else
+               f"{rec['loop']} {rec['signal']['kind']}, {rec['amplitude']:g}")
         ax[0].semilogx(w, rec["estimate"]["magnitude_db"], "o", color=c, ms=3,
                        label=f"{lab}: estimate")
         ax[1].semilogx(w, rec["estimate"]["phase_deg"], "o", color=c, ms=3)
         if rec["linear"] is not None:
             ax[0].semilogx(w, rec["linear"]["magnitude_db"], "-", color="k", lw=1,
-                           label="discrete-time loop")
+                           label="discrete-time closed loop" if rec["loop"] == "command"
+                           else "discrete-time loop")
             ax[1].semilogx(w, rec["linear"]["phase_deg"], "-", color="k", lw=1)
         fit = rec.get("fit")
         if fit is not None:
@@ -68,9 +71,16 @@ def broadband_figure(records: list, sine: dict | None = None, title: str = "") -
         w = np.asarray(sine["frequency_rad_s"])
         ax[0].semilogx(w, sine["estimate"]["magnitude_db"], "s", mfc="none", color="C2",
                        ms=6, label="sine stream")
-        ax[1].semilogx(w, sine["estimate"]["phase_deg"], "s", mfc="none", color="C2", ms=6)
-    ax[0].set_ylabel("|L| [dB]")
-    ax[1].set_ylabel("angle L [deg]")
+        ph = np.asarray(sine["estimate"]["phase_deg"], dtype=float)
+        if records:     # the coarse grid's unwrap can miss turns: draw each point on the
+            r0 = records[0]      # broadband curve's branch (a multiple of 360 deg)
+            ref = np.interp(np.log(w), np.log(r0["frequency_rad_s"]),
+                            r0["estimate"]["phase_deg"])
+            ph = ph + 360.0 * np.round((ref - ph) / 360.0)
+        ax[1].semilogx(w, ph, "s", mfc="none", color="C2", ms=6)
+    sym = "T" if records and records[0]["loop"] == "command" else "L"
+    ax[0].set_ylabel(f"|{sym}| [dB]")
+    ax[1].set_ylabel(f"angle {sym} [deg]")
     ax[2].set_ylabel("coherence [-]")
     ax[2].set_ylim(0.0, 1.05)
     ax[2].set_xlabel("frequency omega [rad/s]")
@@ -90,6 +100,37 @@ def _margin_row(name, m):
             f"{_fmt(m.get('gain_crossover_rad_s'), '.4g')} | "
             f"{_fmt(m.get('phase_crossover_rad_s'), '.4g')} | "
             f"{_fmt(m.get('sensitivity_peak'), '.4f')} |")
+
+
+def _closed_row(name, c):
+    if c is None:
+        return f"| {name} | n/a | n/a | n/a |"
+    return (f"| {name} | {_fmt(c.get('bandwidth_3db_rad_s'), '.4g')} | "
+            f"{_fmt(c.get('peak_db'), '.3f')} | {_fmt(c.get('peak_rad_s'), '.4g')} |")
+
+
+def _fit_table(r: dict, fit: dict, sine: dict | None) -> list:
+    """The fitted model's table: margins of a loop break, bandwidth and peak of the
+    command response, against the discrete-time analysis, the estimate and the sine
+    stream."""
+    if r["loop"] == "command":
+        cl = r["closed_loop"]
+        L = ["| command response | bandwidth -3 dB [rad/s] | peak [dB] | peak at [rad/s] |",
+             "|---|---|---|---|",
+             _closed_row("discrete-time closed loop (dense grid)", fit["closed_loop"]["discrete"]),
+             _closed_row(f"fitted model (order {fit['order']})", fit["closed_loop"]["fit"]),
+             _closed_row("broadband estimate (lines)", cl["estimate"])]
+        if sine is not None and "closed_loop" in sine:
+            L.append(_closed_row("sine stream (its grid)", sine["closed_loop"]["estimate"]))
+        return L
+    L = ["| loop | GM [dB] | PM [deg] | gain crossover [rad/s] | "
+         "phase crossover [rad/s] | Ms [-] |", "|---|---|---|---|---|---|",
+         _margin_row("discrete-time analysis", fit["margins"]["discrete"]),
+         _margin_row(f"fitted model (order {fit['order']})", fit["margins"]["fit"]),
+         _margin_row("broadband estimate (lines)", r["margins"]["estimate"])]
+    if sine is not None and "margins" in sine:
+        L.append(_margin_row("sine stream (its grid)", sine["margins"]["estimate"]))
+    return L
 
 
 def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None) -> list:
@@ -113,7 +154,9 @@ def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None
     L = ["# Broadband estimate", "", note, ""]
     for r in records:
         s = r["signal"]
-        L += [f"## {r['loop']}, {s['kind']}, peak {r['amplitude']:g}", "",
+        peak = (f"{r['amplitude'] * 1e3:g} mrad" if r["loop"] == "command"
+                else f"{r['amplitude']:g} {'A' if r['loop'] == 'sha' else 'V'}")
+        L += [f"## {r['loop']}, {s['kind']}, peak {peak}", "",
               f"- signal: {s['description']}",
               f"- one run of {r['simulated_time_s']:.4g} simulated seconds "
               f"({r['settle_periods']} settling + {r['averaged_periods']} analysed periods)"
@@ -123,7 +166,8 @@ def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None
               f"distortion {_fmt(r['distortion'], '.2g')}; coherence min "
               f"{_fmt(min((c for c in r['coherence'] if c is not None), default=None), '.6f')}"]
         if r["difference"] is not None:
-            L.append(f"- against the discrete-time loop: max "
+            L.append(f"- against the discrete-time {'closed ' if r['loop'] == 'command' else ''}"
+                     "loop: max "
                      f"{max(abs(x) for x in r['difference']['db']):.3g} dB, "
                      f"{max(abs(x) for x in r['difference']['deg']):.3g} deg over the lines")
         fit = r.get("fit")
@@ -134,14 +178,7 @@ def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None
                   f"max {fit['max_error_db']:.3g} dB / {fit['max_error_deg']:.3g} deg; "
                   f"{'stable' if fit['stable'] else 'UNSTABLE'}"
                   + (f" ({fit['reflected']} pole(s) reflected)" if fit["reflected"] else "")
-                  + ".", "",
-                  "| loop | GM [dB] | PM [deg] | gain crossover [rad/s] | "
-                  "phase crossover [rad/s] | Ms [-] |", "|---|---|---|---|---|---|",
-                  _margin_row("discrete-time analysis", fit["margins"]["discrete"]),
-                  _margin_row(f"fitted model (order {fit['order']})", fit["margins"]["fit"]),
-                  _margin_row("broadband estimate (lines)", r["margins"]["estimate"])]
-            if sine is not None:
-                L.append(_margin_row("sine stream (its grid)", sine["margins"]["estimate"]))
+                  + ".", ""] + _fit_table(r, fit, sine)
             L += ["", "Model order report (fit error against order):", "",
                   "| order | RMS [dB] | max [dB] | max [deg] | stable |",
                   "|---|---|---|---|---|"]
