@@ -366,7 +366,7 @@ def test_closed_loop_multisine_agrees_with_the_sine_stream_and_under_noise():
 def test_cli_sweep_closed_multisine_fit(tmp_path, capsys):
     # hasctl sweep --closed --signal multisine --fit 10: results.json -> closed.<peak [rad]>
     # with the loop breaks' keys and closed_loop; the order-10 fit's bandwidth and peak
-    # against the discrete closed loop on a dense grid (measured -4e-5 rad/s, 2e-5 dB)
+    # against the discrete closed loop on a dense grid (measured -4e-5 rad/s, 1e-6 dB)
     from hasctl.cli import main
     out = tmp_path / "bbc"
     assert main(["sweep", "--closed", "--signal", "multisine", "--fit", "10",

@@ -534,7 +534,7 @@ def periods_to_agree(noisy_run: SimulationResult, loop: str, settle_periods: int
 
 
 def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: float = 1e-4,
-                         noise_periods: int = 20) -> dict:
+                         noise_periods: int = 20, quick: bool = False) -> dict:
     """The frequency report's broadband section: each pid loop estimated by one multisine
     run, fitted, and the fitted loop's margins against the discrete-time analysis.
 
@@ -548,6 +548,8 @@ def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: flo
         Loop sample period [s] (the fit is discrete-time with it).
     noise_periods : int
         Analysed periods of the run with the typical sensor noise (0: none) [-].
+    quick : bool
+        The order search stops at the first order that meets the target.
 
     Returns
     -------
@@ -572,7 +574,11 @@ def broadband_comparison(gains: GainSet, params: HASParameters = TABLE5, dt: flo
     for loop in ("sha", "ema"):
         est = broadband(loop, DEFAULT_PEAK[loop], exc, st, params)
         rec = broadband_record(est, loop_response(loop, est.omega, gains, params, dt=dt))
-        rep = order_report(est.frd(), range(1, REPORT_MAX_ORDER + 1), dt, weight="loop")
+        rep = []
+        for n in range(1, REPORT_MAX_ORDER + 1):
+            rep += order_report(est.frd(), (n,), dt, weight="loop")
+            if quick and rep[-1]["rms_error_db"] <= REPORT_FIT_RMS_DB:
+                break
         good = [r for r in rep if r["rms_error_db"] <= REPORT_FIT_RMS_DB]
         order = good[0]["order"] if good else min(rep, key=lambda r: r["rms_error_db"])["order"]
         rec["fit"] = loop_fit_record(loop, est.omega, est.response, order, st, params, dt,

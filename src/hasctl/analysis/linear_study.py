@@ -83,6 +83,10 @@ class LinearStudy:
     validation : dict or None
         The sine-stream validation against the nonlinear loop
         (:func:`hasctl.analysis.sweep.validation_study`); None when not computed.
+    broadband : dict or None
+        One multisine run per pid loop, its fitted model and the fit's margins
+        (:func:`hasctl.analysis.broadband.broadband_comparison`); computed with the
+        validation, None without it.
     runtime_s : float
         Wall time of the computation [s].
     """
@@ -104,6 +108,7 @@ class LinearStudy:
     runtime_s: float
     discrete: dict = dataclasses.field(default_factory=dict)
     validation: dict | None = None
+    broadband: dict | None = None
 
     def to_dict(self) -> dict:
         """The content of ``results.json`` (SI units, frequencies [rad/s]) without ``meta``.
@@ -132,6 +137,8 @@ class LinearStudy:
                 **m.to_dict(), "requirement": check_requirements(m, self.requirements).to_dict()}
         if self.validation is not None:
             out["validation"] = self.validation
+        if self.broadband is not None:
+            out["broadband"] = self.broadband
         return out
 
 
@@ -139,7 +146,8 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
                  quick: bool = False, requirements: Requirements = DEFAULT_REQUIREMENTS,
                  ranges: GainRanges | None = None, ranges_source: str = "",
                  compared: Strategy | None = None, validate: bool = True, workers: int = 1,
-                 progress: Callable[..., Any] | bool | None = None) -> LinearStudy:
+                 progress: Callable[..., Any] | bool | None = None,
+                 noise_study: bool = False) -> LinearStudy:
     """Run every linear analysis of the frequency-response report.
 
     Parameters
@@ -163,13 +171,17 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
         feed-forward analysis, and its worst-case margins with the force loops included
         (:func:`hasctl.analysis.frozen.robustness`).
     validate : bool
-        Run the sine-stream validation on the nonlinear loop (default true).
+        Run the sine-stream validation and the broadband comparison on the nonlinear loop
+        (default true).
     workers : int
         Worker processes of the validation's runs.
     progress : callable, bool or None
         None: a tqdm bar of the analyses on a terminal, quiet otherwise; False: quiet; a
         callable: ``progress(done)`` after each of the :func:`study_steps` analyses
         (:func:`hasctl._progress.progress_bar`).
+    noise_study : bool
+        Add the broadband comparison's noise study (typical sensors, 20 analysed periods
+        per loop; ``hasctl frequency --broadband``).
 
     Returns
     -------
@@ -214,8 +226,12 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
         tick()
         disc = {k: discrete_margins(k, gains, params, quick=quick) for k in ("sha", "ema")}
         tick()
-        val = validation_study(gains, params, quick, workers) if validate else None
+        val = bb = None
         if validate:
+            from .broadband import broadband_comparison
+            val = validation_study(gains, params, quick, workers)
+            bb = broadband_comparison(gains, params, noise_periods=20 if noise_study else 0,
+                                      quick=quick)
             tick()
     finally:
         close()
@@ -223,11 +239,13 @@ def linear_study(params: HASParameters = TABLE5, gains: GainSet = DEFAULT_GAINS,
                        plant=plant, loops=la, bode=bode, gang_of_four=gof, command=cr,
                        feedforward=ffa, envelope=env, ranges_source=ranges_source,
                        robustness=rob, sensitivity=sr,
-                       runtime_s=time.perf_counter() - t0, discrete=disc, validation=val)
+                       runtime_s=time.perf_counter() - t0, discrete=disc, validation=val,
+                       broadband=bb)
 
 
 def study_steps(validate: bool = True) -> int:
     """Steps :func:`linear_study` reports to its ``progress``: the loops; the plant, gang of
     four and command response; the feed-forward; the envelope; the robustness; the
-    sensitivity; the discrete margins; the validation (8, or 7 without it)."""
+    sensitivity; the discrete margins; the validation and the broadband comparison (8, or
+    7 without them)."""
     return 8 if validate else 7

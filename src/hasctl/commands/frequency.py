@@ -41,8 +41,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="coarse grids and fewer envelope and sensitivity points (wall "
                         "time: the README's Speed table)")
     p.add_argument("--broadband", action="store_true",
-                   help="add one multisine run per loop, its fitted model and the margins "
-                        "of the fit against the discrete analysis and the sine stream")
+                   help="add the noise study (typical sensors, 20 periods per loop) to the "
+                        "report's broadband section (one multisine run per loop, its "
+                        "fitted model's margins against the discrete analysis and the sine "
+                        "stream: always there)")
     p.set_defaults(func=run, prepare=prepare)
 
 

@@ -275,7 +275,8 @@ def comparison_figure(bb: dict, validation: dict | None) -> Figure:
     return fig
 
 
-def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
+def comparison_lines(bb: dict, validation: dict | None, fig: str, quick: bool = False
+                     ) -> list:
     """Markdown of the frequency report's section 'Broadband estimate and fitted model'.
 
     Parameters
@@ -286,6 +287,8 @@ def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
         The sine-stream validation records per loop (their grid margins).
     fig : str
         Figure file name.
+    quick : bool
+        The report's quick mode (the order search stopped early).
 
     Returns
     -------
@@ -338,11 +341,15 @@ def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
           "coarse grid misreads them: the sine stream's validation grid is 12 points, 4 in "
           "quick mode); the fitted model is evaluated on the dense grid of the discrete-time "
           "analysis.", "",
-          "Model order (fit error RMS [dB] against the order, loop weighting):", "",
-          "| order | " + " | ".join(str(o["order"]) for o in bb["ema"]["fit"]["order_report"])
-          + " |", "|---|" + "---|" * len(bb["ema"]["fit"]["order_report"])]
+          "Model order (fit error RMS [dB] against the order, loop weighting"
+          + ("; quick mode stops at the first order under the target" if quick else "")
+          + "):", ""]
+    orders = sorted({o["order"] for loop in ("sha", "ema")
+                     for o in bb[loop]["fit"]["order_report"]})
+    L += ["| order | " + " | ".join(str(n) for n in orders) + " |",
+          "|---|" + "---|" * len(orders)]
     for loop in ("sha", "ema"):
-        L.append(f"| {loop} | " + " | ".join(f"{o['rms_error_db']:.2g}"
-                                             for o in bb[loop]["fit"]["order_report"]) + " |")
+        rms = {o["order"]: f"{o['rms_error_db']:.2g}" for o in bb[loop]["fit"]["order_report"]}
+        L.append(f"| {loop} | " + " | ".join(rms.get(n, "-") for n in orders) + " |")
     L += ["", f"![broadband and fit]({fig})", ""]
     return L

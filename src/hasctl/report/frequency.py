@@ -316,6 +316,12 @@ def render_frequency_report(study: LinearStudy, folder: str | Path) -> dict:
         lines += validation_lines(study.validation,
                                   {k: results["loops"][k]["discrete"] for k in ("sha", "ema")},
                                   results["loops"], figs["validation"])
+    if study.broadband is not None:
+        from .broadband import comparison_figure, comparison_lines
+        figs["broadband"] = _save(comparison_figure(study.broadband, study.validation), tmp,
+                                  "broadband_fit.png")
+        lines += comparison_lines(study.broadband, study.validation, figs["broadband"],
+                                  study.quick)
     results["meta"] = {"quick": study.quick, "figures": figs, "runtime_s": study.runtime_s}
     (tmp / "frequency_response.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     return results
@@ -342,10 +348,10 @@ def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
     requirements : Requirements
         Margin limits (default gain margin >= 6 [dB], phase margin >= 45 [deg]).
     broadband : bool
-        Add the section 'Broadband estimate and fitted model' (one multisine run per loop,
-        the fitted model's margins against the discrete analysis and the sine stream;
-        ``results.json`` -> ``broadband``, figure ``broadband_fit.png``). Off by default:
-        the report's other content is unchanged either way.
+        Add the noise study (typical sensors, 20 analysed periods per loop) to the section
+        'Broadband estimate and fitted model', which every report has (one multisine run
+        per loop, the fitted model's margins against the discrete analysis and the sine
+        stream; ``results.json`` -> ``broadband``, figure ``broadband_fit.png``).
 
     Returns
     -------
@@ -353,19 +359,9 @@ def write_frequency_report(out_dir: str | Path, params: HASParameters = TABLE5,
         The content of ``results.json`` (:func:`render_frequency_report`).
     """
     with output_folder(out_dir, "frequency") as tmp:
-        study = linear_study(params, gains, quick=quick, requirements=requirements)
+        study = linear_study(params, gains, quick=quick, requirements=requirements,
+                             noise_study=broadband)
         results = render_frequency_report(study, tmp)
-        if broadband:
-            from ..analysis.broadband import broadband_comparison
-            from .broadband import comparison_figure, comparison_lines
-            bb = broadband_comparison(gains, params)
-            fig = _save(comparison_figure(bb, study.validation), tmp, "broadband_fit.png")
-            md = tmp / "frequency_response.md"
-            md.write_text(md.read_text(encoding="utf-8")
-                          + "\n".join(comparison_lines(bb, study.validation, fig)) + "\n",
-                          encoding="utf-8")
-            results["broadband"] = bb
-            results["meta"]["figures"]["broadband"] = fig
         (tmp / "results.json").write_text(json.dumps(results, indent=2, allow_nan=False),
                                           encoding="utf-8")
     return results
