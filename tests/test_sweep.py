@@ -248,6 +248,17 @@ def test_frequency_report_has_discrete_margins_and_validation(tmp_path):
         assert res["validation"][loop]["passed"] is True
     md = (out / "frequency_response.md").read_text()
     assert "## Validation against the nonlinear loop" in md and "| PASS |" in md
+    # the broadband comparison is part of every report (quick included, no noise study):
+    # the fitted loops' GM/PM within 0.3 dB / 1 deg of the discrete analysis, and the table
+    # names the report's own sine-stream validation (its 4-point grid in quick mode)
+    assert "## Broadband estimate and fitted model" in md
+    assert "sine stream (its 4-point grid)" in md
+    for loop in ("sha", "ema"):
+        f = res["broadband"][loop]["fit"]
+        d = f["margin_difference"]
+        assert abs(d["gain_margin_db"]) < 0.3 and abs(d["phase_margin_deg"]) < 1.0
+        assert f["rms_error_db"] <= 0.01 and "noise_study" not in res["broadband"][loop]
+    assert res["meta"]["figures"]["broadband"] == "broadband_fit.png"
 
 
 def test_closed_loop_figures_by_hand():

@@ -3,7 +3,7 @@
 Records, for every built-in strategy x the ``step`` and ``dynamic`` scenarios,
 every metric and a digest of every logged time series, plus the
 ``results.json`` of ``hasctl frequency`` with the stored PSO-tuned gains
-(runtimes and dates excluded). Two uses:
+(runtimes, dates and the broadband section excluded: :func:`_frequency`). Two uses:
 
 ``python tests/golden/golden_master.py --write``
     regenerate ``tests/data/golden_master.json`` with the environment that wrote it
@@ -85,6 +85,12 @@ def _frequency() -> dict:
         assert rc == 0
         res = json.loads((out / "results.json").read_text())
     res.get("meta", {}).pop("runtime_s", None)
+    # the broadband section (issue 27) is checked against independent numbers instead
+    # (tests/test_broadband.py, tests/test_sweep.py): its fitted models' coefficients in z
+    # are ill-conditioned (1e-6 relative, docs/frequency_response.md), no quantity for a
+    # cross-environment tolerance; left out, every number recorded before it stays checked
+    res.pop("broadband", None)
+    res.get("meta", {}).get("figures", {}).pop("broadband", None)
     return res
 
 

@@ -492,15 +492,23 @@ def loop_fit_record(loop: str, omega: ArrayLike, response: ArrayLike, order: int
     mf = fitted_margins(f, name=f"{loop} (fitted, order {order})").to_dict()
     md = None
     if not strategy.fuzzy:
+        from ..plant import Plant
+        from ..plant.options import PlantOptions
+        from .frozen import frozen_gains, frozen_loop, loop_frequency_function
         from .margins import N_FULL, margins_from_response
-        from .sweep import discrete_closed_loop_poles, nyquist_grid, strategy_loop_response
+        from .sweep import discrete_closed_loop_poles, nyquist_grid
+        # strategy_loop_response's loop, assembled once (the same numbers; it rebuilt the
+        # sampled plant at every refinement step of the margin search)
+        lin = Plant(params, PlantOptions()).linear()
+        A, b, c, d, _ = frozen_loop(lin, params, frozen_gains(strategy), loop, dt)
+        loop_fn = loop_frequency_function(A, b, c, d, dt)
         pure = not (strategy.force_loop or strategy.trajectory or strategy.feedforward)
         poles = None
         if pure:
             z = discrete_closed_loop_poles(strategy.gains, params, None, dt)
             poles = np.log(z.astype(complex)) / dt
         md = margins_from_response(
-            lambda x: strategy_loop_response(loop, x, strategy, params, dt=dt),
+            lambda x: loop_fn(np.asarray(x, dtype=float)),
             nyquist_grid(dt, N_FULL), name=f"{loop} (discrete, dt = {dt:g} s)",
             poles=poles).to_dict()
     diff = None
