@@ -19,6 +19,15 @@ __all__ = ["broadband_figure", "broadband_lines", "write_broadband", "comparison
            "comparison_lines"]
 
 
+def _on_branch(w, phase_deg, record: dict) -> np.ndarray:
+    """Sine-stream phases [deg] moved by whole turns onto the branch of a broadband
+    record's phase (a coarse grid's unwrap can miss turns between its points)."""
+    ph = np.asarray(phase_deg, dtype=float)
+    ref = np.interp(np.log(np.asarray(w, dtype=float)), np.log(record["frequency_rad_s"]),
+                    record["estimate"]["phase_deg"])
+    return ph + 360.0 * np.round((ref - ph) / 360.0)
+
+
 def _fmt(v, spec=".3g"):
     return "n/a" if v is None else format(v, spec)
 
@@ -71,13 +80,9 @@ def broadband_figure(records: list, sine: dict | None = None, title: str = "") -
         w = np.asarray(sine["frequency_rad_s"])
         ax[0].semilogx(w, sine["estimate"]["magnitude_db"], "s", mfc="none", color="C2",
                        ms=6, label="sine stream")
-        ph = np.asarray(sine["estimate"]["phase_deg"], dtype=float)
-        if records:     # the coarse grid's unwrap can miss turns: draw each point on the
-            r0 = records[0]      # broadband curve's branch (a multiple of 360 deg)
-            ref = np.interp(np.log(w), np.log(r0["frequency_rad_s"]),
-                            r0["estimate"]["phase_deg"])
-            ph = ph + 360.0 * np.round((ref - ph) / 360.0)
-        ax[1].semilogx(w, ph, "s", mfc="none", color="C2", ms=6)
+        ph = sine["estimate"]["phase_deg"]
+        ax[1].semilogx(w, _on_branch(w, ph, records[0]) if records else ph, "s", mfc="none",
+                       color="C2", ms=6)
     sym = "T" if records and records[0]["loop"] == "command" else "L"
     ax[0].set_ylabel(f"|{sym}| [dB]")
     ax[1].set_ylabel(f"angle {sym} [deg]")
@@ -261,8 +266,8 @@ def comparison_figure(bb: dict, validation: dict | None) -> Figure:
             wv = np.asarray(v["frequency_rad_s"])
             ax[0, j].semilogx(wv, v["estimate"]["magnitude_db"], "s", mfc="none",
                               color="C2", ms=6, label="sine stream")
-            ax[1, j].semilogx(wv, v["estimate"]["phase_deg"], "s", mfc="none", color="C2",
-                              ms=6)
+            ax[1, j].semilogx(wv, _on_branch(wv, v["estimate"]["phase_deg"], r), "s",
+                              mfc="none", color="C2", ms=6)
         ax[0, j].set_title(f"{loop} loop broken at {'u_sv' if loop == 'sha' else 'u_m'}; "
                            f"fit order {f['order']}")
         ax[1, j].set_xlabel("frequency omega [rad/s]")
