@@ -267,7 +267,17 @@ def broadband_command(amplitude: float, signal: Excitation | str = "multisine",
 def has_prediction(strategy: Strategy) -> bool:
     """Whether the command response of ``strategy`` has a discrete-time linear prediction
     (a plain pid: no schedule, force loop, trajectory generator or feed-forward; the
-    sine stream's rule)."""
+    sine stream's rule).
+
+    Parameters
+    ----------
+    strategy : Strategy
+        The simulated strategy (gains [A/m, V/m, ...]).
+
+    Returns
+    -------
+    bool
+    """
     return not (strategy.fuzzy or strategy.force_loop or strategy.trajectory
                 or strategy.feedforward)
 
@@ -283,11 +293,14 @@ def command_record(est: BroadbandEstimate, linear: ArrayLike | None = None) -> d
     est : BroadbandEstimate
         A :func:`broadband_command` estimate.
     linear : array_like of complex, optional
-        The discrete-time prediction at ``est.omega``.
+        The discrete-time prediction ``T`` [-] at ``est.omega`` [rad/s].
 
     Returns
     -------
     dict
+        ``frequency_rad_s`` [rad/s], ``estimate`` (``magnitude_db`` [dB], ``phase_deg``
+        [deg]), ``coherence`` [-], ``simulated_time_s`` [s], ...; ``closed_loop``
+        (``bandwidth_3db_rad_s`` [rad/s], ``peak_db`` [dB], ``peak_rad_s`` [rad/s]).
     """
     from .broadband import broadband_record
     from .sweep import closed_loop_figures
