@@ -19,6 +19,15 @@ __all__ = ["broadband_figure", "broadband_lines", "write_broadband", "comparison
            "comparison_lines"]
 
 
+def _on_branch(w, phase_deg, record: dict) -> np.ndarray:
+    """Sine-stream phases [deg] moved by whole turns onto the branch of a broadband
+    record's phase (a coarse grid's unwrap can miss turns between its points)."""
+    ph = np.asarray(phase_deg, dtype=float)
+    ref = np.interp(np.log(np.asarray(w, dtype=float)), np.log(record["frequency_rad_s"]),
+                    record["estimate"]["phase_deg"])
+    return ph + 360.0 * np.round((ref - ph) / 360.0)
+
+
 def _fmt(v, spec=".3g"):
     return "n/a" if v is None else format(v, spec)
 
@@ -49,13 +58,16 @@ def broadband_figure(records: list, sine: dict | None = None, title: str = "") -
     for i, rec in enumerate(records):
         c = f"C{i}"
         w = np.asarray(rec["frequency_rad_s"])
-        lab = f"{rec['loop']} {rec['signal']['kind']}, {rec['amplitude']:g}"
+        lab = (f"command {rec['signal']['kind']}, {rec['amplitude'] * 1e3:g} mrad"
+               if rec["loop"] == "command" else
+               f"{rec['loop']} {rec['signal']['kind']}, {rec['amplitude']:g}")
         ax[0].semilogx(w, rec["estimate"]["magnitude_db"], "o", color=c, ms=3,
                        label=f"{lab}: estimate")
         ax[1].semilogx(w, rec["estimate"]["phase_deg"], "o", color=c, ms=3)
         if rec["linear"] is not None:
             ax[0].semilogx(w, rec["linear"]["magnitude_db"], "-", color="k", lw=1,
-                           label="discrete-time loop")
+                           label="discrete-time closed loop" if rec["loop"] == "command"
+                           else "discrete-time loop")
             ax[1].semilogx(w, rec["linear"]["phase_deg"], "-", color="k", lw=1)
         fit = rec.get("fit")
         if fit is not None:
@@ -68,9 +80,12 @@ def broadband_figure(records: list, sine: dict | None = None, title: str = "") -
         w = np.asarray(sine["frequency_rad_s"])
         ax[0].semilogx(w, sine["estimate"]["magnitude_db"], "s", mfc="none", color="C2",
                        ms=6, label="sine stream")
-        ax[1].semilogx(w, sine["estimate"]["phase_deg"], "s", mfc="none", color="C2", ms=6)
-    ax[0].set_ylabel("|L| [dB]")
-    ax[1].set_ylabel("angle L [deg]")
+        ph = sine["estimate"]["phase_deg"]
+        ax[1].semilogx(w, _on_branch(w, ph, records[0]) if records else ph, "s", mfc="none",
+                       color="C2", ms=6)
+    sym = "T" if records and records[0]["loop"] == "command" else "L"
+    ax[0].set_ylabel(f"|{sym}| [dB]")
+    ax[1].set_ylabel(f"angle {sym} [deg]")
     ax[2].set_ylabel("coherence [-]")
     ax[2].set_ylim(0.0, 1.05)
     ax[2].set_xlabel("frequency omega [rad/s]")
@@ -90,6 +105,37 @@ def _margin_row(name, m):
             f"{_fmt(m.get('gain_crossover_rad_s'), '.4g')} | "
             f"{_fmt(m.get('phase_crossover_rad_s'), '.4g')} | "
             f"{_fmt(m.get('sensitivity_peak'), '.4f')} |")
+
+
+def _closed_row(name, c):
+    if c is None:
+        return f"| {name} | n/a | n/a | n/a |"
+    return (f"| {name} | {_fmt(c.get('bandwidth_3db_rad_s'), '.4g')} | "
+            f"{_fmt(c.get('peak_db'), '.3f')} | {_fmt(c.get('peak_rad_s'), '.4g')} |")
+
+
+def _fit_table(r: dict, fit: dict, sine: dict | None) -> list:
+    """The fitted model's table: margins of a loop break, bandwidth and peak of the
+    command response, against the discrete-time analysis, the estimate and the sine
+    stream."""
+    if r["loop"] == "command":
+        cl = r["closed_loop"]
+        L = ["| command response | bandwidth -3 dB [rad/s] | peak [dB] | peak at [rad/s] |",
+             "|---|---|---|---|",
+             _closed_row("discrete-time closed loop (dense grid)", fit["closed_loop"]["discrete"]),
+             _closed_row(f"fitted model (order {fit['order']})", fit["closed_loop"]["fit"]),
+             _closed_row("broadband estimate (lines)", cl["estimate"])]
+        if sine is not None and "closed_loop" in sine:
+            L.append(_closed_row("sine stream (its grid)", sine["closed_loop"]["estimate"]))
+        return L
+    L = ["| loop | GM [dB] | PM [deg] | gain crossover [rad/s] | "
+         "phase crossover [rad/s] | Ms [-] |", "|---|---|---|---|---|---|",
+         _margin_row("discrete-time analysis", fit["margins"]["discrete"]),
+         _margin_row(f"fitted model (order {fit['order']})", fit["margins"]["fit"]),
+         _margin_row("broadband estimate (lines)", r["margins"]["estimate"])]
+    if sine is not None and "margins" in sine:
+        L.append(_margin_row("sine stream (its grid)", sine["margins"]["estimate"]))
+    return L
 
 
 def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None) -> list:
@@ -113,7 +159,9 @@ def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None
     L = ["# Broadband estimate", "", note, ""]
     for r in records:
         s = r["signal"]
-        L += [f"## {r['loop']}, {s['kind']}, peak {r['amplitude']:g}", "",
+        peak = (f"{r['amplitude'] * 1e3:g} mrad" if r["loop"] == "command"
+                else f"{r['amplitude']:g} {'A' if r['loop'] == 'sha' else 'V'}")
+        L += [f"## {r['loop']}, {s['kind']}, peak {peak}", "",
               f"- signal: {s['description']}",
               f"- one run of {r['simulated_time_s']:.4g} simulated seconds "
               f"({r['settle_periods']} settling + {r['averaged_periods']} analysed periods)"
@@ -123,7 +171,8 @@ def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None
               f"distortion {_fmt(r['distortion'], '.2g')}; coherence min "
               f"{_fmt(min((c for c in r['coherence'] if c is not None), default=None), '.6f')}"]
         if r["difference"] is not None:
-            L.append(f"- against the discrete-time loop: max "
+            L.append(f"- against the discrete-time {'closed ' if r['loop'] == 'command' else ''}"
+                     "loop: max "
                      f"{max(abs(x) for x in r['difference']['db']):.3g} dB, "
                      f"{max(abs(x) for x in r['difference']['deg']):.3g} deg over the lines")
         fit = r.get("fit")
@@ -134,14 +183,7 @@ def broadband_lines(records: list, fig: str, note: str, sine: dict | None = None
                   f"max {fit['max_error_db']:.3g} dB / {fit['max_error_deg']:.3g} deg; "
                   f"{'stable' if fit['stable'] else 'UNSTABLE'}"
                   + (f" ({fit['reflected']} pole(s) reflected)" if fit["reflected"] else "")
-                  + ".", "",
-                  "| loop | GM [dB] | PM [deg] | gain crossover [rad/s] | "
-                  "phase crossover [rad/s] | Ms [-] |", "|---|---|---|---|---|---|",
-                  _margin_row("discrete-time analysis", fit["margins"]["discrete"]),
-                  _margin_row(f"fitted model (order {fit['order']})", fit["margins"]["fit"]),
-                  _margin_row("broadband estimate (lines)", r["margins"]["estimate"])]
-            if sine is not None:
-                L.append(_margin_row("sine stream (its grid)", sine["margins"]["estimate"]))
+                  + ".", ""] + _fit_table(r, fit, sine)
             L += ["", "Model order report (fit error against order):", "",
                   "| order | RMS [dB] | max [dB] | max [deg] | stable |",
                   "|---|---|---|---|---|"]
@@ -224,8 +266,8 @@ def comparison_figure(bb: dict, validation: dict | None) -> Figure:
             wv = np.asarray(v["frequency_rad_s"])
             ax[0, j].semilogx(wv, v["estimate"]["magnitude_db"], "s", mfc="none",
                               color="C2", ms=6, label="sine stream")
-            ax[1, j].semilogx(wv, v["estimate"]["phase_deg"], "s", mfc="none", color="C2",
-                              ms=6)
+            ax[1, j].semilogx(wv, _on_branch(wv, v["estimate"]["phase_deg"], r), "s",
+                              mfc="none", color="C2", ms=6)
         ax[0, j].set_title(f"{loop} loop broken at {'u_sv' if loop == 'sha' else 'u_m'}; "
                            f"fit order {f['order']}")
         ax[1, j].set_xlabel("frequency omega [rad/s]")
@@ -238,7 +280,8 @@ def comparison_figure(bb: dict, validation: dict | None) -> Figure:
     return fig
 
 
-def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
+def comparison_lines(bb: dict, validation: dict | None, fig: str, quick: bool = False
+                     ) -> list:
     """Markdown of the frequency report's section 'Broadband estimate and fitted model'.
 
     Parameters
@@ -249,6 +292,8 @@ def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
         The sine-stream validation records per loop (their grid margins).
     fig : str
         Figure file name.
+    quick : bool
+        The report's quick mode (the order search stopped early).
 
     Returns
     -------
@@ -301,11 +346,15 @@ def comparison_lines(bb: dict, validation: dict | None, fig: str) -> list:
           "coarse grid misreads them: the sine stream's validation grid is 12 points, 4 in "
           "quick mode); the fitted model is evaluated on the dense grid of the discrete-time "
           "analysis.", "",
-          "Model order (fit error RMS [dB] against the order, loop weighting):", "",
-          "| order | " + " | ".join(str(o["order"]) for o in bb["ema"]["fit"]["order_report"])
-          + " |", "|---|" + "---|" * len(bb["ema"]["fit"]["order_report"])]
+          "Model order (fit error RMS [dB] against the order, loop weighting"
+          + ("; quick mode stops at the first order under the target" if quick else "")
+          + "):", ""]
+    orders = sorted({o["order"] for loop in ("sha", "ema")
+                     for o in bb[loop]["fit"]["order_report"]})
+    L += ["| order | " + " | ".join(str(n) for n in orders) + " |",
+          "|---|" + "---|" * len(orders)]
     for loop in ("sha", "ema"):
-        L.append(f"| {loop} | " + " | ".join(f"{o['rms_error_db']:.2g}"
-                                             for o in bb[loop]["fit"]["order_report"]) + " |")
+        rms = {o["order"]: f"{o['rms_error_db']:.2g}" for o in bb[loop]["fit"]["order_report"]}
+        L.append(f"| {loop} | " + " | ".join(rms.get(n, "-") for n in orders) + " |")
     L += ["", f"![broadband and fit]({fig})", ""]
     return L
