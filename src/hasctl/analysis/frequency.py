@@ -158,6 +158,17 @@ def freqresp(sys: control.StateSpace, w: ArrayLike, input: str | int = 0, output
     return response_function(sys, input, output)(w)
 
 
+def _first_down_crossing(w: np.ndarray, m: np.ndarray) -> float | None:
+    """First frequency [rad/s] where ``m`` (threshold already subtracted) goes from >= 0
+    to < 0, interpolated linearly in ``log10(w)``; None if it never does on the grid."""
+    idx = np.nonzero((m[:-1] >= 0) & (m[1:] < 0))[0]
+    if idx.size == 0:
+        return None
+    k = idx[0]
+    lw = np.log10(w[k:k + 2])
+    return float(10 ** (lw[0] - m[k] * (lw[1] - lw[0]) / (m[k + 1] - m[k])))
+
+
 def bandwidth(w: np.ndarray, g: np.ndarray, db: float = -3.0) -> float | None:
     """First frequency [rad/s] where ``|g/g(w[0])|`` falls below ``db`` dB (log interpolation).
 
@@ -175,13 +186,7 @@ def bandwidth(w: np.ndarray, g: np.ndarray, db: float = -3.0) -> float | None:
     float or None
         None if the magnitude never drops below the threshold on the grid.
     """
-    m = 20 * np.log10(np.abs(g) / abs(g[0])) - db
-    idx = np.nonzero((m[:-1] >= 0) & (m[1:] < 0))[0]
-    if idx.size == 0:
-        return None
-    k = idx[0]
-    lw = np.log10(w[k:k + 2])
-    return float(10 ** (lw[0] - m[k] * (lw[1] - lw[0]) / (m[k + 1] - m[k])))
+    return _first_down_crossing(w, 20 * np.log10(np.abs(g) / abs(g[0])) - db)
 
 
 def phase_bandwidth(w: np.ndarray, g: np.ndarray, deg: float = -90.0) -> float | None:
@@ -207,12 +212,7 @@ def phase_bandwidth(w: np.ndarray, g: np.ndarray, deg: float = -90.0) -> float |
     ph = np.degrees(np.unwrap(np.angle(g))) - deg
     # reference the unwrapped phase to the DC phase branch (0 for a unit-DC response)
     ph -= 360.0 * np.round((ph[0] + deg) / 360.0)
-    idx = np.nonzero((ph[:-1] >= 0) & (ph[1:] < 0))[0]
-    if idx.size == 0:
-        return None
-    k = idx[0]
-    lw = np.log10(w[k:k + 2])
-    return float(10 ** (lw[0] - ph[k] * (lw[1] - lw[0]) / (ph[k + 1] - ph[k])))
+    return _first_down_crossing(w, ph)
 
 
 class PlantBode:
