@@ -26,7 +26,7 @@ import numpy as np
 from .._toml import dumps, read_toml
 from ..controllers.gains import GainSet
 from ..controllers.tuned import read_intelligent_tuning, read_strategy_tuning, read_tuned_gains
-from ..errors import ParameterError, shorten, suggest
+from ..errors import ParameterError, check_table, shorten
 from ..fs import atomic_write_text
 from ..provenance import environment
 
@@ -109,12 +109,7 @@ def write_tuned_gains(path: str | Path, gain_set: GainSet, result: PSOResult, me
         raise ParameterError("write_tuned_gains: result has no feasible candidate "
                              "(cost_best = inf); refusing to store gains that were never "
                              "successfully evaluated")
-    if not isinstance(meta, dict):
-        raise ParameterError(f"write_tuned_gains: meta must be a dict, got {type(meta).__name__}")
-    for k in meta:
-        if k not in META_KEYS:
-            raise ParameterError(f"write_tuned_gains: unknown meta key '{k}'"
-                                 f"{suggest(k, META_KEYS)}; allowed: {', '.join(META_KEYS)}")
+    check_table(meta, "write_tuned_gains", "meta", META_KEYS, key_format="meta.{}")
     for k in _REQUIRED_META:
         if not isinstance(meta.get(k), str) or not meta[k].strip():
             raise ParameterError(f"write_tuned_gains: meta['{k}'] must be a non-empty string")
