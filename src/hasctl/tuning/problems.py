@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -64,6 +64,8 @@ from .search import (  # noqa: F401  (their old path)
 from .space import SearchSpace
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     import control
 
     from ..analysis.requirements import Requirements
@@ -208,6 +210,28 @@ def _constraint_text(req):
             f"frozen gain set (n_interior = {N_INTERIOR})")
 
 
+def _robust_problem(name: str, space: SearchSpace, build: Callable[[Any], Strategy],
+                    lin: control.StateSpace, params: HASParameters,
+                    requirements: Requirements | None, start: Strategy, x_start: Any
+                    ) -> Problem:
+    """The :class:`Problem` of ``build`` on ``space`` under :func:`robust_feasible` (the
+    requirements' margins on ``lin``, default 6 dB / 45 deg), starting at ``start``."""
+    req = DEFAULT_REQUIREMENTS if requirements is None else requirements
+
+    def feasible(x):
+        return robust_feasible(build(x), lin, params, req)
+
+    return Problem(name, space, build, feasible, start, _constraint_text(req), x_start)
+
+
+def _with_trajectory(inner: SearchSpace, params: HASParameters, omega_max: float | None
+                     ) -> tuple[SearchSpace, float]:
+    """``inner`` followed by the trajectory's omega_tr and zeta_tr, and the omega_tr bound
+    [rad/s] (default :func:`omega_tr_max` of ``params``)."""
+    w_max = omega_tr_max(params) if omega_max is None else float(omega_max)
+    return _join(inner, trajectory_space(w_max)), w_max
+
+
 def pid_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
                 requirements: Requirements | None = None) -> Problem:
     """The PID baseline's tuning problem on the linear plant ``lin``.
@@ -226,16 +250,12 @@ def pid_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
     Problem
     """
     space = PID_SPACE
-    req = DEFAULT_REQUIREMENTS if requirements is None else requirements
 
     def build(x):
         return pid_strategy(space.to_gains(x, name="pso-tuned", source="hasctl tune"))
 
-    def feasible(x):
-        return robust_feasible(build(x), lin, params, req)
-
-    return Problem("pid", space, build, feasible, pid_strategy(HAND_TUNED),
-                   _constraint_text(req), space.from_gains(HAND_TUNED))
+    return _robust_problem("pid", space, build, lin, params, requirements,
+                           pid_strategy(HAND_TUNED), space.from_gains(HAND_TUNED))
 
 
 def classical_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
@@ -258,9 +278,7 @@ def classical_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
     -------
     Problem
     """
-    req = DEFAULT_REQUIREMENTS if requirements is None else requirements
-    w_max = omega_tr_max(params) if omega_max is None else float(omega_max)
-    space = _join(PID_SPACE, trajectory_space(w_max))
+    space, w_max = _with_trajectory(PID_SPACE, params, omega_max)
     k = PID_SPACE.dim
 
     def build(x):
@@ -269,13 +287,11 @@ def classical_problem(lin: control.StateSpace, params: HASParameters = TABLE5,
         return classical_strategy(PID_SPACE.to_gains(x[:k], name="pso-tuned",
                                                      source="hasctl tune"), omega, zeta)
 
-    def feasible(x):
-        return robust_feasible(build(x), lin, params, req)
-
     start = classical_strategy(HAND_TUNED, min(OMEGA_TR, w_max), ZETA_TR)
     x_start = np.r_[PID_SPACE.from_gains(HAND_TUNED), math.log10(min(OMEGA_TR, w_max)),
                     ZETA_TR]
-    return Problem("classical", space, build, feasible, start, _constraint_text(req), x_start)
+    return _robust_problem("classical", space, build, lin, params, requirements, start,
+                           x_start)
 
 
 def intelligent_problem(lin: control.StateSpace, pid_gains: GainSet, params: HASParameters = TABLE5,
@@ -300,18 +316,13 @@ def intelligent_problem(lin: control.StateSpace, pid_gains: GainSet, params: HAS
     -------
     Problem
     """
-    req = DEFAULT_REQUIREMENTS if requirements is None else requirements
-    w_max = omega_tr_max(params) if omega_max is None else float(omega_max)
-    space = _join(INTELLIGENT_SPACE, trajectory_space(w_max))
+    space, w_max = _with_trajectory(INTELLIGENT_SPACE, params, omega_max)
     k = INTELLIGENT_SPACE.dim
 
     def build(x):
         phys = space.to_physical(x)
         return intelligent_strategy(phys[:k], pid_gains).replace(
             trajectory_params=TrajectoryParams(omega=float(phys[k]), zeta=float(phys[k + 1])))
-
-    def feasible(x):
-        return robust_feasible(build(x), lin, params, req)
 
     start = structure("intelligent").replace(
         gains=pid_gains, ranges=ranges_around(pid_gains, 0.5, 1.5),
@@ -321,7 +332,8 @@ def intelligent_problem(lin: control.StateSpace, pid_gains: GainSet, params: HAS
     sc, f0 = start.scaling, start.force
     x_start = np.r_[0.5, 1.5, np.log10([sc.g_e, sc.g_de, f0.d_f1, f0.d_f2, 1.0]),
                     math.log10(min(OMEGA_TR, w_max)), ZETA_TR]
-    return Problem("intelligent", space, build, feasible, start, _constraint_text(req), x_start)
+    return _robust_problem("intelligent", space, build, lin, params, requirements, start,
+                           x_start)
 
 
 def make_problem(strategy: str, lin: control.StateSpace, params: HASParameters = TABLE5,
