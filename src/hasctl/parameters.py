@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 
 from ._toml import read_toml
 from .errors import ParameterError, check_real, check_text, suggest, with_source
+from .parameter_paths import parameter_keyword, split_parameter_path
 
 __all__ = [
     "SHAParameters",
@@ -49,54 +50,6 @@ TABLE5_CITATION = (
 POS = "positive"      # > 0
 NONNEG = "nonneg"     # >= 0
 EFF = "efficiency"    # (0, 1]
-
-
-def split_parameter_path(path: str) -> tuple[str, str]:
-    """``"sha.bulk_modulus"`` -> ``("sha", "bulk_modulus")``: the one reading of a path.
-
-    A parameter's canonical name is its dotted path ``section.field`` (TOML tables, error
-    messages, Monte Carlo columns); :meth:`HASParameters.replace` takes the same path as
-    the keyword ``section__field`` (:func:`parameter_keyword`), also read here.
-
-    Parameters
-    ----------
-    path : str
-        ``"section.field"`` or ``"section__field"`` (e.g. ``"sha.bulk_modulus"`` [Pa]).
-
-    Returns
-    -------
-    (str, str)
-        Section and field name (not checked against the dataclasses).
-
-    Raises
-    ------
-    ParameterError
-        Neither separator in ``path``.
-    """
-    for sep in (".", "__"):
-        section, found, name = path.partition(sep)
-        if found and section and name:
-            return section, name
-    raise ParameterError(f"parameter path '{path}' must be written section.field (or "
-                         "section__field as a keyword), e.g. sha.bulk_modulus")
-
-
-def parameter_keyword(path: str) -> str:
-    """The keyword of :meth:`HASParameters.replace` for a parameter path.
-
-    Parameters
-    ----------
-    path : str
-        ``"sha.bulk_modulus"`` (or already ``"sha__bulk_modulus"``), a field in SI units
-        (here [Pa]).
-
-    Returns
-    -------
-    str
-        ``"sha__bulk_modulus"``.
-    """
-    section, name = split_parameter_path(path)
-    return f"{section}__{name}"
 
 
 def _f(unit: str, doc: str, rule: str = POS, default=None, symbol: str = ""):

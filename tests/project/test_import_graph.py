@@ -37,7 +37,7 @@ LAYERS: dict[str, int] = {
     **dict.fromkeys(["errors", "_toml", "fs", "_jit", "_numba_cache", "_lazy", "_progress",
                      "_testhooks", "_version", "provenance", "_plotting",
                      "requirement_limits", "metric_lists", "output"], 0),
-    "parameters": 1,
+    **dict.fromkeys(["parameters", "parameter_paths"], 1),
     "plant": 2,
     "controllers": 3,
     "simulation": 4,
