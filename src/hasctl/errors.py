@@ -11,6 +11,7 @@ import contextlib
 import contextvars
 import difflib
 import math
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeGuard, TypeVar
 
 if TYPE_CHECKING:
@@ -24,7 +25,8 @@ _T = TypeVar("_T", bound="DataclassInstance")
 
 __all__ = ["ParameterError", "SimulationError", "HasctlWarning", "suggest", "with_source",
            "check_choice", "check_text", "check_int", "check_real", "checked_replace",
-           "shorten", "one_line", "in_words", "command_line_interface", "check_table"]
+           "shorten", "one_line", "in_words", "command_line_interface", "check_table",
+           "check_file"]
 
 MAX_ECHO = 80
 """Longest value echoed in a message [characters]; longer ones are shortened."""
@@ -231,6 +233,37 @@ def check_table(data: object, source: str, table: str, keys: Sequence[str],
             raise ParameterError(f"{source}: unknown key {key_format.format(k)}"
                                  f"{suggest(k, keys)}; allowed: {', '.join(keys)}")
     return data
+
+
+def check_file(name: object, base_dir: str | os.PathLike[str] | None, key: str,
+               expected: str, allowed: str) -> Path:
+    """The existing file a TOML value names, relative to ``base_dir``, else a one-line
+    ParameterError.
+
+    Parameters
+    ----------
+    name : object
+        The value: a non-empty file name.
+    base_dir : str, os.PathLike or None
+        The folder ``name`` is relative to (the TOML file's); None: the working folder.
+    key : str
+        Where the value stands, for the message: ``"controllers.sha.ss"``.
+    expected : str
+        What the value must be: ``'a file name ("file.npz", relative to the TOML file)'``.
+    allowed : str
+        What the file must be: ``"an .npz file with arrays A, B, C, D"``.
+
+    Returns
+    -------
+    pathlib.Path
+        The file.
+    """
+    if not isinstance(name, str) or not name:
+        raise ParameterError(f"{key} = {shorten(name)} must be {expected}")
+    path = Path(name) if base_dir is None else Path(base_dir) / name
+    if not path.is_file():
+        raise ParameterError(f"{key}: file {shorten(str(path))} not found; allowed: {allowed}")
+    return path
 
 
 def check_text(name: str, value: object) -> str:

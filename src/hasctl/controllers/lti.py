@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import HasctlWarning, ParameterError, shorten
+from ..errors import HasctlWarning, ParameterError, check_file, shorten
 from .loop_signals import CONTROLLER_LOOPS, FORCE_LOOP_SIGNALS, INPUTS, LOOP_SIGNALS
 from .state_space import MINREAL_TOL, minimal_realisation  # noqa: F401  (old path)
 from .state_space import tf_realisation as _tf_realisation
@@ -499,13 +499,9 @@ def _inline(table, loop):
 
 
 def _read_npz(name, loop, source, base_dir):
-    if not isinstance(name, str) or not name:
-        raise ParameterError(f"controllers.{loop}.ss = {shorten(name)} must be a file name "
-                             "(\"file.npz\", relative to the TOML file)")
-    path = Path(name) if base_dir is None else Path(base_dir) / name
-    if not path.is_file():
-        raise ParameterError(f"controllers.{loop}.ss: file {shorten(str(path))} not found; "
-                             "allowed: an .npz file with arrays A, B, C, D")
+    path = check_file(name, base_dir, f"controllers.{loop}.ss",
+                      'a file name ("file.npz", relative to the TOML file)',
+                      "an .npz file with arrays A, B, C, D")
     try:
         with np.load(path, allow_pickle=False) as data:
             missing = [k for k in "ABCD" if k not in data.files]

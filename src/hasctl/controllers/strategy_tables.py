@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._toml import read_toml, replace_from_table
-from ..errors import ParameterError, check_table, shorten, suggest
+from ..errors import ParameterError, check_file, check_table, shorten, suggest
 from ..parameters import parameters_from_dict
 from ..plant.options import PlantOptions
 from .design import DesignModel
@@ -54,21 +54,10 @@ def design_from_dict(data: dict, source: str = "design") -> DesignModel:
     -------
     DesignModel
     """
-    if not isinstance(data, dict):
-        raise ParameterError(f"{source}: [design] must be a table, got {type(data).__name__}")
-    for k in data:
-        if k not in _DESIGN_KEYS:
-            raise ParameterError(f"{source}: unknown key design.{k}{suggest(k, _DESIGN_KEYS)}; "
-                                 f"allowed: {', '.join(_DESIGN_KEYS)}")
+    check_table(data, source, "[design]", _DESIGN_KEYS, "design.{}")
     params = parameters_from_dict(data.get("params", {}), source=f"{source} [design.params]")
-    opts = data.get("options", {})
-    if not isinstance(opts, dict):
-        raise ParameterError(f"{source}: [design.options] must be a table")
-    allowed = ("valve_law", "efficiency", "limits")
-    for k in opts:
-        if k not in allowed:
-            raise ParameterError(f"{source}: unknown key design.options.{k}"
-                                 f"{suggest(k, allowed)}; allowed: {', '.join(allowed)}")
+    opts = check_table(data.get("options", {}), source, "[design.options]",
+                       ("valve_law", "efficiency", "limits"), "design.options.{}")
     name = data.get("name", "")
     if not isinstance(name, str):
         raise ParameterError(f"{source}: design.name = {shorten(name)} must be a string")
@@ -79,13 +68,9 @@ def design_from_dict(data: dict, source: str = "design") -> DesignModel:
 
 def _gains_file(name, base, source, base_dir) -> GainSet:
     """The gain set of ``gains = "file.toml"`` (relative to ``base_dir``)."""
-    if not name:
-        raise ParameterError(f"{source}: gains = {shorten(name)} must be a [gains] table or "
-                             "the name of a gain file (\"file.toml\")")
-    path = Path(name) if base_dir is None else Path(base_dir) / name
-    if not path.is_file():
-        raise ParameterError(f"{source}: gains file {shorten(str(path))} not found; allowed: "
-                             "a gain file ([sha], [ema] as hasctl tune writes it)")
+    path = check_file(name, base_dir, f"{source}: gains",
+                      'a [gains] table or the name of a gain file ("file.toml")',
+                      "a gain file ([sha], [ema] as hasctl tune writes it)")
     data = read_toml(path, "gain")
     if isinstance(data.get("tuning"), dict):
         return read_tuned_gains(path)[0]

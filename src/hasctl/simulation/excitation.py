@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_choice, check_real
+from ..errors import ParameterError, check_choice, check_real, check_table
 
 __all__ = ["Excitation", "SIGNALS", "LFSR_TAPS", "PRBS_BAND_FRACTION", "multisine",
            "periodic_chirp", "prbs", "log_lines", "schroeder_phases", "lfsr_sequence",
@@ -187,7 +187,7 @@ class Excitation:
         return d
 
 
-def excitation_from_dict(data: dict) -> Excitation:
+def excitation_from_dict(data: dict, source: str = "excitation") -> Excitation:
     """An :class:`Excitation` from :meth:`Excitation.to_dict` (e.g. a scenario's
     ``[injection.signal]`` table).
 
@@ -195,6 +195,8 @@ def excitation_from_dict(data: dict) -> Excitation:
     ----------
     data : dict
         ``kind``, ``sample_rate`` [Hz], ``samples``, ``lines`` and the kind's fields.
+    source : str
+        Origin for messages (the scenario file's path).
 
     Returns
     -------
@@ -202,12 +204,7 @@ def excitation_from_dict(data: dict) -> Excitation:
     """
     allowed = ("kind", "sample_rate", "samples", "lines", "order", "clock", "f_start",
                "f_stop", "crest")
-    if not isinstance(data, dict):
-        raise ParameterError(f"injection.signal must be a table, not {type(data).__name__}")
-    for k in data:
-        if k not in allowed:
-            raise ParameterError(f"unknown key injection.signal.{k}; allowed: "
-                                 f"{', '.join(allowed)}")
+    check_table(data, source, "[injection.signal]", allowed, "injection.signal.{}")
     return Excitation(**{**data, "lines": tuple(data.get("lines", ()))})
 
 

@@ -143,7 +143,7 @@ def injection_from_table(data: object, source: str) -> Injection:
                              "amplitude [A or V], frequency [Hz])")
     if "signal" in data:
         from .excitation import excitation_from_dict
-        data = {**data, "signal": excitation_from_dict(data["signal"])}
+        data = {**data, "signal": excitation_from_dict(data["signal"], source)}
     return Injection(**data)
 
 
