@@ -54,6 +54,32 @@ if TYPE_CHECKING:
 __all__ = ["ff_sha", "ff_ema", "predicted_share"]
 
 
+@njit(inline="always")
+def _inertial_load(m: float, b: float, v: float, a: float, j: float, f: float,
+                   df: float) -> tuple[float, float]:
+    """``m a + b v + f`` and its rate ``m j + b a + df/dt``: what moves an inertia with
+    viscous damping along the trajectory against a load (both inversions' one law).
+
+    Parameters
+    ----------
+    m, b : float
+        SHA: piston mass ``m_j`` [kg] and damping ``B_j`` [N*s/m]. EMA, at the rotor:
+        ``j_m N_kin`` [kg m^2 rad/m] and ``B_m N_kin`` [N m s/m].
+    v, a, j : float
+        Trajectory velocity [m/s], acceleration [m/s^2], jerk [m/s^3].
+    f, df : float
+        SHA: load force [N] and its rate [N/s]. EMA: the load torque ``F_m/N_force``
+        [N m] and its rate [N m/s].
+
+    Returns
+    -------
+    load, dload : float
+        SHA: piston force [N] and its rate [N/s]; EMA: motor torque [N m] and its rate
+        [N m/s].
+    """
+    return m * a + b * v + f, m * j + b * a + df
+
+
 @njit
 def ff_sha(v: float, a: float, j: float, f: float, df: float, d: np.ndarray) -> float:
     """SHA feed-forward valve current [A] (corrected Eq. 18).
@@ -73,10 +99,7 @@ def ff_sha(v: float, a: float, j: float, f: float, df: float, d: np.ndarray) -> 
         Valve current [A].
     """
     area = d[P_AREA]
-    m = d[P_MJ]
-    bj = d[P_BJ]
-    load = m * a + bj * v + f
-    dload = m * j + bj * a + df
+    load, dload = _inertial_load(d[P_MJ], d[P_BJ], v, a, j, f, df)
     q = area * v + (d[P_CH] * dload + d[P_KCE] * load) / area
     return q / (d[P_KSV] * d[P_KSQ])
 
@@ -99,10 +122,9 @@ def ff_ema(v: float, a: float, j: float, f: float, df: float, d: np.ndarray) -> 
     nk = d[P_NKIN]
     nf = d[P_NFORCE]
     kt = d[P_KT]
-    jn = d[P_JN]
-    bm = d[P_BM]
-    i = (jn * a + bm * nk * v + f / nf) / kt
-    di = (jn * j + bm * nk * a + df / nf) / kt
+    load, dload = _inertial_load(d[P_JN], d[P_BM] * nk, v, a, j, f / nf, df / nf)
+    i = load / kt
+    di = dload / kt
     return d[P_KE] * nk * v + d[P_R] * i + d[P_L] * di
 
 
