@@ -65,3 +65,24 @@ def test_direct_assembly_matches_interconnect(loop):
     ea = np.sort_complex(np.linalg.eigvals(closed_loop_from_broken(a)))
     eb = np.sort_complex(np.linalg.eigvals(closed_loop_from_broken(b)))
     np.testing.assert_allclose(eb, ea, rtol=1e-8)
+
+
+@pytest.mark.parametrize("other", ["closed", "detached", "passive"])
+@pytest.mark.parametrize("loop", ["sha", "ema"])
+def test_broken_loop_equals_the_interconnect_reference(loop, other):
+    # broken_loop is the one assembler (hasctl.analysis.loop.frozen_loop) on the plant of
+    # each mode; the reference wires the same blocks with control.interconnect
+    from _reference_loops import reference_broken_loop
+    from hasctl.analysis.margins import closed_loop_from_broken
+    w = np.logspace(-3, 5, 300)
+    a = reference_broken_loop(Plant(), HAND_TUNED, loop, other)
+    b = broken_loop(Plant(), HAND_TUNED, loop, other)
+    assert list(b.input_labels) == list(a.input_labels)
+    assert list(b.output_labels) == list(a.output_labels)
+    assert b.nstates == a.nstates
+    for out in (0, 1):
+        # same model, two assemblies: rounding only
+        np.testing.assert_allclose(freqresp(b, w, 0, out), freqresp(a, w, 0, out), rtol=1e-9)
+    ea = np.sort_complex(np.linalg.eigvals(closed_loop_from_broken(a)))
+    eb = np.sort_complex(np.linalg.eigvals(closed_loop_from_broken(b)))
+    np.testing.assert_allclose(eb, ea, rtol=1e-8, atol=1e-9)

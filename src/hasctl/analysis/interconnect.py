@@ -21,7 +21,9 @@ the same signal names; extra inputs ``F_s``/``v_s`` connect to the plant's outpu
   (``other="passive"``: EMA free-wheeling behind the SHA loop, SHA in damping
   mode behind the EMA loop, :meth:`hasctl.plant.Plant.degraded_linear`). Its
   outputs give the loop
-  transfer ``L = C P`` and the effective plant ``P`` seen by that loop.
+  transfer ``L = C P`` and the effective plant ``P`` seen by that loop; it is the one
+  loop assembler (:func:`hasctl.analysis.loop.broken_loop_system`) on the plant of each
+  mode (``control.interconnect`` assembles it independently in the tests).
 
 All models are SI-scaled; evaluate them with
 :func:`hasctl.analysis.frequency.freqresp`, never with slycot-based
@@ -39,7 +41,7 @@ from ..controllers.gains import GainSet, PIDGains
 from ..controllers.tuned import DEFAULT_GAINS
 from ..errors import ParameterError, shorten
 from ..plant import Plant
-from .loop import FrozenGains, frozen_loop
+from .loop import broken_loop_system
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -192,31 +194,19 @@ def broken_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS, loop
     """
     _check(loop, other)
     plant = Plant() if plant is None else plant
-    x, u, e, c, _, _ = _SIG[loop]
-    g = getattr(gains, loop)
     if other == "closed":
         P = plant.linear(load_pressure=load_pressure)
-        ok = "ema" if loop == "sha" else "sha"
-        xo, uo, eo, co, _, _ = _SIG[ok]
-        systems = [P, pid_ss(g), pid_ss(getattr(gains, ok)),
-                   control.summing_junction([f"-{xo}"], eo, name=f"sum_{eo}"),
-                   control.summing_junction([co], uo, name=f"sum_{uo}")]
     elif other == "passive":
         from ..plant.degraded import SHA_BYPASS_DAMPING
         sm, em = PASSIVE[loop]
         P = plant.degraded_linear(sm, em, load_pressure=load_pressure,
                                   bypass_damping=(SHA_BYPASS_DAMPING if bypass_damping is None
                                                   else bypass_damping))
-        systems = [P, pid_ss(g)]
     elif loop == "sha":
         P = plant.sha_linear("free", load_pressure=load_pressure)
-        systems = [P, pid_ss(g)]
     else:
         P = plant.ema_linear("free")
-        systems = [P, pid_ss(g)]
-    systems += [control.summing_junction([f"-{x}"], e, name=f"sum_{e}"),
-                control.summing_junction([f"-{c}"], "L", name="neg_c")]
-    return _interconnect(systems, [u], [x, "L"], f"{loop}_broken_{other}")
+    return broken_loop_system(P, gains, loop, f"{loop}_broken_{other}")
 
 
 def survivor_closed_loop(plant: Plant | None = None, gains: GainSet = DEFAULT_GAINS,
@@ -335,9 +325,4 @@ def broken_loop_direct(lin: control.StateSpace, gains: GainSet | LoopControllers
         if ctrl.ninputs != 1:
             raise ParameterError(f"broken_loop_direct: the {k} controller has {ctrl.ninputs} "
                                  "inputs; allowed: error only (use broken_loop)")
-    A, b, c, _d, _A_cl = frozen_loop(lin, None, FrozenGains(gains, None, "direct"), loop)
-    cx = np.zeros(A.shape[0])
-    cx[list(lin.state_labels).index(_SIG[loop][0])] = 1.0
-    x, u = _SIG[loop][0], _SIG[loop][1]
-    return control.ss(A, b[:, None], np.vstack([cx, c]), np.zeros((2, 1)), inputs=[u],
-                      outputs=[x, "L"], name=f"{loop}_broken_direct")
+    return broken_loop_system(lin, gains, loop, f"{loop}_broken_direct")

@@ -37,9 +37,9 @@ if TYPE_CHECKING:
     from ..controllers.lti import LoopControllers
     from ..parameters import HASParameters
 
-__all__ = ["FrozenGains", "frozen_loop", "zoh", "neutral_controller_modes", "plant_visible_poles",
-           "equivalent_poles", "loop_frequency_function", "margin_grid",
-           "MARGIN_GRID_NYQUIST_FRACTION"]
+__all__ = ["FrozenGains", "frozen_loop", "broken_loop_system", "zoh",
+           "neutral_controller_modes", "plant_visible_poles", "equivalent_poles",
+           "loop_frequency_function", "margin_grid", "MARGIN_GRID_NYQUIST_FRACTION"]
 
 _LOOPS = ("sha", "ema")
 
@@ -108,7 +108,8 @@ def zoh(A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, dt: float
             np.asarray(Pd.C, dtype=float), np.asarray(Pd.D, dtype=float))
 
 
-def _controller(fg: FrozenGains, dt: float | None = None):
+def _controller(fg: FrozenGains, dt: float | None = None,
+                present: tuple[bool, bool] = (True, True)):
     """State-space matrices of the frozen controller: y = [x_s, x_m, F_s, F_m, v_s, v_m] ->
     [u_sv, u_m].
 
@@ -126,6 +127,9 @@ def _controller(fg: FrozenGains, dt: float | None = None):
     at ``dt``, as the compiled loop runs it); the other actuator's force PID, if any, is then
     a block of its own too.
 
+    ``present``: which position loops exist (SHA, EMA); an absent loop (its actuator
+    detached or passive) has no block at all, and its output row stays zero.
+
     ``dt`` [s]: the discrete controller as the kernel runs it
     (:func:`~hasctl.controllers.gains.discrete_pid_matrices`, the integral state without
     its gain, so the shared force block works the same way); None: ``C(s)``.
@@ -136,6 +140,8 @@ def _controller(fg: FrozenGains, dt: float | None = None):
         return discrete_pid_matrices(kp, ki, kd, wd, dt)
     blocks = []   # (A, B row-combination of y, [(output index, C, D)])
     for k, act in enumerate((fg.gains.sha, fg.gains.ema)):
+        if not present[k]:
+            continue
         if hasattr(act, "kp"):
             A, B, C, D = block(act.kp, act.ki, act.kd, act.omega_d)
             rows = np.array([_measurement_row(k, "e")])
@@ -145,6 +151,10 @@ def _controller(fg: FrozenGains, dt: float | None = None):
             rows = np.array([_measurement_row(k, i) for i in lti.inputs])
         blocks.append((A, B @ rows, [(k, C[0], D[0] @ rows)]))
     fc = fg.force_controllers
+    if fg.force is not None and not all(present):
+        from ..errors import ParameterError
+        raise ParameterError("the force loops need both actuators; allowed: force = None "
+                             "with one position loop")
     if fg.force is not None and fc is None:
         (s_kp, s_ki, s_kd), (m_kp, m_ki, m_kd), wf = fg.force
         f_row = np.array([[0.0, 0.0, -0.5, 0.5, 0.0, 0.0]])      # e_fs; e_fm = -e_fs
@@ -215,27 +225,36 @@ def _plant(lin, params, dt: float | None = None):
     """Plant matrices with outputs y = [x_s, x_m, F_s, F_m, v_s, v_m] (:data:`_MEASURED`)
     and inputs [u_sv, u_m];
     with ``dt`` [s] discretised with a zero-order hold (:func:`zoh`: the engine holds
-    each command over the sample)."""
+    each command over the sample).
+
+    A plant without one actuator (:meth:`hasctl.plant.Plant.sha_linear`, a lane of
+    :meth:`~hasctl.plant.Plant.degraded_linear` that takes no command) gives a zero
+    column for the input it lacks and zero rows for the states it lacks."""
     A = np.asarray(lin.A, dtype=float)
     B = np.asarray(lin.B, dtype=float)
     labels = list(lin.state_labels)
     ins = list(lin.input_labels)
     n = A.shape[0]
-    ixs, ixm, ixc = labels.index("x_s"), labels.index("x_m"), labels.index("x_c")
     Cy = np.zeros((len(_MEASURED), n))
-    Cy[4, labels.index("v_s")] = 1.0
-    Cy[5, labels.index("v_m")] = 1.0
-    Cy[0, ixs] = 1.0
-    Cy[1, ixm] = 1.0
+    for row, name in ((0, "x_s"), (1, "x_m"), (4, "v_s"), (5, "v_m")):
+        if name in labels:
+            Cy[row, labels.index(name)] = 1.0
     if params is None:      # the plant's own force outputs k (x_a - x_c)
         outs = list(lin.output_labels)
         C = np.asarray(lin.C, dtype=float)
-        Cy[2], Cy[3] = C[outs.index("F_s")], C[outs.index("F_m")]
+        for row, name in ((2, "F_s"), (3, "F_m")):
+            if name in outs:
+                Cy[row] = C[outs.index(name)]
     else:
-        k_s, k_ms = params.sha.connection_stiffness, params.ema.connection_stiffness
-        Cy[2, ixs], Cy[2, ixc] = k_s, -k_s
-        Cy[3, ixm], Cy[3, ixc] = k_ms, -k_ms
-    Bu = B[:, [ins.index("u_sv"), ins.index("u_m")]]
+        ixc = labels.index("x_c")
+        for row, name, k in ((2, "x_s", params.sha.connection_stiffness),
+                             (3, "x_m", params.ema.connection_stiffness)):
+            if name in labels:
+                Cy[row, labels.index(name)], Cy[row, ixc] = k, -k
+    Bu = np.zeros((n, 2))
+    for col, name in enumerate(("u_sv", "u_m")):
+        if name in ins:
+            Bu[:, col] = B[:, ins.index(name)]
     if dt is not None:
         A, Bu, _c, _d = zoh(A, Bu, Cy, np.zeros((len(_MEASURED), 2)), dt)
     return A, Bu, Cy
@@ -249,7 +268,10 @@ def frozen_loop(lin: control.StateSpace, params: HASParameters | None, fg: Froze
     Parameters
     ----------
     lin : control.StateSpace
-        Coupled linear plant (:meth:`hasctl.plant.Plant.linear`; SI units).
+        Coupled linear plant (:meth:`hasctl.plant.Plant.linear`; SI units), or a plant
+        that takes one command only (the other actuator detached,
+        :meth:`~hasctl.plant.Plant.sha_linear`, or passive,
+        :meth:`~hasctl.plant.Plant.degraded_linear`): the other loop is then absent.
     params : HASParameters or None
         Its parameters (the connection stiffnesses give the measured forces [N]); None:
         the plant's own outputs ``F_s``, ``F_m`` give them.
@@ -275,7 +297,9 @@ def frozen_loop(lin: control.StateSpace, params: HASParameters | None, fg: Froze
     j = _LOOPS.index(loop)
     o = 1 - j
     Ap, Bu, Cy = _plant(lin, params, dt)
-    Ak, Bk, Ck, Dk = _controller(fg, dt)
+    ins = list(lin.input_labels)
+    present = tuple(u in ins for u in ("u_sv", "u_m"))
+    Ak, Bk, Ck, Dk = _controller(fg, dt, present)   # type: ignore[arg-type]
     n, m = Ap.shape[0], Ak.shape[0]
     # u_o = Ck[o] z + Dk[o] Cy x (closed), u_j = w (broken); z' = Ak z + Bk Cy x
     A = np.zeros((n + m, n + m))
@@ -289,6 +313,39 @@ def frozen_loop(lin: control.StateSpace, params: HASParameters | None, fg: Froze
     d = 0.0
     A_cl = A - np.outer(b, c) / (1.0 + d)
     return A, b, c, d, A_cl
+
+
+def broken_loop_system(lin: control.StateSpace, gains: GainSet | LoopControllers,
+                       loop: str = "sha", name: str | None = None) -> control.StateSpace:
+    """:func:`frozen_loop` (position loops only, continuous) as a ``control.StateSpace``.
+
+    Parameters
+    ----------
+    lin : control.StateSpace
+        Linear plant (:func:`frozen_loop`: coupled, or taking the broken loop's command
+        only, the other loop then absent).
+    gains : GainSet or LoopControllers
+        Position controllers.
+    loop : {"sha", "ema"}
+        Where the loop is broken (``u_sv`` [A] or ``u_m`` [V]).
+    name : str, optional
+        System name (default ``"<loop>_broken"``).
+
+    Returns
+    -------
+    control.StateSpace
+        States ``[plant, controller SHA, controller EMA]`` (an absent loop has none);
+        input the broken plant input (``u_sv`` or ``u_m``); outputs the actuator position
+        (``x_s`` or ``x_m``) [m] and ``L`` (minus the controller output: the loop
+        transfer, negative-feedback convention).
+    """
+    import control
+    A, b, c, d, _A_cl = frozen_loop(lin, None, FrozenGains(gains, None, "broken"), loop)
+    x, u = {"sha": ("x_s", "u_sv"), "ema": ("x_m", "u_m")}[loop]
+    cx = np.zeros(A.shape[0])
+    cx[list(lin.state_labels).index(x)] = 1.0
+    return control.ss(A, b[:, None], np.vstack([cx, c]), np.array([[0.0], [d]]), inputs=[u],
+                      outputs=[x, "L"], name=name or f"{loop}_broken")
 
 
 def neutral_controller_modes(fg: FrozenGains, dt: float | None = None) -> np.ndarray:
