@@ -9,6 +9,7 @@ build the same loops from named python-control blocks (the plant, each controlle
 from __future__ import annotations
 
 import control
+import numpy as np
 
 from hasctl.analysis.interconnect import PASSIVE
 from hasctl.plant import Plant
@@ -45,3 +46,48 @@ def reference_broken_loop(plant, gains, loop="sha", other="closed", load_pressur
                 control.summing_junction([f"-{c}"], "L", name="neg_c")]
     return control.interconnect(systems, inplist=[u], outlist=[x, "L"], inputs=[u],
                                 outputs=[x, "L"], check_unused=False)
+
+
+def _pid_block(g, act, dt):
+    """The position PID of actuator ``act`` ("s" or "m") as a named block: ``g.ss()``, or
+    the kernel's difference equation as a discrete transfer function at ``dt``."""
+    from _discrete_loop import pid_z
+    c = f"c_{'sv' if act == 's' else 'm'}"
+    if dt is None:
+        sys = control.ss(g.ss())
+    else:
+        sys = control.ss(pid_z(g.kp, g.ki, g.kd, g.omega_d, dt))
+    return control.ss(sys.A, sys.B, sys.C, sys.D, sys.dt, inputs=[f"e_{act}"], outputs=[c],
+                      name=f"pid_{act}")
+
+
+def reference_pid_loops(params, gains, dt=None, loop=None):
+    """The two pid position loops by ``control.interconnect``: the plant (sampled by
+    ``control.c2d``, zero-order hold, with ``dt``), each PID a block (:func:`_pid_block`).
+
+    ``loop`` None: every loop closed, input ``r`` [m] to both position errors, output
+    ``x_c`` [m]; ``loop`` "sha"/"ema": broken at that plant input, output ``L`` (minus the
+    controller output) and the other loop closed."""
+    lin = Plant(params).linear()
+    outs = [list(lin.output_labels).index(n) for n in ("x_s", "x_m", "x_c")]
+    P = control.ss(lin.A, np.asarray(lin.B)[:, :2], np.asarray(lin.C)[outs, :],
+                   np.zeros((3, 2)))
+    if dt is not None:
+        P = control.c2d(P, dt, "zoh")
+    P = control.ss(P.A, P.B, P.C, P.D, P.dt, inputs=["u_sv", "u_m"],
+                   outputs=["x_s", "x_m", "x_c"], name="plant")
+    blocks = [P, _pid_block(gains.sha, "s", dt), _pid_block(gains.ema, "m", dt)]
+    if loop is None:
+        for act, u, c in (("s", "u_sv", "c_sv"), ("m", "u_m", "c_m")):
+            blocks += [control.summing_junction(["r", f"-x_{act}"], f"e_{act}", dt=P.dt),
+                       control.summing_junction([c], u, dt=P.dt)]
+        return control.interconnect(blocks, inplist=["r"], outlist=["x_c"], inputs=["r"],
+                                    outputs=["x_c"], check_unused=False)
+    x, u, _e, c = _SIG[loop]
+    xo, uo, eo, co = _SIG["ema" if loop == "sha" else "sha"]
+    blocks += [control.summing_junction([f"-{x}"], f"e_{x[-1]}", dt=P.dt),
+               control.summing_junction([f"-{xo}"], eo, dt=P.dt),
+               control.summing_junction([co], uo, dt=P.dt),
+               control.summing_junction([f"-{c}"], "L", dt=P.dt)]
+    return control.interconnect(blocks, inplist=[u], outlist=["L"], inputs=[u],
+                                outputs=["L"], check_unused=False)

@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from ..controllers.lti import LoopControllers
     from ..parameters import HASParameters
 
-__all__ = ["FrozenGains", "frozen_loop", "broken_loop_system", "zoh",
+__all__ = ["FrozenGains", "frozen_loop", "command_loop", "broken_loop_system", "zoh",
            "neutral_controller_modes", "plant_visible_poles", "equivalent_poles",
            "loop_frequency_function", "margin_grid", "MARGIN_GRID_NYQUIST_FRACTION"]
 
@@ -313,6 +313,39 @@ def frozen_loop(lin: control.StateSpace, params: HASParameters | None, fg: Froze
     d = 0.0
     A_cl = A - np.outer(b, c) / (1.0 + d)
     return A, b, c, d, A_cl
+
+
+def command_loop(lin: control.StateSpace, params: HASParameters | None, fg: FrozenGains,
+                 output: str = "x_c", dt: float | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Every loop closed, from one position reference fed to both position loops.
+
+    The closed-loop state matrix of :func:`frozen_loop` (``A_cl``, the same states), with
+    the input ``r`` [m] entering both position errors ``e = r - x`` (a user's block's
+    other inputs, forces and velocities, do not see it) and one plant state as output.
+
+    Parameters
+    ----------
+    lin, params, fg, dt
+        As :func:`frozen_loop` (coupled plant).
+    output : str
+        A plant state label (default ``"x_c"``, the surface's position [m]: ``x_c/r`` is
+        ``theta_c/theta_ref``).
+
+    Returns
+    -------
+    A_cl, b_r, c, d : ndarray
+        ``output/r = c (xI - A_cl)^-1 b_r + d`` (read with :func:`loop_frequency_function`).
+    """
+    *_, A_cl = frozen_loop(lin, params, fg, "sha", dt)
+    _Ap, Bu, _Cy = _plant(lin, params, dt)
+    _Ak, Bk, _Ck, Dk = _controller(fg, dt)
+    m = np.zeros(len(_MEASURED))
+    m[[_MEASURED.index("x_s"), _MEASURED.index("x_m")]] = -1.0   # x - r in the errors
+    b_r = np.concatenate([Bu @ (Dk @ m), Bk @ m])
+    c_out = np.zeros(A_cl.shape[0])
+    c_out[list(lin.state_labels).index(output)] = 1.0
+    return A_cl, b_r, c_out, 0.0
 
 
 def broken_loop_system(lin: control.StateSpace, gains: GainSet | LoopControllers,

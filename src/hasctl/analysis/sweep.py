@@ -52,9 +52,7 @@ from .sweep_estimate import (
     sampled_margins,
     snap_frequency,
 )
-from .sweep_predict import (  # noqa: F401  (_plant_responses: tests)
-    _controllers,
-    _plant_responses,
+from .sweep_predict import (
     command_response_linear,
     discrete_closed_loop_poles,
     discrete_margins,

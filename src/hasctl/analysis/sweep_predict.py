@@ -6,10 +6,10 @@ computes it, ``C(z) = k_p + k_i T/(z - 1) + k_d b (z - 1)/(z - a)``
 (:func:`hasctl.controllers.gains.discrete_pid_response`: forward-Euler integral updated
 after the output, Tustin derivative filter), no extra computation delay (the command of
 sample k is computed from the measurement of sample k). The continuous prediction uses
-``C(s)`` and ``P(s)``. :func:`loop_response` assembles the pid loop from transfer
-functions, independently of the state-space assembler :func:`hasctl.analysis.loop.frozen_loop`
-that :func:`strategy_loop_response` reads (the tests compare the two). Re-exported by
-:mod:`hasctl.analysis.sweep`.
+``C(s)`` and ``P(s)``. Every loop here is the one assembler's
+(:func:`hasctl.analysis.loop.frozen_loop`, :func:`~hasctl.analysis.loop.command_loop`);
+the tests compare them with independent transfer-function and ``control.interconnect``
+assemblies. Re-exported by :mod:`hasctl.analysis.sweep`.
 """
 
 from __future__ import annotations
@@ -55,30 +55,11 @@ def discrete_pid_response(g: PIDGains, w: ArrayLike, dt: float) -> np.ndarray:
     return response(g.kp, g.ki, g.kd, g.omega_d, dt, w)
 
 
-def _plant_responses(w, params, options, dt, outputs=("x_s", "x_m", "x_c")):
-    """``P(jw)`` or ``P_d(e^{jwT})`` from (u_sv, u_m) to ``outputs``: shape (len(w), n_o, 2)."""
+def _linear(params, options):
+    """The coupled linear plant (:meth:`hasctl.plant.Plant.linear`) of ``params``, ``options``."""
     from ..plant import Plant
-    from .loop import zoh
-    P = Plant(params, options).linear()
-    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
-    outs = [list(P.output_labels).index(o) for o in outputs]
-    A = np.asarray(P.A, dtype=float)
-    B = np.asarray(P.B, dtype=float)[:, ins]
-    C = np.asarray(P.C, dtype=float)[outs]
-    D = np.asarray(P.D, dtype=float)[np.ix_(outs, ins)]
-    if dt is not None:
-        A, B, C, D = zoh(A, B, C, D, dt)
-        zs = np.exp(1j * np.asarray(w, dtype=float) * dt)
-    else:
-        zs = 1j * np.asarray(w, dtype=float)
-    eye = np.eye(A.shape[0])
-    return np.array([C @ np.linalg.solve(z * eye - A, B) + D for z in zs])
-
-
-def _controllers(gains, w, dt):
-    if dt is None:
-        return gains.sha.freqresp(w), gains.ema.freqresp(w)
-    return discrete_pid_response(gains.sha, w, dt), discrete_pid_response(gains.ema, w, dt)
+    from ..plant.options import PlantOptions
+    return Plant(params, PlantOptions() if options is None else options).linear()
 
 
 def loop_response(loop: str, w: ArrayLike, gains: GainSet, params: HASParameters = TABLE5,
@@ -105,18 +86,12 @@ def loop_response(loop: str, w: ArrayLike, gains: GainSet, params: HASParameters
     ndarray of complex
         ``L`` [-] (negative-feedback convention, ``S = 1/(1 + L)``).
     """
-    from ..plant.options import PlantOptions
-    options = PlantOptions() if options is None else options
     if loop not in ("sha", "ema"):
         raise ParameterError(f"loop = {loop!r} is not allowed; allowed: 'sha', 'ema'")
-    P = _plant_responses(w, params, options, dt, ("x_s", "x_m"))
-    cs, cm = _controllers(gains, w, dt)
-    i, o = (0, 1) if loop == "sha" else (1, 0)
-    c_own, c_other = (cs, cm) if loop == "sha" else (cm, cs)
-    p_ii, p_io, p_oi, p_oo = P[:, i, i], P[:, i, o], P[:, o, i], P[:, o, o]
-    # the other loop closed with zero reference: u_o = -C_o x_o
-    eff = p_ii - p_io * c_other * p_oi / (1.0 + p_oo * c_other)
-    return c_own * eff
+    from .loop import FrozenGains, frozen_loop, loop_frequency_function
+    A, b, c, d, _ = frozen_loop(_linear(params, options), params, FrozenGains(gains, None, "pid"),
+                                loop, dt)
+    return loop_frequency_function(A, b, c, d, dt)(np.asarray(w, dtype=float))
 
 
 def strategy_loop_response(loop: str, w: ArrayLike, strategy: Strategy,
@@ -175,18 +150,10 @@ def command_response_linear(w: ArrayLike, gains: GainSet, params: HASParameters 
     -------
     ndarray of complex
     """
-    from ..plant.options import PlantOptions
-    options = PlantOptions() if options is None else options
-    P = _plant_responses(w, params, options, dt)
-    cs, cm = _controllers(gains, w, dt)
-    out = np.empty(len(cs), dtype=complex)
-    for k in range(len(cs)):
-        Cd = np.diag([cs[k], cm[k]])
-        Pa = P[k, :2, :]
-        # x_a = Pa C (r 1 - x_a) -> x_a = (I + Pa C)^-1 Pa C 1 r; x_c = Pc C (r 1 - x_a)
-        xa = np.linalg.solve(np.eye(2) + Pa @ Cd, Pa @ Cd @ np.ones(2))
-        out[k] = P[k, 2, :] @ Cd @ (np.ones(2) - xa)
-    return out
+    from .loop import FrozenGains, command_loop, loop_frequency_function
+    A, b, c, d = command_loop(_linear(params, options), params, FrozenGains(gains, None, "pid"),
+                              "x_c", dt)
+    return loop_frequency_function(A, b, c, d, dt)(np.asarray(w, dtype=float))
 
 
 def nyquist_grid(dt: float, n: int) -> np.ndarray:
