@@ -227,34 +227,11 @@ def discrete_closed_loop_poles(gains: GainSet, params: HASParameters = TABLE5,
 
     Notes
     -----
-    Plant ``x' = A_d x + B_d u`` (zero-order hold), ``y = (x_s, x_m)``; each PID with
-    states ``(I, d_{k-1}, e_{k-1})``: ``u = k_p e + I + k_d (a d_{k-1} + b (e - e_{k-1}))``,
-    ``I' = I + k_i T e``, ``e = -y`` (zero reference)
-    (:func:`~hasctl.controllers.gains.discrete_pid_matrices`, ``gained_integral=True``).
+    The closed-loop transition matrix of :func:`hasctl.analysis.loop.frozen_loop` with
+    ``dt``: plant ``x' = A_d x + B_d u`` (zero-order hold), each PID as the kernel runs it
+    (:func:`~hasctl.controllers.gains.discrete_pid_matrices`), ``e = -x`` (zero reference).
     """
-    from ..controllers.gains import discrete_pid_matrices
-    from ..plant import Plant
-    from ..plant.options import PlantOptions
-    from .loop import zoh
-    options = PlantOptions() if options is None else options
-    P = Plant(params, options).linear()
-    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
-    outs = [list(P.output_labels).index(o) for o in ("x_s", "x_m")]
-    Ad, Bd, Cy, _Dy = zoh(np.asarray(P.A), np.asarray(P.B)[:, ins], np.asarray(P.C)[outs],
-                          np.zeros((2, 2)), dt)
-    n = Ad.shape[0]
-    Ac, Bc, Cc, Dc = np.zeros((6, 6)), np.zeros((6, 2)), np.zeros((2, 6)), np.zeros((2, 2))
-    for j, g in enumerate((gains.sha, gains.ema)):
-        a, b, c, d = discrete_pid_matrices(g.kp, g.ki, g.kd, g.omega_d, dt,
-                                           gained_integral=True)
-        i = 3 * j
-        Ac[i:i + 3, i:i + 3] = a
-        Bc[i:i + 3, j] = b[:, 0]
-        Cc[j, i:i + 3] = c[0]
-        Dc[j, j] = d[0, 0]
-    A = np.zeros((n + 6, n + 6))
-    A[:n, :n] = Ad - Bd @ Dc @ Cy
-    A[:n, n:] = Bd @ Cc
-    A[n:, :n] = -Bc @ Cy
-    A[n:, n:] = Ac
-    return np.linalg.eigvals(A)
+    from .loop import FrozenGains, frozen_loop
+    *_, A_cl = frozen_loop(_linear(params, options), params, FrozenGains(gains, None, "pid"),
+                           "sha", dt)
+    return np.linalg.eigvals(A_cl)
