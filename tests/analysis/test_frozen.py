@@ -130,18 +130,19 @@ def test_discrete_force_loops_match_an_interconnect_assembly(loop, which):
     assert np.allclose(mine, theirs, rtol=1e-5, atol=0.0)
 
 
-def test_discrete_standard_of_the_pid_equals_the_transfer_function_assembly():
-    """frozen_loop(dt) for the pid against hasctl.analysis.sweep.loop_response(dt), which
-    builds the same discrete loop from P_d(z) and C(z) by transfer-function algebra."""
-    from hasctl.analysis.sweep import loop_response
+def test_discrete_standard_of_the_pid_equals_the_interconnect_assembly():
+    """frozen_loop(dt) for the pid against the same discrete loop wired from P_d(z) and the
+    kernel's C(z) by control.interconnect (tests/_reference_loops.reference_pid_loops)."""
+    from _reference_loops import reference_pid_loops
     st = STRATEGIES["pid"]
     w = np.geomspace(0.1, 3e4, 60)
     for loop in ("sha", "ema"):
         A, b, c, d, _ = frozen_loop(LIN, TABLE5, frozen_gains(st), loop, 1e-4)
         mine = loop_frequency_function(A, b, c, d, 1e-4)(w)
-        ref = loop_response(loop, w, st.gains, TABLE5, dt=1e-4)
-        # two assemblies of one loop; rounding as above (measured 1.4e-7 at 0.1 rad/s)
-        assert np.allclose(mine, ref, rtol=1e-6, atol=0.0)
+        r = reference_pid_loops(TABLE5, st.gains, 1e-4, loop).frequency_response(w)
+        ref = np.asarray(r.frdata if hasattr(r, "frdata") else r.fresp)[0, 0, :]
+        # two assemblies of one loop; the reference's rounding near z = 1 (1.2e-6 measured)
+        assert np.allclose(mine, ref, rtol=3e-6, atol=0.0)
 
 
 @pytest.mark.parametrize("name", ["pid", "classical", "intelligent"])

@@ -3,7 +3,9 @@
 - the estimator on a synthetic sampled-data loop (no plant physics: two first-order
   discrete filters simulated with scipy.signal.lfilter) recovers ``L = C P`` to 1e-6;
 - the discrete-time linear prediction, assembled here by hand for a scalar loop, matches
-  ``loop_response``; its continuous limit matches ``broken_loop`` (python-control);
+  ``loop_response``; its continuous limit matches ``broken_loop`` (both the one loop
+  assembler's; tests/analysis/test_sweep_predict.py checks them against
+  ``control.interconnect``);
 - at small amplitude the estimate of the nonlinear loop equals the discrete-time linear
   prediction within 0.1 dB and 0.5 deg up to 0.2 x Nyquist, both loops;
 - with a deliberately small valve-current limit, ``|L_hat| = N(A / i_lim) |L|`` with the
