@@ -69,6 +69,23 @@ def test_envelope_with_an_lti_loop_matches_pointwise_margins():
             assert env.pm_deg[loop][j] == pytest.approx(m.phase_margin_deg, rel=1e-6)
 
 
+def _plant_responses(w, params, options, dt, outputs=("x_s", "x_m")):
+    """The ZOH plant's ``P_d(e^{jwT})`` from (u_sv, u_m) to ``outputs``, shape (len(w), n_o,
+    2): python-control's own c2d of the linear plant, evaluated by a direct solve (the
+    reference of the test below, independent of the package's loop assembler)."""
+    from hasctl.plant import Plant
+    P = Plant(params, options).linear()
+    ins = [list(P.input_labels).index(u) for u in ("u_sv", "u_m")]
+    outs = [list(P.output_labels).index(o) for o in outputs]
+    Pd = control.c2d(control.ss(np.asarray(P.A), np.asarray(P.B)[:, ins],
+                                np.asarray(P.C)[outs], np.asarray(P.D)[np.ix_(outs, ins)]),
+                     dt, method="zoh")
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (Pd.A, Pd.B, Pd.C, Pd.D))
+    eye = np.eye(A.shape[0])
+    return np.array([C @ np.linalg.solve(z * eye - A, B) + D
+                     for z in np.exp(1j * np.asarray(w, dtype=float) * dt)])
+
+
 @pytest.mark.slow  # 18-23 s loaded
 def test_discrete_envelope_with_an_lti_loop_matches_a_transfer_function_assembly():
     """The discrete standard runs the user's block as the compiled loop does (Tustin at
@@ -76,7 +93,7 @@ def test_discrete_envelope_with_an_lti_loop_matches_a_transfer_function_assembly
     ZOH plant response and the block's own discrete response."""
     from hasctl.analysis.envelope import envelope_points
     from hasctl.analysis.margins import margins_from_response
-    from hasctl.analysis.sweep import _plant_responses, discrete_pid_response
+    from hasctl.analysis.sweep import discrete_pid_response
     from hasctl.controllers.lti import lti_controller
     from hasctl.controllers.ranges import DEFAULT_RANGES
     from hasctl.parameters import TABLE5

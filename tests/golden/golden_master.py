@@ -86,7 +86,8 @@ def _frequency() -> dict:
         res = json.loads((out / "results.json").read_text())
     res.get("meta", {}).pop("runtime_s", None)
     # the broadband section (issue 27) is checked against independent numbers instead
-    # (tests/analysis/test_broadband.py, tests/analysis/test_sweep.py): its fitted models' coefficients in z
+    # (tests/analysis/test_broadband.py, tests/analysis/test_sweep.py): its fitted models'
+    # coefficients in z
     # are ill-conditioned (1e-6 relative, docs/frequency_response.md), no quantity for a
     # cross-environment tolerance; left out, every number recorded before it stays checked
     res.pop("broadband", None)
